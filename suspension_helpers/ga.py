@@ -1,0 +1,502 @@
+"""Vectorised genetic algorithm with MATLAB ``ga`` semantics.
+
+This module re-implements the default pipeline of MATLAB's Global
+Optimization Toolbox ``ga`` (as documented by MathWorks) with the operator
+choices of the paper's Table 1:
+
+- creation: ``gacreationuniform`` -- uniform random in ``[lower, upper]``;
+- fitness scaling: ``fitscalingrank`` -- :func:`rank_scaling`;
+- selection: ``selectionstochunif`` -- :func:`stochastic_uniform_selection`;
+- ``EliteCount`` best individuals pass unchanged; ``CrossoverFraction`` of
+  the rest are crossover children, the others mutation children
+  (:func:`offspring_counts`, as in MATLAB's ``stepGA``);
+- crossover: ``crossoverscattered`` -- :func:`scattered_crossover`;
+- mutation: ``mutationgaussian`` -- :func:`gaussian_mutation` (plus clipping
+  to the bounds, see there);
+- stopping: ``MaxGenerations`` and ``FunctionTolerance`` over
+  ``MaxStallGenerations`` (see :func:`ga`).
+
+The fitness function is *vectorised* (MATLAB ``UseVectorized=true``): it is
+called once per generation with the whole population as a 2-D array
+(rows = designs, columns = variables, always in user space) and must return
+a 1-D array with one value per row.  The GA minimises.
+
+All randomness comes from a single :class:`numpy.random.Generator`
+(``numpy.random.default_rng(seed)``), so a given seed reproduces a run
+bit-for-bit.  The random streams are of course not MATLAB's, so results
+match MATLAB in distribution, not number-for-number.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+__all__ = [
+    "GAResult",
+    "ga",
+    "offspring_counts",
+    "rank_scaling",
+    "stochastic_uniform_selection",
+    "scattered_crossover",
+    "gaussian_mutation",
+]
+
+
+@dataclass
+class GAResult:
+    """Outcome of :func:`ga`.
+
+    ``x``/``fun`` are the best design ever evaluated (user space) and its
+    fitness; with ``elite_count >= 1`` and a deterministic fitness this is
+    also the best member of the final population (MATLAB's return value).
+    ``best_per_generation`` / ``mean_per_generation`` have
+    ``n_generations + 1`` entries: index 0 is the initial population.
+    """
+
+    x: np.ndarray
+    fun: float
+    best_per_generation: np.ndarray
+    mean_per_generation: np.ndarray
+    n_evaluations: int
+    n_generations: int
+    stop_reason: str
+    population: np.ndarray
+    scores: np.ndarray
+    seed: int | None
+    options: dict = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------
+# Operators (each mirrors one MATLAB function; all vectorised)
+# --------------------------------------------------------------------------
+
+def _matlab_round(x: float) -> int:
+    """MATLAB ``round`` for x >= 0 (halves away from zero, not to even)."""
+    return int(np.floor(x + 0.5))
+
+
+def offspring_counts(population_size: int, elite_count: int,
+                     crossover_fraction: float) -> tuple[int, int, int]:
+    """Split of the next generation as in MATLAB's ``stepGA``.
+
+    Returns ``(n_elite, n_crossover, n_mutation)`` with
+    ``n_crossover = round(crossover_fraction * (population_size - elite_count))``
+    (MATLAB rounding) and ``n_mutation`` the remainder.  The number of
+    parents to select is then ``2 * n_crossover + n_mutation``.
+    """
+    n_rest = population_size - elite_count
+    n_xover = _matlab_round(crossover_fraction * n_rest)
+    return elite_count, n_xover, n_rest - n_xover
+
+
+def _sort_key(scores: np.ndarray) -> np.ndarray:
+    """Scores with every non-finite value (nan, +inf, -inf) mapped to +inf."""
+    scores = np.asarray(scores, dtype=float)
+    return np.where(np.isfinite(scores), scores, np.inf)
+
+
+def _order(scores: np.ndarray) -> np.ndarray:
+    """Indices best-first; non-finite last; ties keep index order (stable)."""
+    return np.argsort(_sort_key(scores), kind="stable")
+
+
+def rank_scaling(scores: np.ndarray, n_parents: int) -> np.ndarray:
+    """Rank fitness scaling (MATLAB ``fitscalingrank``).
+
+    The best score gets rank 1; the raw scaled value of rank ``r`` is
+    ``1/sqrt(r)``; the result is normalised to sum to ``n_parents`` and is
+    returned in the original order of ``scores`` (the "expectation", i.e. the
+    expected number of times each individual is selected).  Ties are broken
+    by position (stable sort, like MATLAB ``sort``); non-finite scores rank
+    last.
+    """
+    scores = np.asarray(scores, dtype=float)
+    n = scores.size
+    expectation = np.empty(n, dtype=float)
+    expectation[_order(scores)] = 1.0 / np.sqrt(np.arange(1, n + 1))
+    return expectation * (n_parents / expectation.sum())
+
+
+def stochastic_uniform_selection(expectation: np.ndarray, n_parents: int,
+                                 rng: np.random.Generator) -> np.ndarray:
+    """Stochastic uniform selection (MATLAB ``selectionstochunif``).
+
+    The expectations are laid end to end on a line (a "wheel" of total
+    length 1 after normalisation); ``n_parents`` equally spaced pointers,
+    step ``1/n_parents``, start at one uniform random offset in
+    ``[0, step)``.  Each pointer selects the individual whose segment it
+    lands in, so an individual with expectation ``e`` (in parent units) is
+    selected ``floor(e)`` or ``ceil(e)`` times.  Returns ``n_parents``
+    indices in wheel order (the caller shuffles them, as ``stepGA`` does).
+    """
+    expectation = np.asarray(expectation, dtype=float)
+    cum = np.cumsum(expectation)
+    wheel = cum / cum[-1]                        # wheel[-1] == 1 exactly
+    step = 1.0 / n_parents
+    positions = rng.random() * step + step * np.arange(n_parents)
+    # MATLAB: first j with position < wheel(j)
+    idx = np.searchsorted(wheel, positions, side="right")
+    return np.minimum(idx, expectation.size - 1)
+
+
+def scattered_crossover(population: np.ndarray, parents: np.ndarray,
+                        rng: np.random.Generator) -> np.ndarray:
+    """Scattered crossover (MATLAB ``crossoverscattered``).
+
+    ``parents`` holds ``2*k`` row indices into ``population``, used in
+    consecutive pairs ``(parents[0], parents[1]), (parents[2], parents[3])...``.
+    Child ``i`` takes each gene from its first parent where a random binary
+    mask is 1 (``rand > 0.5``) and from its second parent otherwise.
+    Returns a ``(k, nvars)`` array.
+    """
+    parents = np.asarray(parents, dtype=int)
+    if parents.size % 2:
+        raise ValueError(f"parents must have even length, got {parents.size}")
+    p1 = population[parents[0::2]]
+    p2 = population[parents[1::2]]
+    mask = rng.random(p1.shape) > 0.5
+    return np.where(mask, p1, p2)
+
+
+def gaussian_mutation(population: np.ndarray, parents: np.ndarray,
+                      rng: np.random.Generator, lower: np.ndarray,
+                      upper: np.ndarray, *, scale: float, shrink: float,
+                      generation: int, max_generations: int) -> np.ndarray:
+    """Gaussian mutation (MATLAB ``mutationgaussian``) followed by clipping.
+
+    ``child = parent + N(0, sd)`` independently per gene, with
+    ``sd = scale * (1 - shrink * generation / max_generations) * (upper - lower)``;
+    ``generation`` is 1 for the first generation created from the initial
+    population, so the standard deviation shrinks linearly to
+    ``(1 - shrink)`` times its initial value at the last generation.
+
+    MATLAB's ``mutationgaussian`` is not bound-aware (MATLAB's default for
+    bounded problems is ``mutationadaptfeasible``); the paper chose the
+    Gaussian operator anyway, so children are clipped to ``[lower, upper]``.
+    """
+    parents = np.asarray(parents, dtype=int)
+    sd = scale * (1.0 - shrink * generation / max_generations) * (upper - lower)
+    kids = population[parents] + sd * rng.standard_normal(
+        (parents.size, population.shape[1]))
+    return np.clip(kids, lower, upper)
+
+
+# --------------------------------------------------------------------------
+# Validation
+# --------------------------------------------------------------------------
+
+def _is_int(v) -> bool:
+    return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
+
+
+def _is_real(v) -> bool:
+    return (isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+            and not np.isnan(v))
+
+
+def _validate_options(lower, upper, *, population_size, max_generations,
+                      elite_count, crossover_fraction, mutation_scale,
+                      mutation_shrink, function_tolerance,
+                      max_stall_generations, log_genes, seed, progress,
+                      initial_population):
+    """Check every option (MATLAB ``ga``'s input validation, in spirit).
+
+    Returns ``(lower, upper, log_mask, initial_population)`` as float/bool
+    arrays.  Raises ``ValueError`` naming the parameter and allowed range.
+    """
+    lower = np.asarray(lower, dtype=float)
+    upper = np.asarray(upper, dtype=float)
+    if lower.ndim != 1 or upper.ndim != 1:
+        raise ValueError(f"lower and upper must be 1-D arrays, got shapes "
+                         f"lower {lower.shape} and upper {upper.shape}")
+    if lower.size != upper.size:
+        raise ValueError(f"lower and upper must have the same length, got "
+                         f"{lower.size} and {upper.size}")
+    if lower.size == 0:
+        raise ValueError("lower and upper must have at least one variable")
+    if not np.all(np.isfinite(lower)):
+        raise ValueError(f"lower must be finite, got {lower.tolist()}")
+    if not np.all(np.isfinite(upper)):
+        raise ValueError(f"upper must be finite, got {upper.tolist()}")
+    bad = np.flatnonzero(~(lower < upper))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(f"lower must be < upper elementwise; at index {i} "
+                         f"lower={lower[i]!r}, upper={upper[i]!r}")
+
+    if not _is_int(population_size) or population_size < 2:
+        raise ValueError(f"population_size must be an integer >= 2, "
+                         f"got {population_size!r}")
+    if not _is_int(max_generations) or max_generations < 1:
+        raise ValueError(f"max_generations must be an integer >= 1, "
+                         f"got {max_generations!r}")
+    if (not _is_int(elite_count) or elite_count < 0
+            or elite_count > population_size - 1):
+        raise ValueError(f"elite_count must be an integer in "
+                         f"[0, population_size-1] = [0, {population_size - 1}], "
+                         f"got {elite_count!r}")
+    if not _is_real(crossover_fraction) or not 0.0 <= crossover_fraction <= 1.0:
+        raise ValueError(f"crossover_fraction must be in [0, 1], "
+                         f"got {crossover_fraction!r}")
+    if (not _is_real(mutation_scale) or not np.isfinite(mutation_scale)
+            or mutation_scale < 0):
+        raise ValueError(f"mutation_scale must be a finite number >= 0, "
+                         f"got {mutation_scale!r}")
+    if not _is_real(mutation_shrink) or not 0.0 <= mutation_shrink <= 1.0:
+        raise ValueError(f"mutation_shrink must be in [0, 1], "
+                         f"got {mutation_shrink!r}")
+    if not _is_real(function_tolerance) or function_tolerance < 0:
+        raise ValueError(f"function_tolerance must be a number >= 0, "
+                         f"got {function_tolerance!r}")
+    if not _is_int(max_stall_generations) or max_stall_generations < 1:
+        raise ValueError(f"max_stall_generations must be an integer >= 1, "
+                         f"got {max_stall_generations!r}")
+    if not (seed is None or _is_int(seed)
+            or isinstance(seed, np.random.Generator)):
+        raise ValueError(f"seed must be None, a non-negative integer or a "
+                         f"numpy Generator, got {seed!r}")
+    if _is_int(seed) and seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be None or a callable "
+                         f"(generation, best, mean), got {progress!r}")
+
+    nvars = lower.size
+    if isinstance(log_genes, (bool, np.bool_)):
+        log_mask = np.full(nvars, bool(log_genes))
+    else:
+        log_mask = np.asarray(log_genes)
+        if log_mask.dtype != bool or log_mask.ndim != 1:
+            raise ValueError("log_genes must be True, False or a 1-D boolean "
+                             "array with one entry per variable")
+        if log_mask.size != nvars:
+            raise ValueError(f"log_genes must have length {nvars} (number of "
+                             f"variables), got {log_mask.size}")
+    bad = np.flatnonzero(log_mask & ~(lower > 0))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(f"log_genes: variable {i} is logarithmic and needs "
+                         f"lower > 0, got lower[{i}]={lower[i]!r}")
+
+    if initial_population is not None:
+        init = np.asarray(initial_population, dtype=float)
+        if init.ndim == 1:
+            init = init.reshape(1, -1)
+        if init.ndim != 2 or init.shape[1] != nvars or init.shape[0] < 1:
+            raise ValueError(f"initial_population must have shape (k, {nvars}) "
+                             f"with 1 <= k <= population_size, got "
+                             f"{np.shape(initial_population)}")
+        if init.shape[0] > population_size:
+            raise ValueError(f"initial_population has {init.shape[0]} rows, "
+                             f"more than population_size={population_size}")
+        if not np.all(np.isfinite(init)):
+            raise ValueError("initial_population must be finite")
+        outside = np.argwhere((init < lower) | (init > upper))
+        if outside.size:
+            r, c = (int(v) for v in outside[0])
+            raise ValueError(f"initial_population row {r}, variable {c} = "
+                             f"{init[r, c]!r} is outside [lower, upper] = "
+                             f"[{lower[c]!r}, {upper[c]!r}]")
+        initial_population = init
+    return lower, upper, log_mask, initial_population
+
+
+# --------------------------------------------------------------------------
+# Driver
+# --------------------------------------------------------------------------
+
+def _evaluate(fitness, x_user: np.ndarray) -> np.ndarray:
+    """Call the vectorised fitness once and check its output shape."""
+    out = np.asarray(fitness(x_user.copy()), dtype=float)
+    if out.shape != (x_user.shape[0],):
+        raise ValueError(f"fitness must return a 1-D array of shape "
+                         f"({x_user.shape[0]},) (one value per row), got shape "
+                         f"{out.shape}")
+    return out
+
+
+def _summary(scores: np.ndarray) -> tuple[float, float]:
+    """(best, mean) over the finite scores; (inf, nan) if there are none."""
+    finite = scores[np.isfinite(scores)]
+    if finite.size == 0:
+        return np.inf, np.nan
+    return float(finite.min()), float(finite.mean())
+
+
+def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
+       population_size: int = 100, max_generations: int = 50,
+       elite_count: int = 5, crossover_fraction: float = 0.8,
+       mutation_scale: float = 1.0, mutation_shrink: float = 1.0,
+       function_tolerance: float = 1e-6, max_stall_generations: int = 50,
+       log_genes=False, seed=None, verbose: bool = True,
+       progress: Callable[[int, float, float], None] | None = None,
+       initial_population=None) -> GAResult:
+    """Minimise ``fitness`` over the box ``[lower, upper]`` with MATLAB-``ga``
+    semantics (defaults = paper Table 1 = MATLAB defaults, except
+    ``population_size``/``max_generations`` which the paper sets).
+
+    Parameters
+    ----------
+    fitness
+        Vectorised objective: ``fitness(X)`` with ``X`` of shape
+        ``(population_size, nvars)`` in user space, returning shape
+        ``(population_size,)``.  Called once per generation (including the
+        initial population).  ``nan``/``inf``/``-inf`` scores are treated as
+        the worst possible (ranked last, never elite) and excluded from the
+        generation mean.
+    lower, upper
+        1-D finite bounds, ``lower < upper`` elementwise.
+    population_size, max_generations, elite_count, crossover_fraction
+        MATLAB ``PopulationSize``, ``MaxGenerations``, ``EliteCount``,
+        ``CrossoverFraction``.  See :func:`offspring_counts`.
+    mutation_scale, mutation_shrink
+        ``mutationgaussian`` Scale and Shrink; see :func:`gaussian_mutation`.
+        Mutated children are clipped to the bounds (MATLAB's Gaussian
+        mutation is not bound-aware).
+    function_tolerance, max_stall_generations
+        Stall stop: after generation ``g >= max_stall_generations`` the run
+        stops when ``|best[g-S] - best[g]| / max(1, |best[g]|) <=
+        function_tolerance`` with ``S = max_stall_generations``.  (MATLAB's
+        current code further divides this total change by ``S``, i.e. tests
+        the *average* change per generation, and so stops earlier.)
+    log_genes
+        ``False`` (linear, paper default), ``True`` (all variables) or a
+        boolean array per variable.  Log genes are evolved as
+        ``log10(x)`` within ``[log10(lower), log10(upper)]`` (requires
+        ``lower > 0``); creation is then log-uniform and the mutation
+        range is the log range.  The fitness always receives ``10**g``.
+    seed
+        ``None``, an ``int`` or a :class:`numpy.random.Generator`; all
+        randomness comes from ``numpy.random.default_rng(seed)``.
+    verbose, progress
+        ``verbose`` prints one line per generation; ``progress(generation,
+        best, mean)`` is called each generation (0 = initial population).
+    initial_population
+        Optional ``(k, nvars)`` array (user space, within bounds) replacing
+        the first ``k`` rows of the uniform random initial population.
+
+    Returns
+    -------
+    GAResult
+        ``x``/``fun`` are the best design ever evaluated.  If no finite
+        score was ever obtained, ``fun`` is ``nan`` and ``x`` is the first
+        row of the final population.
+    """
+    lower, upper, log_mask, init = _validate_options(
+        lower, upper, population_size=population_size,
+        max_generations=max_generations, elite_count=elite_count,
+        crossover_fraction=crossover_fraction, mutation_scale=mutation_scale,
+        mutation_shrink=mutation_shrink, function_tolerance=function_tolerance,
+        max_stall_generations=max_stall_generations, log_genes=log_genes,
+        seed=seed, progress=progress, initial_population=initial_population)
+
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    nvars = lower.size
+    # Internal (gene) space: log10 for log genes, identity otherwise.
+    lo = np.where(log_mask, np.log10(np.where(log_mask, lower, 1.0)), lower)
+    hi = np.where(log_mask, np.log10(np.where(log_mask, upper, 1.0)), upper)
+
+    def to_user(genes: np.ndarray) -> np.ndarray:
+        x = genes.copy()
+        if log_mask.any():
+            x[:, log_mask] = np.clip(10.0 ** genes[:, log_mask],
+                                     lower[log_mask], upper[log_mask])
+        return x
+
+    def to_genes(x: np.ndarray) -> np.ndarray:
+        g = np.array(x, dtype=float)
+        if log_mask.any():
+            g[:, log_mask] = np.clip(np.log10(x[:, log_mask]),
+                                     lo[log_mask], hi[log_mask])
+        return g
+
+    n_elite, n_xover, n_mutate = offspring_counts(
+        population_size, elite_count, crossover_fraction)
+    n_parents = 2 * n_xover + n_mutate
+
+    # Generation 0: gacreationuniform (+ optional user rows).
+    genes = lo + rng.random((population_size, nvars)) * (hi - lo)
+    if init is not None:
+        genes[: init.shape[0]] = to_genes(init)
+
+    best_hist: list[float] = []
+    mean_hist: list[float] = []
+    best_f, best_x = np.inf, None
+    n_evals = 0
+    width = max(3, len(str(max_generations)))
+
+    def record(gen: int, genes: np.ndarray) -> np.ndarray:
+        nonlocal best_f, best_x, n_evals
+        x_user = to_user(genes)
+        scores = _evaluate(fitness, x_user)
+        n_evals += population_size
+        best, mean = _summary(scores)
+        best_hist.append(best)
+        mean_hist.append(mean)
+        if best < best_f:
+            best_f = best
+            best_x = x_user[int(_order(scores)[0])].copy()
+        if verbose:
+            print(f"gen {gen:{width}d}/{max_generations}  best {best:.6e}  "
+                  f"mean {mean:.2e}  evals {n_evals}", flush=True)
+        if progress is not None:
+            progress(gen, best, mean)
+        return scores
+
+    scores = record(0, genes)
+    stop_reason = f"maximum number of generations ({max_generations}) reached"
+    gen = 0
+    for gen in range(1, max_generations + 1):
+        # stepGA
+        expectation = rank_scaling(scores, n_parents)
+        parents = stochastic_uniform_selection(expectation, n_parents, rng)
+        parents = parents[rng.permutation(parents.size)]
+        elite = genes[_order(scores)[:n_elite]]
+        xover = scattered_crossover(genes, parents[: 2 * n_xover], rng)
+        mutate = gaussian_mutation(
+            genes, parents[2 * n_xover:], rng, lo, hi, scale=mutation_scale,
+            shrink=mutation_shrink, generation=gen,
+            max_generations=max_generations)
+        genes = np.vstack([elite, xover, mutate])
+        scores = record(gen, genes)
+
+        # gacheckstop: generations first, then stall.
+        if gen >= max_generations:
+            break
+        if gen >= max_stall_generations:
+            old, new = best_hist[gen - max_stall_generations], best_hist[gen]
+            if np.isfinite(new) and np.isfinite(old):
+                change = abs(old - new) / max(1.0, abs(new))
+                if change <= function_tolerance:
+                    stop_reason = (
+                        "stall: relative change of best <= FunctionTolerance "
+                        f"({function_tolerance:g}) over MaxStallGenerations "
+                        f"({max_stall_generations}) generations")
+                    break
+
+    population = to_user(genes)
+    if best_x is None:
+        best_x, best_f = population[0].copy(), np.nan
+
+    options = dict(
+        population_size=population_size, max_generations=max_generations,
+        elite_count=elite_count, crossover_fraction=crossover_fraction,
+        mutation_scale=mutation_scale, mutation_shrink=mutation_shrink,
+        function_tolerance=function_tolerance,
+        max_stall_generations=max_stall_generations,
+        log_genes=log_mask.tolist(), lower=lower.tolist(),
+        upper=upper.tolist(), n_elite=n_elite, n_crossover=n_xover,
+        n_mutation=n_mutate, n_parents=n_parents,
+        initial_population_rows=0 if init is None else int(init.shape[0]),
+    )
+    return GAResult(
+        x=best_x, fun=float(best_f),
+        best_per_generation=np.asarray(best_hist),
+        mean_per_generation=np.asarray(mean_hist),
+        n_evaluations=n_evals, n_generations=gen, stop_reason=stop_reason,
+        population=population, scores=scores,
+        seed=int(seed) if _is_int(seed) else None, options=options)

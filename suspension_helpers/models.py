@@ -1,0 +1,304 @@
+"""Quarter-car (2 DOF) and full-car (7 DOF) models as linear state-space systems.
+
+Both models are assembled from their suspension corners rather than typed entry by entry
+(NOTES section 1). A corner joins a point of the body to one wheel; its suspension travel is
+``s = (body point displacement) - (wheel displacement) = d @ q`` with ``q`` the generalised
+coordinates. The spring ``ks`` and damper ``cs`` of the corner add ``ks * d d^T`` and
+``cs * d d^T`` to the stiffness and damping matrices, and an actuator force ``Fa`` (positive
+pushing body and wheel apart) adds the generalised force ``d * Fa``. Each tyre is a spring ``kt``
+and damper ``ct`` from its wheel to the road.
+
+State vector, in the paper's order (eq. 2.3 and 2.10): positions and velocities interleaved,
+then the road displacement under each wheel (the road velocities are inputs, eq. 2.7), then,
+for an active suspension, one integral-of-travel state per corner (the PID's integrator).
+
+Active suspension (paper section 3, NOTES section 4): one PID per corner on the suspension
+travel with setpoint 0, ``Fa = -(Kp s + Ki integral(s) dt + Kd ds/dt)``. Since ``s`` and
+``ds/dt`` are combinations of states, the closed loop is linear and time-invariant. Passive is
+the same model without the actuator (all gains zero, no integral states).
+
+All builders are vectorised over designs: any design variable may be an array of length N, and
+the returned :class:`LinearSystem` holds N state-space models stacked along axis 0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .parameters import FullCarParameters, QuarterCarParameters
+
+QUARTER_CAR_CORNERS = ("qc",)
+FULL_CAR_CORNERS = ("fl", "fr", "rl", "rr")
+
+
+@dataclass
+class LinearSystem:
+    """N stacked continuous-time models ``x' = A x + B u``, with named outputs ``y = C x + D u``.
+
+    ``outputs`` maps an output name to its (C, D) rows, shapes (N, n) and (N, m). The inputs are
+    the road velocity under each wheel followed by an external (open-loop) actuator force per
+    corner. ``mechanical`` marks the states whose eigenvalues decide stability (all states but
+    the road displacements, which only integrate the road velocity input).
+    """
+
+    model: str
+    A: np.ndarray
+    B: np.ndarray
+    state_names: list[str]
+    input_names: list[str]
+    outputs: dict[str, tuple[np.ndarray, np.ndarray]]
+    corners: tuple[str, ...]
+    mechanical: np.ndarray
+    designs: dict[str, np.ndarray] = field(default_factory=dict)
+    active: bool = False
+
+    @property
+    def n_designs(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def n_states(self) -> int:
+        return self.A.shape[1]
+
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues that decide stability, shape (N, n_mech).
+
+        The road displacements are left out (they only integrate the bounded road velocity
+        input), and so is an integral state that feeds nothing back (its PID's Ki = 0): its
+        exact zero eigenvalue belongs to a read-out integrator, not to the car's motion.
+        """
+        idx = np.flatnonzero(self.mechanical)
+        A = self.A[:, idx[:, None], idx[None, :]].copy()
+        n_idx, j_idx = np.nonzero(np.all(A == 0, axis=1))   # state j's column is all zero
+        A[n_idx, j_idx, j_idx] = -1.0                       # block-triangular: others unchanged
+        return np.linalg.eigvals(A)
+
+    def stable(self) -> np.ndarray:
+        """True where every eigenvalue of the closed loop has a negative real part."""
+        eig = self.eigenvalues()
+        return np.all(np.isfinite(eig), axis=1) & (eig.real.max(axis=1) < 0)
+
+    def output_matrices(self, names) -> tuple[np.ndarray, np.ndarray]:
+        """Stacked (C, D) of the named outputs, shapes (N, p, n) and (N, p, m)."""
+        unknown = [n for n in names if n not in self.outputs]
+        if unknown:
+            raise ValueError(f"unknown output(s) {unknown}; available: {list(self.outputs)}")
+        C = np.stack([self.outputs[n][0] for n in names], axis=1)
+        D = np.stack([self.outputs[n][1] for n in names], axis=1)
+        return C, D
+
+    def design(self, i: int) -> "LinearSystem":
+        """The i-th design alone, as a LinearSystem with N = 1."""
+        sl = slice(i, i + 1)
+        return LinearSystem(
+            self.model, self.A[sl], self.B[sl], self.state_names, self.input_names,
+            {k: (c[sl], d[sl]) for k, (c, d) in self.outputs.items()}, self.corners,
+            self.mechanical, {k: v[sl] for k, v in self.designs.items()}, self.active)
+
+
+def _as_design_array(name: str, value, n: int | None, positive: bool, corners: int = 0):
+    """Broadcast a design variable to shape (N,) or (N, corners); validate its values."""
+    arr = np.asarray(value, dtype=float)
+    if corners:
+        if arr.ndim == 0:
+            arr = np.full((1, corners), float(arr))
+        elif arr.ndim == 1:
+            if arr.shape[0] != corners:
+                raise ValueError(
+                    f"'{name}' must hold one value per corner ({corners}) or an (N, {corners})"
+                    f" array; got shape {arr.shape}")
+            arr = arr[None, :]
+        elif arr.ndim != 2 or arr.shape[1] != corners:
+            raise ValueError(f"'{name}' must have shape (N, {corners}); got {arr.shape}")
+    else:
+        if arr.ndim > 1:
+            raise ValueError(f"'{name}' must be a scalar or a 1-D array of designs; "
+                             f"got shape {arr.shape}")
+        arr = np.atleast_1d(arr)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"'{name}' must be finite; got {value!r}")
+    bad = arr <= 0 if positive else arr < 0
+    if np.any(bad):
+        rule = "> 0" if positive else ">= 0"
+        raise ValueError(f"'{name}' must be {rule}; got {arr[bad].ravel()[:3].tolist()}")
+    return arr
+
+
+def _broadcast_designs(arrays: dict[str, np.ndarray]) -> tuple[int, dict[str, np.ndarray]]:
+    sizes = {k: v.shape[0] for k, v in arrays.items()}
+    n = max(sizes.values())
+    for k, size in sizes.items():
+        if size not in (1, n):
+            raise ValueError(f"design arrays disagree on the number of designs: {sizes}")
+    return n, {k: np.broadcast_to(v, (n,) + v.shape[1:]).copy() for k, v in arrays.items()}
+
+
+def _assemble(model, mass, geometry_d, wheel_index, ks, cs, kt, ct, kp, ki, kd,
+              dof_names, corners, active, designs, extra_outputs):
+    """Common state-space assembly for both models.
+
+    mass: (n_q,) diagonal mass matrix; geometry_d: (n_c, n_q) travel rows d_i;
+    wheel_index: (n_c,) index of each corner's wheel in q; ks, cs, kp, ki, kd: (N, n_c).
+    """
+    N, n_c = ks.shape
+    n_q = mass.size
+    D = geometry_d                                           # (n_c, n_q)
+    dd = np.einsum("ci,cj->cij", D, D)                       # (n_c, n_q, n_q)
+    K = np.einsum("nc,cij->nij", ks, dd)
+    C = np.einsum("nc,cij->nij", cs, dd)
+    tyre = np.zeros((n_c, n_q))
+    tyre[np.arange(n_c), wheel_index] = 1.0
+    K = K + kt * (tyre.T @ tyre)
+    C = C + ct * (tyre.T @ tyre)
+    # PID on travel: Fa = -(kp s + ki int(s) + kd s'), generalised force D^T Fa
+    K_cl = K + np.einsum("nc,cij->nij", kp, dd)
+    C_cl = C + np.einsum("nc,cij->nij", kd, dd)
+    minv = 1.0 / mass
+
+    n_i = n_c if active else 0
+    n = 2 * n_q + n_c + n_i
+    pos = np.arange(n_q) * 2                                 # interleaved positions
+    vel = pos + 1
+    road = 2 * n_q + np.arange(n_c)
+    integ = 2 * n_q + n_c + np.arange(n_i)
+    A = np.zeros((N, n, n))
+    A[:, pos, vel] = 1.0
+    A[:, vel[:, None], pos[None, :]] = -minv[None, :, None] * K_cl
+    A[:, vel[:, None], vel[None, :]] = -minv[None, :, None] * C_cl
+    A[:, vel[wheel_index], road] = minv[wheel_index] * kt      # tyre spring to the road
+    if active:
+        # generalised force of -ki * int(s): -D^T diag(ki)
+        A[:, vel[:, None], integ[None, :]] = -minv[None, :, None] * np.einsum(
+            "ci,nc->nic", D, ki)
+        A[:, integ[:, None], pos[None, :]] = D[None, :, :]    # d/dt int(s) = s
+    m = 2 * n_c
+    B = np.zeros((N, n, m))
+    B[:, vel[wheel_index], np.arange(n_c)] = minv[wheel_index] * ct   # tyre damper, road velocity
+    B[:, road, np.arange(n_c)] = 1.0                                  # road state integrates it
+    B[:, vel[:, None], n_c + np.arange(n_c)[None, :]] = minv[:, None] * D.T  # external force
+
+    state_names = []
+    for name in dof_names:
+        state_names += [name, name + "_dot"]
+    state_names += [f"zr_{c}" for c in corners]
+    state_names += [f"int_travel_{c}" for c in corners][:n_i]
+    input_names = [f"zr_dot_{c}" for c in corners] + [f"f_ext_{c}" for c in corners]
+    mechanical = np.ones(n, dtype=bool)
+    mechanical[road] = False
+
+    outputs: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+    def unit(j):
+        row = np.zeros((N, n))
+        row[:, j] = 1.0
+        return row
+
+    zero_d = np.zeros((N, m))
+    for j, s in enumerate(state_names):
+        outputs[s] = (unit(j), zero_d)
+    # accelerations straight from the state equations: rows of A and B
+    for k, name in enumerate(dof_names):
+        outputs[name + "_acc"] = (A[:, vel[k], :].copy(), B[:, vel[k], :].copy())
+    for k, name in enumerate(dof_names):
+        c_acc, d_acc = outputs[name + "_acc"]
+        # jerk = d/dt (C_acc x + D_acc u) = C_acc (A x + B u), input held within a sample
+        outputs[name + "_jerk"] = (np.einsum("ni,nij->nj", c_acc, A),
+                                   np.einsum("ni,nij->nj", c_acc, B))
+    for ci, c in enumerate(corners):
+        travel = np.zeros((N, n))
+        travel[:, pos] = D[ci]
+        travel_rate = np.zeros((N, n))
+        travel_rate[:, vel] = D[ci]
+        outputs[f"travel_{c}"] = (travel, zero_d)
+        tyre_row = unit(pos[wheel_index[ci]]) - unit(road[ci])
+        outputs[f"tyre_deflection_{c}"] = (tyre_row, zero_d)
+        force = -(kp[:, ci, None] * travel + kd[:, ci, None] * travel_rate)
+        if active:
+            force = force - ki[:, ci, None] * unit(integ[ci])
+        d_force = zero_d.copy()
+        d_force[:, n_c + ci] = 1.0                           # external force adds directly
+        outputs[f"force_{c}"] = (force, d_force)
+    for name, (row_q, row_v) in extra_outputs.items():
+        c_row = np.zeros((N, n))
+        c_row[:, pos] = row_q
+        outputs[name] = (c_row, zero_d)
+
+    return LinearSystem(model, A, B, state_names, input_names, outputs, tuple(corners),
+                        mechanical, designs, active)
+
+
+def quarter_car(params: QuarterCarParameters | None = None, *, ks=None, cs=None,
+                kp=None, ki=None, kd=None) -> LinearSystem:
+    """Quarter car, eq. (2.1)-(2.8); states [zs, zs_dot, zu, zu_dot, zr_qc (, int_travel_qc)].
+
+    ``ks``, ``cs`` override Table 2 and may be arrays of N designs; ``kp``, ``ki``, ``kd`` are
+    the PID gains (scalars or arrays of N). Giving any gain makes the suspension active (with
+    the integral state); giving none gives the passive model.
+    """
+    p = params if params is not None else QuarterCarParameters.from_table()
+    active = any(g is not None for g in (kp, ki, kd))
+    arrays = {
+        "ks": _as_design_array("ks", p.ks if ks is None else ks, None, True),
+        "cs": _as_design_array("cs", p.cs if cs is None else cs, None, False),
+    }
+    if active:
+        for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
+            arrays[name] = _as_design_array(name, 0.0 if g is None else g, None, False)
+    n, arrays = _broadcast_designs(arrays)
+    zeros = np.zeros((n, 1))
+    gains = {g: arrays[g][:, None] if active else zeros for g in ("kp", "ki", "kd")}
+    mass = np.array([p.ms, p.mu])
+    D = np.array([[1.0, -1.0]])                              # s = zs - zu
+    return _assemble(
+        "quarter", mass, D, np.array([1]), arrays["ks"][:, None], arrays["cs"][:, None],
+        p.kt, p.ct, gains["kp"], gains["ki"], gains["kd"], ["zs", "zu"], QUARTER_CAR_CORNERS,
+        active, arrays, {})
+
+
+def full_car_geometry(p: FullCarParameters) -> np.ndarray:
+    """Travel rows d_i (eq. 2.12) over q = [z, theta, phi, zu_fl, zu_fr, zu_rl, zu_rr].
+
+    Body corner displacements: fl = z - a theta + (w/2) phi, fr = z - a theta - (w/2) phi,
+    rl = z + b theta + (w/2) phi, rr = z + b theta - (w/2) phi.
+    """
+    a, b, h = p.a, p.b, p.w / 2
+    body = np.array([[1, -a, h], [1, -a, -h], [1, b, h], [1, b, -h]], dtype=float)
+    return np.hstack([body, -np.eye(4)])
+
+
+def full_car(params: FullCarParameters | None = None, *, ksf=None, ksr=None, csf=None,
+             csr=None, kp=None, ki=None, kd=None) -> LinearSystem:
+    """Full car, 7 DOF, eq. (2.9)-(2.12), built from the corner geometry.
+
+    States [z, z_dot, theta, theta_dot, phi, phi_dot, zu_fl, zu_fl_dot, ..., zu_rr_dot,
+    zr_fl, zr_fr, zr_rl, zr_rr (, int_travel_fl ... int_travel_rr)]. Springs and dampers may be
+    arrays of N designs. Gains are per corner (fl, fr, rl, rr): a scalar (same at each corner),
+    a length-4 sequence, or an (N, 4) array. Giving any gain makes the suspension active.
+    """
+    p = params if params is not None else FullCarParameters.from_table()
+    active = any(g is not None for g in (kp, ki, kd))
+    arrays = {
+        "ksf": _as_design_array("ksf", p.ksf if ksf is None else ksf, None, True),
+        "ksr": _as_design_array("ksr", p.ksr if ksr is None else ksr, None, True),
+        "csf": _as_design_array("csf", p.csf if csf is None else csf, None, False),
+        "csr": _as_design_array("csr", p.csr if csr is None else csr, None, False),
+    }
+    if active:
+        for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
+            arrays[name] = _as_design_array(name, 0.0 if g is None else g, None, False,
+                                            corners=4)
+    n, arrays = _broadcast_designs(arrays)
+    ks = np.stack([arrays["ksf"], arrays["ksf"], arrays["ksr"], arrays["ksr"]], axis=1)
+    cs = np.stack([arrays["csf"], arrays["csf"], arrays["csr"], arrays["csr"]], axis=1)
+    zeros = np.zeros((n, 4))
+    gains = {g: arrays[g] if active else zeros for g in ("kp", "ki", "kd")}
+    mass = np.array([p.ms, p.iyy, p.ixx, p.mu, p.mu, p.mu, p.mu])
+    D = full_car_geometry(p)
+    body = D[:, :3]
+    extra = {f"zs_{c}": (np.hstack([body[i], np.zeros(4)]), None)
+             for i, c in enumerate(FULL_CAR_CORNERS)}
+    return _assemble(
+        "full", mass, D, np.arange(3, 7), ks, cs, p.kt, p.ct, gains["kp"], gains["ki"],
+        gains["kd"], ["z", "theta", "phi", "zu_fl", "zu_fr", "zu_rl", "zu_rr"],
+        FULL_CAR_CORNERS, active, arrays, extra)

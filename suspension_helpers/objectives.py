@@ -1,0 +1,407 @@
+"""The paper's two GA objectives, vectorised over a population of designs.
+
+* GA-LQR (section 4.1, eq. "2.13" of section 4.1): ``J = 1/2 integral(x'Qx + u'Ru) dt`` over the
+  simulated horizon, optimising the PID gains only, with Table 2 springs and dampers.
+  The paper gives Q and R as diagonal with entries "from 10 to 100000" but not their values
+  (NOTES section 6). We weight physically meaningful quantities, each normalised by the limit
+  the CB objective puts on it (Bryson's rule): sprung acceleration by 0.315 m/s^2 (ISO 2631),
+  suspension travel by 0.127 m, tyre deflection by 0.0508 m, actuator force by 400 N (quarter
+  car) or 1000 N front / 1500 N rear (full car). So ``Q = diag(1/0.315^2, 1/0.127^2,
+  1/0.0508^2) = diag(10.1, 62.0, 387.5)`` on (acceleration, travel, tyre deflection) and
+  ``R = 1/400^2``: entries within the paper's stated range. All are parameters.
+  Since acceleration is ``C x + D u`` of the state, this is still a quadratic form of the state.
+
+* GA-CB (sections 4.2, 4.3): ``J = f + alpha * sum_i max(0, g_i)`` with ``f`` the RMS sprung
+  (heave) acceleration and the constraints listed in :data:`QUARTER_CAR_CONSTRAINTS` and
+  :data:`FULL_CAR_CONSTRAINTS`. Interpretations of the paper's gaps (NOTES section 6):
+  g4 of the quarter car is the peak tyre deflection |Zu - Zr|; the full car's missing g7-g10 are
+  the tyre deflection of each wheel (0.0508 m); g17 is the jerk (printed as |Z''| - 18);
+  g19 and g20, printed identical to g15 and g16, are the pitch and roll damped frequencies, as the
+  text describes them; a frequency window ``0.8 <= f <= 1.5`` contributes
+  ``max(0, 0.8 - f) + max(0, f - 1.5)`` (in Hz); g18 (front above rear) contributes
+  ``max(0, fd_rear - fd_front)``.
+  g5 / g11-g14 as printed, ``|Zu| <= 0.07 m``, cannot hold on a 0.1 m bump (the wheel has to
+  climb it), so every design pays about alpha * 0.03. ``wheel_constraint="printed"`` keeps
+  that (the default, for fidelity); ``"road"`` measures the wheel against the road,
+  ``|Zu - Zr| <= 0.07 m``; ``"off"`` drops it.
+  f is an RMS over the simulated samples, so it depends on the horizon: the horizon is stated
+  with every cost (``road.settings.horizon``).
+
+An unstable design gets the large finite cost :data:`UNSTABLE_COST` and is marked unstable;
+no NaN or inf reaches the GA.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .metrics import full_car_frequencies, quarter_car_frequencies
+from .models import FULL_CAR_CORNERS, full_car, quarter_car
+from .parameters import FullCarParameters, QuarterCarParameters
+from .roads import RoadInput, full_car_road, quarter_car_road
+from .simulation import simulate_peaks
+
+UNSTABLE_COST = 1e12
+
+# paper Table 1; the full car uses the same bound per kind of variable (NOTES section 5)
+BOUNDS = {"ks": (15000.0, 80000.0), "cs": (400.0, 5500.0), "kp": (1.0, 150000.0),
+          "ki": (1.0, 150000.0), "kd": (1.0, 150000.0)}
+
+LIMITS = {
+    "rms_acc": 0.315,       # m/s^2, ISO 2631 "comfortable"
+    "travel": 0.127,        # m, 5 inches
+    "peak_acc": 4.5,        # m/s^2
+    "tyre": 0.0508,         # m, 2 inches
+    "wheel": 0.07,          # m
+    "freq_low": 0.8,        # Hz
+    "freq_high": 1.5,       # Hz
+    "jerk": 18.0,           # m/s^3
+    "force_qc": 400.0,      # N
+    "force_front": 1000.0,  # N
+    "force_rear": 1500.0,   # N
+}
+
+QUARTER_CAR_CONSTRAINTS = {
+    "g1": "RMS sprung acceleration - 0.315 m/s^2",
+    "g2": "max |Zs - Zu| - 0.127 m",
+    "g3": "max |Zs''| - 4.5 m/s^2",
+    "g4": "max |Zu - Zr| - 0.0508 m",
+    "g5": "max |Zu| - 0.07 m (printed; see wheel_constraint)",
+    "g6": "damped ride frequency outside [0.8, 1.5] Hz",
+    "g7": "max |Zs'''| - 18 m/s^3",
+    "g8": "max |Fa| - 400 N",
+}
+
+FULL_CAR_CONSTRAINTS = {"g1": "RMS heave acceleration - 0.315 m/s^2"}
+for _i, _c in enumerate(FULL_CAR_CORNERS):
+    FULL_CAR_CONSTRAINTS[f"g{2 + _i}"] = f"max |travel {_c}| - 0.127 m"
+FULL_CAR_CONSTRAINTS["g6"] = "max |Z''| - 4.5 m/s^2"
+for _i, _c in enumerate(FULL_CAR_CORNERS):
+    FULL_CAR_CONSTRAINTS[f"g{7 + _i}"] = f"max |Zu - Zr| {_c} - 0.0508 m (missing in the text)"
+for _i, _c in enumerate(FULL_CAR_CORNERS):
+    FULL_CAR_CONSTRAINTS[f"g{11 + _i}"] = f"max |Zu {_c}| - 0.07 m (printed; see wheel_constraint)"
+FULL_CAR_CONSTRAINTS.update({
+    "g15": "front damped ride frequency outside [0.8, 1.5] Hz",
+    "g16": "rear damped ride frequency outside [0.8, 1.5] Hz",
+    "g17": "max |Z'''| - 18 m/s^3 (printed as |Z''|; jerk is meant)",
+    "g18": "front damped ride frequency not above the rear one",
+    "g19": "pitch damped frequency outside [0.8, 1.5] Hz (printed as g15)",
+    "g20": "roll damped frequency outside [0.8, 1.5] Hz (printed as g16)",
+})
+for _i, _c in enumerate(FULL_CAR_CORNERS):
+    FULL_CAR_CONSTRAINTS[f"g{21 + _i}"] = (
+        f"max |Fa {_c}| - {'1000' if _c[0] == 'f' else '1500'} N")
+
+WHEEL_CONSTRAINTS = ("printed", "road", "off")
+FULL_CAR_GAIN_NAMES = [f"{g}_{c}" for c in FULL_CAR_CORNERS for g in ("kp", "ki", "kd")]
+
+
+def _window(f, low, high):
+    return np.maximum(0.0, low - f) + np.maximum(0.0, f - high)
+
+
+def _check_population(X, n_vars, names):
+    X = np.asarray(X, dtype=float)
+    if X.ndim == 1:
+        X = X[None, :]
+    if X.ndim != 2 or X.shape[1] != n_vars:
+        raise ValueError(f"designs must have shape (N, {n_vars}) for variables {names}; "
+                         f"got {np.shape(X)}")
+    if not np.all(np.isfinite(X)):
+        raise ValueError("designs must be finite")
+    return X
+
+
+@dataclass
+class Evaluation:
+    """Cost per design with its parts: ``J = f + alpha * sum(max(0, g))`` or the LQR J."""
+
+    J: np.ndarray
+    f: np.ndarray
+    g: np.ndarray | None
+    constraint_names: list[str]
+    stable: np.ndarray
+    horizon: float
+
+    def constraints_frame(self, i: int = 0, descriptions: dict | None = None):
+        """Table of every constraint for design ``i``: value, violation and whether it binds."""
+        import pandas as pd
+
+        rows = []
+        for k, name in enumerate(self.constraint_names):
+            g = float(self.g[i, k])
+            rows.append({"constraint": name,
+                         "meaning": (descriptions or {}).get(name, ""),
+                         "g": g, "violation": max(0.0, g),
+                         "binds": bool(g >= -1e-9 * max(1.0, abs(g)))})
+        return pd.DataFrame(rows).set_index("constraint")
+
+
+class _Objective:
+    """Shared plumbing: named variables, bounds, call on a population."""
+
+    variables: tuple[str, ...] = ()
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        kinds = [v[:2] for v in self.variables]             # ksf -> ks, kd_rl -> kd
+        return (np.array([BOUNDS[k][0] for k in kinds]), np.array([BOUNDS[k][1] for k in kinds]))
+
+    def __call__(self, X) -> np.ndarray:
+        return self.evaluate(X).J
+
+    def as_dict(self, x) -> dict[str, float]:
+        return dict(zip(self.variables, np.asarray(x, dtype=float).tolist()))
+
+
+class QuarterCarCB(_Objective):
+    """GA-CB cost of the quarter car (section 4.2) over any subset of (ks, cs, kp, ki, kd).
+
+    Stages of the paper: ``("ks", "cs")`` passive with g1-g5; ``("kp", "ki", "kd")`` PID gains
+    with Table 2 springs, g1-g8; all five together, g1-g8. ``constraints`` overrides the list.
+    """
+
+    def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
+                 road: RoadInput | None = None, alpha: float = 1e4,
+                 wheel_constraint: str = "printed", constraints=None):
+        allowed = ("ks", "cs", "kp", "ki", "kd")
+        bad = [v for v in variables if v not in allowed]
+        if bad or len(set(variables)) != len(variables) or not variables:
+            raise ValueError(f"variables must be distinct names from {allowed}; got {variables}")
+        if not (np.isfinite(alpha) and alpha >= 0):
+            raise ValueError(f"'alpha' must be a finite number >= 0; got {alpha!r}")
+        if wheel_constraint not in WHEEL_CONSTRAINTS:
+            raise ValueError(f"'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
+                             f"got {wheel_constraint!r}")
+        self.variables = tuple(variables)
+        self.params = params or QuarterCarParameters.from_table()
+        self.road = road or quarter_car_road()
+        self.alpha = float(alpha)
+        self.wheel_constraint = wheel_constraint
+        self.active = any(v in ("kp", "ki", "kd") for v in variables)
+        default = list(QUARTER_CAR_CONSTRAINTS) if self.active else ["g1", "g2", "g3", "g4", "g5"]
+        self.constraints = list(constraints) if constraints is not None else default
+        unknown = [c for c in self.constraints if c not in QUARTER_CAR_CONSTRAINTS]
+        if unknown:
+            raise ValueError(f"unknown constraint(s) {unknown}; "
+                             f"known: {list(QUARTER_CAR_CONSTRAINTS)}")
+
+    def system(self, X):
+        X = _check_population(X, len(self.variables), self.variables)
+        kw = {v: X[:, k] for k, v in enumerate(self.variables)}
+        if self.active:
+            for g in ("kp", "ki", "kd"):
+                kw.setdefault(g, 0.0)
+        return quarter_car(self.params, **kw), kw
+
+    def evaluate(self, X) -> Evaluation:
+        system, kw = self.system(X)
+        outputs = ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "zu", "force_qc"]
+        if self.wheel_constraint == "road":
+            outputs[4] = "tyre_deflection_qc"
+        s = simulate_peaks(system, self.road, outputs)
+        peak, rms = s.peak, s.rms
+        freq = quarter_car_frequencies(self.params, kw.get("ks"), kw.get("cs"))
+        fd = np.broadcast_to(freq["damped_frequency"], (system.n_designs,))
+        L = LIMITS
+        g = {
+            "g1": rms[:, 0] - L["rms_acc"],
+            "g2": peak[:, 2] - L["travel"],
+            "g3": peak[:, 0] - L["peak_acc"],
+            "g4": peak[:, 3] - L["tyre"],
+            "g5": (peak[:, 4] - L["wheel"]) if self.wheel_constraint != "off"
+            else np.full(system.n_designs, -L["wheel"]),
+            "g6": _window(fd, L["freq_low"], L["freq_high"]),
+            "g7": peak[:, 1] - L["jerk"],
+            "g8": peak[:, 5] - L["force_qc"],
+        }
+        return _combine(rms[:, 0], g, self.constraints, self.alpha, s.stable,
+                        self.road.settings.horizon if self.road.settings else np.nan)
+
+
+class FullCarCB(_Objective):
+    """GA-CB cost of the full car (section 4.3): Ksf, Ksr, Csf, Csr and/or the 12 PID gains.
+
+    ``variables`` default: the four springs/dampers then the gains in Table 4's order
+    (kp_fl, ki_fl, kd_fl, kp_fr, ...). Without gains it is the passive full-car stage.
+    All of g1-g24 apply (the force constraints are zero for a passive design).
+    """
+
+    def __init__(self, variables=None, params=None, road: RoadInput | None = None,
+                 alpha: float = 1e4, wheel_constraint: str = "printed", constraints=None):
+        variables = tuple(variables or ("ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES))
+        allowed = ("ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES)
+        bad = [v for v in variables if v not in allowed]
+        if bad or len(set(variables)) != len(variables):
+            raise ValueError(f"variables must be distinct names from {allowed}; got {bad}")
+        if not (np.isfinite(alpha) and alpha >= 0):
+            raise ValueError(f"'alpha' must be a finite number >= 0; got {alpha!r}")
+        if wheel_constraint not in WHEEL_CONSTRAINTS:
+            raise ValueError(f"'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
+                             f"got {wheel_constraint!r}")
+        self.variables = variables
+        self.params = params or FullCarParameters.from_table()
+        self.road = road or full_car_road(wheelbase=self.params.wheelbase)
+        self.alpha = float(alpha)
+        self.wheel_constraint = wheel_constraint
+        self.active = any(v in FULL_CAR_GAIN_NAMES for v in variables)
+        self.constraints = list(constraints) if constraints is not None else list(
+            FULL_CAR_CONSTRAINTS)
+        unknown = [c for c in self.constraints if c not in FULL_CAR_CONSTRAINTS]
+        if unknown:
+            raise ValueError(f"unknown constraint(s) {unknown}")
+
+    def system(self, X):
+        X = _check_population(X, len(self.variables), self.variables)
+        n = X.shape[0]
+        kw = {v: X[:, k] for k, v in enumerate(self.variables) if v in ("ksf", "ksr", "csf", "csr")}
+        if self.active:
+            for g in ("kp", "ki", "kd"):
+                arr = np.zeros((n, 4))
+                for ci, c in enumerate(FULL_CAR_CORNERS):
+                    name = f"{g}_{c}"
+                    if name in self.variables:
+                        arr[:, ci] = X[:, self.variables.index(name)]
+                kw[g] = arr
+        return full_car(self.params, **kw), kw
+
+    def evaluate(self, X) -> Evaluation:
+        system, kw = self.system(X)
+        c4 = FULL_CAR_CORNERS
+        wheel = "tyre_deflection" if self.wheel_constraint == "road" else "zu"
+        outputs = (["z_acc", "z_jerk"] + [f"travel_{c}" for c in c4]
+                   + [f"tyre_deflection_{c}" for c in c4] + [f"{wheel}_{c}" for c in c4]
+                   + [f"force_{c}" for c in c4])
+        s = simulate_peaks(system, self.road, outputs)
+        peak, rms = s.peak, s.rms
+        n = system.n_designs
+        fr = full_car_frequencies(self.params, kw.get("ksf"), kw.get("ksr"), kw.get("csf"),
+                                  kw.get("csr"))
+        fr = {k: np.broadcast_to(v, (n,)) for k, v in fr.items()}
+        L = LIMITS
+        lo, hi = L["freq_low"], L["freq_high"]
+        g = {"g1": rms[:, 0] - L["rms_acc"]}
+        for i in range(4):
+            g[f"g{2 + i}"] = peak[:, 2 + i] - L["travel"]
+            g[f"g{7 + i}"] = peak[:, 6 + i] - L["tyre"]
+            g[f"g{11 + i}"] = (peak[:, 10 + i] - L["wheel"] if self.wheel_constraint != "off"
+                               else np.full(n, -L["wheel"]))
+            limit = L["force_front"] if i < 2 else L["force_rear"]
+            g[f"g{21 + i}"] = peak[:, 14 + i] - limit
+        g["g6"] = peak[:, 0] - L["peak_acc"]
+        g["g15"] = _window(fr["front_damped_frequency"], lo, hi)
+        g["g16"] = _window(fr["rear_damped_frequency"], lo, hi)
+        g["g17"] = peak[:, 1] - L["jerk"]
+        g["g18"] = np.maximum(0.0, fr["rear_damped_frequency"] - fr["front_damped_frequency"])
+        g["g19"] = _window(fr["pitch_damped_frequency"], lo, hi)
+        g["g20"] = _window(fr["roll_damped_frequency"], lo, hi)
+        return _combine(rms[:, 0], g, self.constraints, self.alpha, s.stable,
+                        self.road.settings.horizon if self.road.settings else np.nan)
+
+
+def _combine(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
+    G = np.stack([g[k] for k in names], axis=1)
+    J = f + alpha * np.maximum(G, 0.0).sum(axis=1)
+    J = np.where(stable & np.isfinite(J), J, UNSTABLE_COST)
+    f = np.where(stable, f, UNSTABLE_COST)
+    G = np.where(stable[:, None], G, UNSTABLE_COST)
+    return Evaluation(J, f, G, list(names), stable, horizon)
+
+
+# ---------------------------------------------------------------------------------------------
+# GA-LQR
+
+QUARTER_CAR_LQR_WEIGHTS = {"zs_acc": 1 / 0.315 ** 2, "travel_qc": 1 / 0.127 ** 2,
+                           "tyre_deflection_qc": 1 / 0.0508 ** 2, "force_qc": 1 / 400.0 ** 2}
+
+
+def full_car_lqr_weights() -> dict[str, float]:
+    w = {"z_acc": 1 / 0.315 ** 2}
+    for c in FULL_CAR_CORNERS:
+        w[f"travel_{c}"] = 1 / 0.127 ** 2
+        w[f"tyre_deflection_{c}"] = 1 / 0.0508 ** 2
+        w[f"force_{c}"] = 1 / (1000.0 if c[0] == "f" else 1500.0) ** 2
+    return w
+
+
+class _LQR(_Objective):
+    def _init(self, weights, road):
+        for name, q in weights.items():
+            if not (np.isfinite(q) and q >= 0):
+                raise ValueError(f"LQR weight for {name!r} must be a finite number >= 0; "
+                                 f"got {q!r}")
+        self.weights = dict(weights)
+        self.road = road
+
+    def evaluate(self, X) -> Evaluation:
+        system = self.system(X)
+        names = list(self.weights)
+        s = simulate_peaks(system, self.road, names)
+        q = np.array([self.weights[k] for k in names])
+        T = self.road.t.size
+        # J = 1/2 sum_k dt * sum_i q_i y_i[k]^2  (rectangle rule on the samples)
+        parts = 0.5 * self.road.dt * T * s.rms ** 2 * q
+        J = parts.sum(axis=1)
+        J = np.where(s.stable & np.isfinite(J), J, UNSTABLE_COST)
+        parts = np.where(s.stable[:, None], parts, UNSTABLE_COST)
+        return Evaluation(J, J, parts, [f"J[{k}]" for k in names], s.stable,
+                          self.road.settings.horizon if self.road.settings else np.nan)
+
+
+class QuarterCarLQR(_LQR):
+    """GA-LQR cost of the quarter car over the PID gains (kp, ki, kd), Table 2 springs."""
+
+    variables = ("kp", "ki", "kd")
+
+    def __init__(self, params=None, road=None, weights=None):
+        self.params = params or QuarterCarParameters.from_table()
+        unknown = set(weights or {}) - set(QUARTER_CAR_LQR_WEIGHTS)
+        if unknown:
+            raise ValueError(f"unknown LQR weight(s) {sorted(unknown)}; "
+                             f"allowed: {list(QUARTER_CAR_LQR_WEIGHTS)}")
+        self._init({**QUARTER_CAR_LQR_WEIGHTS, **(weights or {})}, road or quarter_car_road())
+
+    def system(self, X):
+        X = _check_population(X, 3, self.variables)
+        return quarter_car(self.params, kp=X[:, 0], ki=X[:, 1], kd=X[:, 2])
+
+
+class FullCarLQR(_LQR):
+    """GA-LQR cost of the full car over the 12 PID gains (Table 4 order), Table 2 springs."""
+
+    variables = tuple(FULL_CAR_GAIN_NAMES)
+
+    def __init__(self, params=None, road=None, weights=None):
+        self.params = params or FullCarParameters.from_table()
+        default = full_car_lqr_weights()
+        unknown = set(weights or {}) - set(default)
+        if unknown:
+            raise ValueError(f"unknown LQR weight(s) {sorted(unknown)}; allowed: {list(default)}")
+        self._init({**default, **(weights or {})},
+                   road or full_car_road(wheelbase=self.params.wheelbase))
+
+    def system(self, X):
+        X = _check_population(X, 12, self.variables)
+        g = X.reshape(-1, 4, 3)
+        return full_car(self.params, kp=g[:, :, 0], ki=g[:, :, 1], kd=g[:, :, 2])
+
+
+# ---------------------------------------------------------------------------------------------
+# the paper's published designs (Tables 3-5), data/paper/published_designs.json
+
+def published_designs() -> dict:
+    """The paper's Tables 3-5 and its claims, as printed."""
+    import json
+    from .parameters import DATA_DIR
+
+    with open(DATA_DIR / "paper" / "published_designs.json", encoding="utf-8") as handle:
+        return json.load(handle)
+
+
+def design_vector(objective: _Objective, design: dict, defaults: dict | None = None) -> np.ndarray:
+    """The objective's variable vector from a named design (missing names from ``defaults``)."""
+    values = {**(defaults or {}), **design}
+    missing = [v for v in objective.variables if v not in values]
+    if missing:
+        raise ValueError(f"design lacks {missing} for variables {objective.variables}")
+    return np.array([float(values[v]) for v in objective.variables])

@@ -1,0 +1,184 @@
+"""Road inputs: cosine bump (eq. 2.15), rectangular cleat (eq. 2.14) and the double bump.
+
+Profiles are functions of the distance ``x`` travelled (m). A wheel at constant speed ``v``
+that reaches the start of the road at time ``delay`` sees ``z(t) = profile(v * (t - delay))``.
+On the full car the right wheels are delayed against the left ones (to excite roll) and the
+rear axle sees the front's profile delayed by the wheelbase over the speed, ``(a + b) / v``
+(paper section 5.3, NOTES section 3).
+
+Defaults (NOTES section 3; the paper gives only H = 0.10 m). The paper reports, for its
+CB-optimised quarter car, peak travel near 0.02 m and peak sprung acceleration below 1 m/s^2;
+a 0.1 m bump crossed in 0.5 s gives the Table 2 passive car peak accelerations near 10 m/s^2,
+so the paper's bumps were crossed slowly. We take a 5 m long bump at 2.5 m/s (a 2 s crossing),
+the second bump 2.5 m after the end of the first, the first starting 1.25 m (0.5 s) into the
+road, the right side 0.25 s behind the left, a 10 s horizon and a 2 ms time step. Notebook 01
+shows what these give against the paper's magnitudes; every value is a parameter.
+
+The simulation treats the sampled road as piecewise linear between samples (its velocity is
+piecewise constant), which is what makes the exact discretisation in ``simulation`` exact.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, asdict
+
+import numpy as np
+
+SHAPES = ("cosine", "rectangular")
+
+
+def cosine_bump(x, length: float, height: float):
+    """Eq. (2.15), shifted to start at x = 0: ``H/2 (1 - cos(2 pi x / L))`` on 0 < x < L."""
+    x = np.asarray(x, dtype=float)
+    inside = (x > 0) & (x < length)
+    return np.where(inside, 0.5 * height * (1 - np.cos(2 * np.pi * x / length)), 0.0)
+
+
+def cosine_bump_slope(x, length: float, height: float):
+    """dz/dx of :func:`cosine_bump`."""
+    x = np.asarray(x, dtype=float)
+    inside = (x > 0) & (x < length)
+    return np.where(inside, 0.5 * height * (2 * np.pi / length)
+                    * np.sin(2 * np.pi * x / length), 0.0)
+
+
+def rectangular_cleat(x, length: float, height: float):
+    """Eq. (2.14), shifted to start at x = 0: H on 0 < x < L, else 0 (defined, not used)."""
+    x = np.asarray(x, dtype=float)
+    return np.where((x > 0) & (x < length), float(height), 0.0)
+
+
+@dataclass(frozen=True)
+class RoadSettings:
+    """Double-bump road and time grid. SI units (m, m/s, s)."""
+
+    height: float = 0.10          # bump height H, paper section 5.1
+    length: float = 5.0           # bump length L along the road
+    speed: float = 2.5            # vehicle speed
+    spacing: float = 2.5          # flat road between the end of bump 1 and the start of bump 2
+    start: float = 1.25           # flat road before bump 1
+    left_right_delay: float = 0.25  # right wheels behind the left ones (full car)
+    horizon: float = 10.0         # simulated time
+    dt: float = 0.002             # sample time
+    shape: str = "cosine"         # "cosine" (eq. 2.15) or "rectangular" (eq. 2.14)
+    n_bumps: int = 2
+
+    def __post_init__(self):
+        checks = {
+            "height": (lambda v: v > 0, "> 0 m"),
+            "length": (lambda v: v > 0, "> 0 m"),
+            "speed": (lambda v: v > 0, "> 0 m/s"),
+            "spacing": (lambda v: v >= 0, ">= 0 m"),
+            "start": (lambda v: v >= 0, ">= 0 m"),
+            "left_right_delay": (lambda v: v >= 0, ">= 0 s"),
+            "horizon": (lambda v: v > 0, "> 0 s"),
+            "dt": (lambda v: 0 < v <= 0.05, "in (0, 0.05] s"),
+        }
+        for name, (ok, rule) in checks.items():
+            value = getattr(self, name)
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"road parameter '{name}' must be a number {rule}; "
+                                 f"got {value!r}") from None
+            if not (math.isfinite(number) and ok(number)):
+                raise ValueError(f"road parameter '{name}' must be a finite number {rule}; "
+                                 f"got {value!r}")
+            object.__setattr__(self, name, number)
+        if self.shape not in SHAPES:
+            raise ValueError(f"road parameter 'shape' must be one of {SHAPES}; "
+                             f"got {self.shape!r}")
+        if int(self.n_bumps) != self.n_bumps or not 1 <= self.n_bumps <= 10:
+            raise ValueError(f"road parameter 'n_bumps' must be an integer in [1, 10]; "
+                             f"got {self.n_bumps!r}")
+        n_samples = self.horizon / self.dt
+        if n_samples > 2_000_000:
+            raise ValueError(f"horizon/dt gives {n_samples:.0f} samples; at most 2,000,000 "
+                             "are allowed (raise 'dt' or shorten 'horizon')")
+        if n_samples < 10:
+            raise ValueError(f"horizon/dt gives {n_samples:.0f} samples; at least 10 needed")
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def replace(self, **changes) -> "RoadSettings":
+        unknown = sorted(set(changes) - set(self.as_dict()))
+        if unknown:
+            raise ValueError(f"unknown road parameter(s) {unknown}; "
+                             f"allowed: {sorted(self.as_dict())}")
+        return RoadSettings(**{**self.as_dict(), **changes})
+
+    @property
+    def bump_starts(self) -> np.ndarray:
+        """Distance at which each bump starts (m)."""
+        return self.start + np.arange(int(self.n_bumps)) * (self.length + self.spacing)
+
+    @property
+    def road_length(self) -> float:
+        """Distance to the end of the last bump (m)."""
+        return float(self.bump_starts[-1] + self.length)
+
+    def profile(self, x):
+        """Road height at distance x (m)."""
+        bump = cosine_bump if self.shape == "cosine" else rectangular_cleat
+        x = np.asarray(x, dtype=float)
+        return sum(bump(x - s0, self.length, self.height) for s0 in self.bump_starts)
+
+    def slope(self, x):
+        """dz/dx (the cleat has no finite slope: zero away from its edges)."""
+        x = np.asarray(x, dtype=float)
+        if self.shape != "cosine":
+            return np.zeros_like(x)
+        return sum(cosine_bump_slope(x - s0, self.length, self.height)
+                   for s0 in self.bump_starts)
+
+    def time(self) -> np.ndarray:
+        n = int(round(self.horizon / self.dt)) + 1
+        return np.arange(n) * self.dt
+
+
+@dataclass
+class RoadInput:
+    """Sampled road under each wheel: ``t`` (T,), ``z`` and ``z_dot`` (n_wheels, T)."""
+
+    t: np.ndarray
+    z: np.ndarray
+    z_dot: np.ndarray
+    wheels: tuple[str, ...]
+    delays: np.ndarray
+    end_of_input: float           # time the last wheel leaves the last bump (s)
+    settings: RoadSettings | None = None
+
+    @property
+    def dt(self) -> float:
+        return float(self.t[1] - self.t[0])
+
+
+def _wheel_road(settings: RoadSettings, delays, wheels) -> RoadInput:
+    t = settings.time()
+    delays = np.asarray(delays, dtype=float)
+    x = settings.speed * (t[None, :] - delays[:, None])
+    z = settings.profile(x)
+    z_dot = settings.speed * settings.slope(x)
+    end = float(delays.max() + settings.road_length / settings.speed)
+    return RoadInput(t, z, z_dot, tuple(wheels), delays, end, settings)
+
+
+def quarter_car_road(settings: RoadSettings | None = None, **changes) -> RoadInput:
+    """Double bump under the single wheel of the quarter car."""
+    s = (settings or RoadSettings()).replace(**changes) if changes else (settings or RoadSettings())
+    return _wheel_road(s, [0.0], ("qc",))
+
+
+def full_car_road(settings: RoadSettings | None = None, wheelbase: float = 3.1,
+                  **changes) -> RoadInput:
+    """Double bump under the four wheels (fl, fr, rl, rr) with left/right and rear delays.
+
+    fl: 0; fr: left_right_delay; rl: wheelbase / speed; rr: both. ``wheelbase`` is a + b.
+    """
+    s = (settings or RoadSettings()).replace(**changes) if changes else (settings or RoadSettings())
+    if not (math.isfinite(wheelbase) and wheelbase > 0):
+        raise ValueError(f"'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
+    rear = wheelbase / s.speed
+    lr = s.left_right_delay
+    return _wheel_road(s, [0.0, lr, rear, rear + lr], ("fl", "fr", "rl", "rr"))

@@ -1,0 +1,271 @@
+"""Exact, batched time simulation of the (closed-loop) models over a sampled road.
+
+Method. The road velocity is held constant between samples (the road displacement, a state,
+is then exactly piecewise linear), so the zero-order-hold discretisation
+``x[k+1] = Ad x[k] + Bd u[k]``, ``Ad = expm(A dt)``, ``Bd = int_0^dt expm(A s) ds B``, is exact
+at the samples. Both are read off one matrix exponential of ``[[A, B], [0, 0]] dt``, computed for
+all designs at once.
+
+Speed. A plain loop over time would cost one small matrix product per sample. Instead the
+samples are grouped in blocks of ``m``: the states at block starts follow
+``x[(c+1)m] = Ad^m x[cm] + sum_j Ad^(m-1-j) Bd u[cm+j]`` (one Python step per block), and the
+outputs inside every block come from two large matrix products, the free part
+``C Ad^i x[cm]`` and the forced part, a block-Toeplitz matrix of the Markov parameters
+``C Ad^l Bd`` times the inputs, which are shared by all designs; both are one matrix product per
+design. The result is the same recurrence, evaluated in a different order.
+
+Unstable designs (an eigenvalue of the closed loop with real part >= 0) are detected before
+simulating; their signals are not computed (left at zero) and ``SimulationResult.stable`` is
+False for them, so no overflow or NaN ever appears.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .models import LinearSystem
+from .roads import RoadInput
+
+
+class UnstableDesignError(ValueError):
+    """A single design whose closed loop has an eigenvalue with non-negative real part."""
+
+
+@dataclass
+class SimulationResult:
+    """Signals of N designs: ``signals[i, k, :]`` is output ``names[k]`` of design i over ``t``."""
+
+    t: np.ndarray
+    names: list[str]
+    signals: np.ndarray
+    stable: np.ndarray
+    road: RoadInput
+    system: LinearSystem
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Output ``name`` for all designs, shape (N, T)."""
+        try:
+            return self.signals[:, self.names.index(name), :]
+        except ValueError:
+            raise KeyError(f"output {name!r} was not simulated; simulated: {self.names}") from None
+
+    @property
+    def n_designs(self) -> int:
+        return self.signals.shape[0]
+
+    def frame(self, i: int = 0):
+        """Design ``i`` as a pandas DataFrame: a column ``t`` then one column per output."""
+        import pandas as pd
+
+        data = {"t": self.t}
+        data.update({name: self.signals[i, k] for k, name in enumerate(self.names)})
+        return pd.DataFrame(data)
+
+
+def discretise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold (Ad, Bd) of stacked (N, n, n), (N, n, m) systems, one ``expm`` call."""
+    N, n, _ = A.shape
+    m = B.shape[2]
+    M = np.zeros((N, n + m, n + m))
+    M[:, :n, :n] = A * dt
+    M[:, :n, n:] = B * dt
+    E = scipy.linalg.expm(M)
+    return E[:, :n, :n], E[:, :n, n:]
+
+
+def choose_block(n_outputs: int, n_inputs: int) -> int:
+    """Block length: the forced part costs ~ p*m*block per sample, the Python steps ~ 1/block.
+
+    Tuned on this project's 2-core machine (16 for the quarter car, 8 for the full car).
+    """
+    return 16 if n_outputs * max(n_inputs, 1) <= 32 else 8
+
+
+def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
+    """Outputs ``y[k] = C x[k] + D u[k]`` of ``x[k+1] = Ad x[k] + Bd u[k]``, k = 0..T-1.
+
+    Ad (N, n, n), Bd (N, n, m), C (N, p, n), D (N, p, m), U (T, m) shared by all designs,
+    x0 (N, n). Evaluated block-wise (see the module docstring). For each design ``d`` in turn
+    ``consumer(d, Y)`` receives its outputs as an array (p, block, n_blocks): sample
+    ``c * block + i`` is ``Y[:, i, c]``; samples from T on (padding of the last block) are zero.
+    """
+    N, n, _ = Ad.shape
+    T, m = U.shape
+    p = C.shape[1]
+    mb = block or choose_block(p, m)
+    nb = -(-T // mb)
+    Up = np.zeros((nb * mb, m))
+    Up[:T] = U
+    U_blocks = Up.reshape(nb, mb * m).T                     # column c: inputs of block c
+    active = np.flatnonzero(np.any(U_blocks != 0, axis=0)) if m else np.array([], int)
+    U_active = U_blocks[:, active]
+
+    powers = np.empty((N, mb + 1, n, n))                    # Ad^i, i = 0..mb
+    powers[:, 0] = np.eye(n)
+    for i in range(1, mb + 1):
+        powers[:, i] = Ad @ powers[:, i - 1]
+    # free response inside a block, rows ordered (output, i): C Ad^i
+    free_maps = np.ascontiguousarray(
+        (C[:, None] @ powers[:, :mb]).transpose(0, 2, 1, 3).reshape(N, p * mb, n))
+
+    # one matrix per design maps [block-start state; block inputs] to the block's outputs
+    block_maps = np.zeros((N, p * mb, n + mb * m))
+    block_maps[:, :, :n] = free_maps
+    forced_next = np.zeros((nb, N, n))
+    if active.size:
+        powers_b = powers[:, :mb] @ Bd[:, None]             # Ad^l Bd, (N, mb, n, m)
+        # state at the next block start: sum_j Ad^(mb-1-j) Bd u[j]
+        to_next = powers_b[:, ::-1].transpose(0, 2, 1, 3).reshape(N * n, mb * m)
+        forced_next[active] = (to_next @ U_active).reshape(N, n, -1).transpose(2, 0, 1)
+        # outputs inside a block: D u[i] + sum_{j<i} C Ad^(i-1-j) Bd u[j]
+        markov = C[:, None] @ powers_b[:, : mb - 1]         # (N, mb-1, p, m)
+        toeplitz = np.zeros((N, p, mb, mb, m))
+        diag = np.arange(mb)
+        toeplitz[:, :, diag, diag, :] = D[:, :, None, :]
+        ii, jj = np.tril_indices(mb, -1)
+        toeplitz[:, :, ii, jj, :] = markov[:, ii - jj - 1].transpose(0, 2, 1, 3)
+        block_maps[:, :, n:] = toeplitz.reshape(N, p * mb, mb * m)
+
+    step = powers[:, mb]
+    starts = np.empty((nb, N, n))                           # state at each block start
+    x = np.array(x0, dtype=float)
+    for c in range(nb):
+        starts[c] = x
+        x = np.einsum("nij,nj->ni", step, x)
+        x += forced_next[c]
+
+    pad = nb * mb - T
+    operand = np.empty((n + mb * m, nb))
+    operand[n:] = U_blocks
+    for d in range(N):
+        operand[:n] = starts[:, d, :].T
+        Y = (block_maps[d] @ operand).reshape(p, mb, nb)
+        if pad:
+            Y[:, mb - pad:, nb - 1] = 0.0
+        consumer(d, Y)
+
+
+def _store_into(out: np.ndarray, T: int):
+    def consumer(d, Y):
+        out[d] = Y.transpose(0, 2, 1).reshape(Y.shape[0], -1)[:, :T]
+    return consumer
+
+
+def _reduce_into(peak: np.ndarray, sumsq: np.ndarray):
+    def consumer(d, Y):
+        flat = Y.reshape(Y.shape[0], -1)
+        peak[d] = np.maximum(flat.max(axis=1), -flat.min(axis=1))
+        sumsq[d] = np.einsum("pt,pt->p", flat, flat)
+    return consumer
+
+
+def road_inputs(system: LinearSystem, road: RoadInput, force=None) -> np.ndarray:
+    """Input samples (T, m): road velocity per wheel (slope of each segment), then force."""
+    n_c = len(system.corners)
+    if tuple(road.wheels) != tuple(system.corners):
+        raise ValueError(f"road wheels {road.wheels} do not match the model's corners "
+                         f"{system.corners}; use quarter_car_road for the quarter car and "
+                         "full_car_road for the full car")
+    T = road.t.size
+    U = np.zeros((T, 2 * n_c))
+    U[:-1, :n_c] = (np.diff(road.z, axis=1) / road.dt).T
+    if force is not None:
+        f = np.asarray(force, dtype=float)
+        if f.ndim == 1:
+            f = f[None, :]
+        if f.shape != (n_c, T):
+            raise ValueError(f"'force' must have shape ({n_c}, {T}) (corner, time); "
+                             f"got {f.shape}")
+        if not np.all(np.isfinite(f)):
+            raise ValueError("'force' must be finite")
+        U[:, n_c:] = f.T
+    return U
+
+
+def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None,
+             block: int | None = None) -> SimulationResult:
+    """Simulate every design of ``system`` over ``road``; vectorised across designs.
+
+    ``outputs``: names to compute (default: all of ``system.outputs``). ``force``: optional
+    open-loop actuator force per corner, shape (corners, T), held between samples.
+    The car starts at rest in static equilibrium on a road at height 0.
+    """
+    names = list(system.outputs) if outputs is None else list(outputs)
+    U = road_inputs(system, road, force)
+    if np.any(road.z[:, 0] != 0):
+        raise ValueError("the road must start at height 0 under every wheel "
+                         "(the car starts at rest in static equilibrium)")
+    stable = system.stable()
+    N = system.n_designs
+    signals = np.zeros((N, len(names), road.t.size))
+    idx = np.flatnonzero(stable)
+    if idx.size:
+        used = np.flatnonzero(np.any(U != 0, axis=0))       # drop inputs that stay zero
+        C, D = system.output_matrices(names)
+        Ad, Bd = discretise(system.A[idx], system.B[idx][:, :, used], road.dt)
+        x0 = np.zeros((idx.size, system.n_states))
+        kept = np.empty((idx.size, len(names), road.t.size))
+        propagate(Ad, Bd, C[idx], D[idx][:, :, used], U[:, used], x0,
+                  _store_into(kept, road.t.size), block)
+        signals[idx] = kept
+    return SimulationResult(road.t, names, signals, stable, road, system)
+
+
+@dataclass
+class PeakSummary:
+    """Per design and output: peak of |y| and RMS of y over the samples (N, p)."""
+
+    names: list[str]
+    peak: np.ndarray
+    rms: np.ndarray
+    stable: np.ndarray
+
+    def __getitem__(self, name):
+        k = self.names.index(name)
+        return self.peak[:, k], self.rms[:, k]
+
+
+def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | None = None
+                   ) -> PeakSummary:
+    """Peak |y| and RMS of the named outputs for every design, without keeping the signals.
+
+    The same exact simulation as :func:`simulate`, reduced on the fly (the fast path used by
+    the GA objectives). Unstable designs get peak and RMS = +inf.
+    """
+    names = list(outputs)
+    U = road_inputs(system, road)
+    stable = system.stable()
+    N, p, T = system.n_designs, len(names), road.t.size
+    peak = np.full((N, p), np.inf)
+    rms = np.full((N, p), np.inf)
+    idx = np.flatnonzero(stable)
+    if idx.size:
+        used = np.flatnonzero(np.any(U != 0, axis=0))
+        C, D = system.output_matrices(names)
+        Ad, Bd = discretise(system.A[idx], system.B[idx][:, :, used], road.dt)
+        pk = np.empty((idx.size, p))
+        ss = np.empty((idx.size, p))
+        propagate(Ad, Bd, C[idx], D[idx][:, :, used], U[:, used],
+                  np.zeros((idx.size, system.n_states)), _reduce_into(pk, ss), block)
+        peak[idx] = pk
+        rms[idx] = np.sqrt(ss / T)
+    return PeakSummary(names, peak, rms, stable)
+
+
+def simulate_frame(system: LinearSystem, road: RoadInput, force=None):
+    """One design as a DataFrame: time, road per wheel, every state and derived signal.
+
+    Raises :class:`UnstableDesignError` (with the offending eigenvalue) for an unstable design.
+    """
+    if system.n_designs != 1:
+        raise ValueError(f"simulate_frame takes one design; got {system.n_designs} "
+                         "(use simulate(...) for a population, or system.design(i))")
+    if not system.stable()[0]:
+        eig = system.eigenvalues()[0]
+        worst = eig[np.argmax(eig.real)]
+        raise UnstableDesignError(
+            f"the closed loop is unstable: eigenvalue {worst:.4g} has real part >= 0 "
+            f"(design {({k: v[0].tolist() for k, v in system.designs.items()})})")
+    return simulate(system, road, force=force).frame(0)
