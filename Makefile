@@ -1,0 +1,63 @@
+# Quarter- and full-car suspension study. GNU make; needs only python3.11 + pip.
+# `make study` / `make test` create .venv on first use.
+
+PYTHON ?= python3
+VENV   := .venv
+VPY    := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+# Headless matplotlib for the runner and the tests. (Notebook kernels started by
+# the study runner draw with the inline backend, so figures still land in the
+# executed notebooks and the HTML reports.)
+HEADLESS := MPLBACKEND=Agg
+
+.DEFAULT_GOAL := help
+.PHONY: help venv test study lab bench references strip clean distclean
+
+help:
+	@echo "make study       run every notebook -> output/index.html"
+	@echo "make test        run the test suite"
+	@echo "make lab         JupyterLab in notebooks/"
+	@echo "make bench       run bench/run_benchmarks.py"
+	@echo "make references  rerun at default parameters and refresh data/reference/ and figures/"
+	@echo "make strip       strip outputs and metadata from notebooks/*.ipynb"
+	@echo "make clean       remove output/ and caches (keeps .venv)"
+	@echo "make distclean   clean, and remove .venv"
+
+venv: $(STAMP)
+
+# Re-installs only when requirements.txt or pyproject.toml change. Everything
+# goes into .venv; nothing is registered globally. ipykernel's wheel puts the
+# `python3` kernelspec into .venv/share/jupyter, and Jupyter prefers it inside
+# a venv, so notebooks run by this venv's python (tests check it).
+$(STAMP): requirements.txt pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "Python >= 3.11 needed, $(PYTHON) is " + sys.version.split()[0])'
+	test -x $(VPY) || $(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet -r requirements.txt
+	$(VPY) -m pip install --quiet --no-deps -e .
+	touch $@
+
+test: venv
+	$(HEADLESS) $(VPY) -m pytest -ra
+
+study: venv
+	$(HEADLESS) $(VPY) -m suspension_helpers.study
+
+references: venv
+	$(HEADLESS) $(VPY) -m suspension_helpers.study --update-references
+
+lab: venv
+	cd notebooks && ../$(VENV)/bin/jupyter lab
+
+bench: venv
+	$(VPY) bench/run_benchmarks.py
+
+strip: venv
+	$(VPY) tools/strip_notebooks.py
+
+clean:
+	rm -rf output .pytest_cache build *.egg-info suspension_helpers/*.egg-info
+	find . -path ./$(VENV) -prune -o \( -name __pycache__ -o -name .ipynb_checkpoints \) -type d -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,264 @@
+"""Small helpers shared by the study notebooks, the study runner and the tools.
+
+Conventions (see README.md):
+
+* every notebook has exactly one code cell tagged ``parameters`` holding only
+  ``name = <literal>`` assignments, among them ``output_dir = "."``; the study
+  runner always overrides ``output_dir`` with the notebook's own folder under
+  ``output/``;
+* a notebook writes its figures with :func:`save_figure` and its results with
+  :func:`write_results` into ``output_dir``; ``results.json`` holds at least
+  ``{"notebook": name, "headline": {label: value, ...}}``.
+
+This module imports only the standard library at import time (numpy and
+nbformat are imported where needed) so the notebooks and tools load it fast.
+"""
+
+from __future__ import annotations
+
+import ast
+import datetime as _dt
+import json
+import math
+import os
+import platform
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+PARAMETERS_TAG = "parameters"
+RESULTS_FILE = "results.json"
+FIGURE_DPI = 100
+
+# Notebook-level metadata kept by strip_outputs(); everything else is dropped.
+KEPT_KERNELSPEC_KEYS = ("display_name", "language", "name")
+# Cell-level metadata kept by strip_outputs().
+KEPT_CELL_METADATA = ("tags",)
+# Cells papermill inserts into executed copies; strip_outputs() removes them.
+PAPERMILL_TAGS = frozenset({"injected-parameters", "papermill-error-cell-tag"})
+
+
+# --------------------------------------------------------------------------
+# parameters cell
+# --------------------------------------------------------------------------
+def _read_notebook(notebook):
+    """Return a NotebookNode for a path or a NotebookNode."""
+    if isinstance(notebook, (str, os.PathLike)):
+        import nbformat
+
+        return nbformat.read(os.fspath(notebook), as_version=4)
+    return notebook
+
+
+def parameters_cells(notebook) -> list:
+    """All cells tagged ``parameters`` (there should be exactly one)."""
+    nb = _read_notebook(notebook)
+    return [
+        cell
+        for cell in nb.cells
+        if PARAMETERS_TAG in cell.get("metadata", {}).get("tags", [])
+    ]
+
+
+def _assignments(source: str) -> list[tuple[str, ast.expr]]:
+    """(name, value node) for each top-level assignment in *source*."""
+    tree = ast.parse(source)
+    found: list[tuple[str, ast.expr]] = []
+    for node in tree.body:
+        if isinstance(node, ast.Assign):
+            for target in node.targets:
+                if isinstance(target, ast.Name):
+                    found.append((target.id, node.value))
+                elif isinstance(target, (ast.Tuple, ast.List)):
+                    for elt in target.elts:
+                        if isinstance(elt, ast.Name):
+                            found.append((elt.id, None))
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            if node.value is not None:
+                found.append((node.target.id, node.value))
+    return found
+
+
+def parameter_names(notebook_path) -> list[str]:
+    """Names assigned in the notebook's ``parameters``-tagged cell, in order.
+
+    *notebook_path* may also be an already-read NotebookNode. A notebook
+    without a parameters cell has no parameters (empty list).
+    """
+    names: list[str] = []
+    for cell in parameters_cells(notebook_path):
+        for name, _ in _assignments(cell.source):
+            if name not in names:
+                names.append(name)
+    return names
+
+
+def parameter_defaults(notebook_path) -> dict[str, Any]:
+    """``{name: default}`` from the parameters cell (values must be literals)."""
+    defaults: dict[str, Any] = {}
+    for cell in parameters_cells(notebook_path):
+        for name, value in _assignments(cell.source):
+            defaults[name] = ast.literal_eval(value) if value is not None else None
+    return defaults
+
+
+# --------------------------------------------------------------------------
+# results.json
+# --------------------------------------------------------------------------
+def to_jsonable(value: Any) -> Any:
+    """Convert numpy scalars/arrays, tuples, paths ... into plain JSON types.
+
+    Floats are kept as Python floats, which ``json`` writes with ``repr`` —
+    the shortest text that reads back to the identical double.
+    """
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, int):
+        return int(value)
+    if isinstance(value, float):
+        return float(value)
+    if isinstance(value, Mapping):
+        return {_json_key(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, (set, frozenset)):
+        return [to_jsonable(v) for v in sorted(value)]
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    numpy = sys.modules.get("numpy")
+    if numpy is not None:
+        if isinstance(value, numpy.ndarray):
+            return to_jsonable(value.tolist())
+        if isinstance(value, numpy.generic):  # np.float64, np.int32, np.bool_, ...
+            return to_jsonable(value.item())
+    if isinstance(value, (_dt.datetime, _dt.date)):
+        return value.isoformat()
+    # pandas Series/DataFrame and similar
+    if hasattr(value, "to_dict") and callable(value.to_dict):
+        return to_jsonable(value.to_dict())
+    raise TypeError(f"cannot store {type(value).__name__} in results.json: {value!r}")
+
+
+def _json_key(key: Any) -> str:
+    key = to_jsonable(key)
+    return key if isinstance(key, str) else json.dumps(key)
+
+
+def run_metadata() -> dict[str, Any]:
+    """Where and when a result was produced (stored under ``"run"``)."""
+    meta: dict[str, Any] = {
+        "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+    }
+    try:
+        import numpy
+
+        meta["numpy"] = numpy.__version__
+    except ImportError:  # pragma: no cover - numpy is in requirements.txt
+        meta["numpy"] = None
+    for module in ("scipy", "pandas", "matplotlib"):
+        if module in sys.modules:
+            meta[module] = getattr(sys.modules[module], "__version__", None)
+    return meta
+
+
+def write_results(output_dir, notebook: str, results: Mapping[str, Any]) -> Path:
+    """Write ``output_dir/results.json`` for *notebook* and return its path.
+
+    *results* must contain ``"headline"``: a mapping ``label -> value`` with
+    the few numbers shown on the study's index page. Everything else in
+    *results* is stored as well. ``"notebook"`` and ``"run"`` (versions and a
+    UTC timestamp) are added here.
+    """
+    if "headline" not in results or not isinstance(results["headline"], Mapping):
+        raise ValueError('results must contain "headline": {label: value, ...}')
+    content: dict[str, Any] = {"notebook": notebook}
+    content.update(to_jsonable({k: v for k, v in results.items() if k not in ("notebook", "run")}))
+    content["run"] = run_metadata()
+    _check_finite(content["headline"], "headline")
+    out = Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / RESULTS_FILE
+    text = json.dumps(content, indent=2, ensure_ascii=False) + "\n"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _check_finite(value: Any, where: str) -> None:
+    """NaN/inf would make non-standard JSON; refuse them in the headline."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{where} is {value!r}; headline values must be finite")
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _check_finite(v, f"{where}[{k!r}]")
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _check_finite(v, f"{where}[{i}]")
+
+
+def read_results(output_dir) -> dict[str, Any] | None:
+    """``output_dir/results.json`` as a dict, or None if it is missing."""
+    path = Path(output_dir) / RESULTS_FILE
+    if not path.is_file():
+        return None
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+# --------------------------------------------------------------------------
+# figures
+# --------------------------------------------------------------------------
+def save_figure(fig, output_dir, name: str) -> Path:
+    """Save *fig* as ``output_dir/<name>.png`` and return the path.
+
+    Fixed dpi and no "Software" tag, so the same figure gives the same bytes
+    with the pinned matplotlib (matplotlib writes no date into PNGs).
+    """
+    out = Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = name[:-4] if name.lower().endswith(".png") else name
+    if not stem or os.sep in stem or (os.altsep and os.altsep in stem):
+        raise ValueError(f"figure name must be a plain file name, got {name!r}")
+    path = out / f"{stem}.png"
+    fig.savefig(path, dpi=FIGURE_DPI, format="png", metadata={"Software": None})
+    return path
+
+
+# --------------------------------------------------------------------------
+# stripping outputs
+# --------------------------------------------------------------------------
+def strip_outputs(nb):
+    """Strip *nb* (a NotebookNode) in place and return it.
+
+    Removes outputs and execution counts, all cell metadata but ``tags``, and
+    all notebook metadata but ``kernelspec`` and ``language_info.name``. Cells
+    that papermill added to an executed copy (injected parameters, error
+    banners) are dropped, so an executed notebook strips back to its source.
+    """
+    nb.cells = [
+        cell
+        for cell in nb.cells
+        if not PAPERMILL_TAGS.intersection(cell.get("metadata", {}).get("tags", []))
+    ]
+    for cell in nb.cells:
+        if cell.get("cell_type") == "code":
+            cell["outputs"] = []
+            cell["execution_count"] = None
+        metadata = cell.get("metadata", {})
+        kept = {k: metadata[k] for k in KEPT_CELL_METADATA if metadata.get(k)}
+        metadata.clear()
+        metadata.update(kept)
+        cell["metadata"] = metadata
+    meta = nb.get("metadata", {})
+    kept_nb: dict[str, Any] = {}
+    if "kernelspec" in meta:
+        kept_nb["kernelspec"] = {
+            k: meta["kernelspec"][k] for k in KEPT_KERNELSPEC_KEYS if k in meta["kernelspec"]
+        }
+    name = meta.get("language_info", {}).get("name")
+    if name:
+        kept_nb["language_info"] = {"name": name}
+    meta.clear()
+    meta.update(kept_nb)
+    nb["metadata"] = meta
+    return nb

@@ -1,0 +1,752 @@
+"""Run the study: execute the numbered notebooks and collect their reports.
+
+    python -m suspension_helpers.study [-n NOTEBOOK ...] [-p NAME VALUE ...]
+        [-f params.yaml] [-o OUTPUT_DIR] [--update-references] [--no-html] [-q]
+
+Each ``notebooks/NN_name.ipynb`` is executed with papermill into
+``OUTPUT_DIR/<name>/<name>.ipynb`` (``output_dir`` is always passed as that
+folder's absolute path), then rendered to ``<name>.html`` (full) and
+``<name>_review.html`` (no code cells). ``OUTPUT_DIR/index.html`` links them
+all with each notebook's status, run time and headline results (read from
+``OUTPUT_DIR/<name>/results.json``). A failing notebook is reported and the
+others still run; the exit status is non-zero if any failed.
+
+Parameter values (``-p`` and the YAML file) are YAML scalars: ``-p seed 7`` is
+an int, ``-p alpha 1e4`` a float, ``-p method lqr`` a string. A YAML file
+holds overrides for all notebooks, plus optional sections keyed by notebook
+name::
+
+    seed: 7
+    03_ga_cb_quarter_car:
+      population_size: 50
+
+Precedence: file (all notebooks) < file (notebook section) < ``-p``.
+A parameter is passed only to the notebooks whose ``parameters`` cell
+defines it; one that no selected notebook defines is an error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime as _dt
+import filecmp
+from html import escape
+import json
+import os
+import re
+import shutil
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+import yaml
+
+from suspension_helpers.notebook_tools import RESULTS_FILE, parameter_names
+
+NOTEBOOK_PATTERN = re.compile(r"^(?P<number>\d+)_(?P<rest>.+)\.ipynb$")
+SECTION_PATTERN = re.compile(r"^\d+_")
+KERNEL_NAME = "python3"
+MANIFEST_FILE = "study_runs.json"
+# The kernel must draw inline (PNG outputs embedded in the notebook and the
+# HTML). `make` exports MPLBACKEND=Agg for headless scripts and tests; the
+# kernel would inherit it and then show no figures, so the kernel gets the
+# (equally headless) inline backend instead.
+KERNEL_MPLBACKEND = "module://matplotlib_inline.backend_inline"
+
+
+def _find_repo_root() -> Path:
+    here = Path(__file__).resolve().parents[1]
+    if (here / "notebooks").is_dir() or (here / "pyproject.toml").is_file():
+        return here
+    return Path.cwd()  # pragma: no cover - non-editable install
+
+
+REPO_ROOT = _find_repo_root()
+
+
+class StudyError(Exception):
+    """Bad selection or parameters: nothing was run."""
+
+
+@dataclass
+class Notebook:
+    name: str  # file name without .ipynb, e.g. "03_ga_cb_quarter_car"
+    number: str  # "03"
+    path: Path
+    parameters: list[str]
+
+
+@dataclass
+class NotebookRun:
+    name: str
+    status: str  # "ok" or "failed"
+    seconds: float
+    error: str | None = None  # "ValueError: x must be positive"
+    cell: str | None = None  # where it failed: 'In [3]: raise ValueError(...)'
+    parameters: dict[str, Any] = field(default_factory=dict)  # overrides passed (not output_dir)
+    headline: dict[str, Any] | None = None
+    # Files written by this run: output_dir, notebook, html, review_html,
+    # results (only if results.json was written by this run) and figures
+    # (the PNGs written by this run).
+    paths: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+# --------------------------------------------------------------------------
+# notebooks and parameters
+# --------------------------------------------------------------------------
+def discover_notebooks(notebook_dir: Path | str | None = None) -> list[Notebook]:
+    """The numbered notebooks ``NN_name.ipynb`` in *notebook_dir*, sorted."""
+    folder = Path(notebook_dir) if notebook_dir is not None else REPO_ROOT / "notebooks"
+    found = []
+    for path in sorted(folder.glob("*.ipynb")):
+        match = NOTEBOOK_PATTERN.match(path.name)
+        if match:
+            found.append(
+                Notebook(path.stem, match["number"], path.resolve(), parameter_names(path))
+            )
+    return found
+
+
+def select_notebooks(available: Sequence[Notebook], selectors: Sequence[str] | None) -> list[Notebook]:
+    """Notebooks chosen by number ("01", "1") or name (with or without .ipynb)."""
+    if not selectors:
+        return list(available)
+    chosen: list[Notebook] = []
+    unknown: list[str] = []
+    for selector in selectors:
+        key = Path(str(selector)).name.removesuffix(".ipynb")
+        matches = [
+            nb
+            for nb in available
+            if key == nb.name or key == nb.number or (key.isdigit() and int(key) == int(nb.number))
+        ]
+        if not matches:
+            unknown.append(str(selector))
+        for nb in matches:
+            if nb not in chosen:
+                chosen.append(nb)
+    if unknown:
+        listing = "\n".join(f"  {nb.name}" for nb in available) or "  (none)"
+        raise StudyError(
+            f"unknown notebook(s): {', '.join(unknown)}\navailable notebooks:\n{listing}"
+        )
+    return sorted(chosen, key=lambda nb: nb.name)
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads 1e4 / 2E-3 as floats (PyYAML needs a dot)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def parse_value(text: str) -> Any:
+    """A ``-p`` value as a YAML scalar: "7" -> 7, "1e4" -> 10000.0, "lqr" -> "lqr"."""
+    return yaml.load(text, Loader=_Loader) if text.strip() else text
+
+
+def load_parameter_file(path: Path | str) -> dict[str, Any]:
+    with open(path, encoding="utf-8") as handle:
+        data = yaml.load(handle, Loader=_Loader)
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise StudyError(f"{path}: expected a mapping of parameter: value, got {type(data).__name__}")
+    return data
+
+
+def resolve_parameters(
+    selected: Sequence[Notebook],
+    available: Sequence[Notebook],
+    overrides: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None,
+) -> dict[str, dict[str, Any]]:
+    """Per selected notebook, the overrides it accepts; raise StudyError on any problem.
+
+    *overrides* is one mapping or a list of mappings applied in order (later
+    wins). In each, a key that names a notebook holds that notebook's own
+    overrides (which beat the same mapping's global ones).
+    """
+    if overrides is None:
+        layers: list[Mapping[str, Any]] = []
+    elif isinstance(overrides, Mapping):
+        layers = [overrides]
+    else:
+        layers = list(overrides)
+    by_name = {nb.name: nb for nb in available}
+    errors: list[str] = []
+    globals_seen: dict[str, None] = {}
+    resolved: dict[str, dict[str, Any]] = {nb.name: {} for nb in selected}
+
+    for layer in layers:
+        global_values = {}
+        sections = {}
+        for key, value in layer.items():
+            key = str(key)
+            if key in by_name:
+                if not isinstance(value, Mapping):
+                    errors.append(f"section {key!r} must be a mapping of parameter: value")
+                    continue
+                sections[key] = value
+            elif SECTION_PATTERN.match(key):
+                errors.append(
+                    f"section {key!r} names no notebook (available: {', '.join(by_name) or 'none'})"
+                )
+            else:
+                global_values[key] = value
+                globals_seen[key] = None
+        for name, section in sections.items():
+            for param in section:
+                if param == "output_dir":
+                    errors.append(f"{name}: output_dir is set by the runner; use -o/--output-dir")
+                elif param not in by_name[name].parameters:
+                    errors.append(
+                        f"{name} has no parameter {param!r} "
+                        f"(its parameters: {', '.join(by_name[name].parameters) or 'none'})"
+                    )
+        for nb in selected:
+            for param, value in global_values.items():
+                if param in nb.parameters and param != "output_dir":
+                    resolved[nb.name][param] = value
+            for param, value in sections.get(nb.name, {}).items():
+                if param in nb.parameters and param != "output_dir":
+                    resolved[nb.name][param] = value
+
+    for param in globals_seen:
+        if param == "output_dir":
+            errors.append("output_dir is set by the runner; use -o/--output-dir")
+        elif not any(param in nb.parameters for nb in selected):
+            accepted = "\n".join(
+                f"  {nb.name}: {', '.join(nb.parameters) or '(no parameters)'}" for nb in selected
+            )
+            errors.append(
+                f"no selected notebook has a parameter {param!r}; parameters by notebook:\n{accepted}"
+            )
+    if errors:
+        raise StudyError("\n".join(errors))
+    return resolved
+
+
+# --------------------------------------------------------------------------
+# execution and reports
+# --------------------------------------------------------------------------
+@contextlib.contextmanager
+def _kernel_environment():
+    old = os.environ.get("MPLBACKEND")
+    os.environ["MPLBACKEND"] = KERNEL_MPLBACKEND
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = old
+
+
+def _kernel_python_warning() -> str | None:
+    """A message if the ``python3`` kernel would not run this interpreter."""
+    try:
+        from jupyter_client.kernelspec import KernelSpecManager
+
+        argv = KernelSpecManager().get_kernel_spec(KERNEL_NAME).argv
+    except Exception as exc:  # noqa: BLE001 - reported, then papermill reports properly
+        return f"cannot find the {KERNEL_NAME!r} kernel: {exc}"
+    if not argv:
+        return f"the {KERNEL_NAME!r} kernel spec has an empty argv"
+    exe = argv[0]
+    # jupyter_client replaces a bare "python"/"python3"/"python3.X" by sys.executable.
+    if exe in {"python", f"python{sys.version_info[0]}", "python{}.{}".format(*sys.version_info[:2])}:
+        return None
+    if os.path.realpath(shutil.which(exe) or exe) != os.path.realpath(sys.executable):
+        return (
+            f"warning: the {KERNEL_NAME!r} kernel runs {exe}, not this environment's "
+            f"{sys.executable}; notebooks may see other package versions"
+        )
+    return None
+
+
+def _engine_options() -> dict[str, Any]:
+    """Extra options for papermill's nbclient engine.
+
+    The kernel and the runner talk over local TCP; with CurveZMQ available the
+    kernel manager provisions keys ("auto"), which encrypts that channel and
+    avoids ipykernel's "running over TCP without encryption" warning on every
+    notebook.
+    """
+    import zmq
+    from traitlets.config import Config
+
+    if zmq.has("curve"):
+        return {"config": Config({"KernelManager": {"transport_encryption": "auto"}})}
+    return {}
+
+
+def _snapshot(folder: Path) -> dict[Path, int]:
+    files = [folder / RESULTS_FILE, *folder.glob("*.png")]
+    return {p: p.stat().st_mtime_ns for p in files if p.is_file()}
+
+
+def _written_since(path: Path, before: dict[Path, int]) -> bool:
+    return path.is_file() and before.get(path) != path.stat().st_mtime_ns
+
+
+def render_html(executed: Path, out_dir: Path, name: str, notebook_dir: Path) -> tuple[Path, Path]:
+    """``<name>.html`` (full) and ``<name>_review.html`` (no code) from *executed*.
+
+    Figures are inline PNG outputs, which nbconvert writes as data: URIs, so
+    both files are self-contained; images referenced from markdown cells are
+    embedded too when they lie under the notebooks folder.
+    """
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    nb = nbformat.read(executed, as_version=4)
+    full_path = out_dir / f"{name}.html"
+    review_path = out_dir / f"{name}_review.html"
+    for path, title, options in (
+        (full_path, name, {}),
+        (
+            review_path,
+            f"{name} (review)",
+            {"exclude_input": True, "exclude_input_prompt": True, "exclude_output_prompt": True},
+        ),
+    ):
+        exporter = HTMLExporter(embed_images=True, **options)
+        body, _ = exporter.from_notebook_node(
+            nb, resources={"metadata": {"name": title, "path": str(notebook_dir)}}
+        )
+        path.write_text(body, encoding="utf-8")
+    return full_path, review_path
+
+
+def _describe_cell(exc) -> str:
+    source = (exc.source or "").strip().splitlines()
+    first = source[0] if source else ""
+    if len(first) > 80:
+        first = first[:77] + "..."
+    return f"In [{exc.exec_count}]: {first}" if first else f"In [{exc.exec_count}]"
+
+
+def run_notebook(
+    notebook: Notebook,
+    parameters: Mapping[str, Any],
+    output_root: Path,
+    html: bool = True,
+    quiet: bool = False,
+) -> NotebookRun:
+    """Execute one notebook into ``output_root/<name>/`` and render its HTML."""
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    name = notebook.name
+    out_dir = (output_root / name).resolve()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    before = _snapshot(out_dir)
+    executed = out_dir / f"{name}.ipynb"
+    run = NotebookRun(name, "ok", 0.0, parameters=dict(parameters))
+    run.paths["output_dir"] = out_dir
+
+    start = time.perf_counter()
+    try:
+        with _kernel_environment():
+            papermill.execute_notebook(
+                str(notebook.path),
+                str(executed),
+                parameters={**parameters, "output_dir": str(out_dir)},
+                kernel_name=KERNEL_NAME,
+                language="python",
+                cwd=str(notebook.path.parent),
+                progress_bar=not quiet,
+                **_engine_options(),
+            )
+    except PapermillExecutionError as exc:
+        run.status, run.error, run.cell = "failed", f"{exc.ename}: {exc.evalue}", _describe_cell(exc)
+    except Exception as exc:  # noqa: BLE001 - kernel died, timeout, missing kernel, ...
+        run.status, run.error = "failed", f"{type(exc).__name__}: {exc}"
+    run.seconds = time.perf_counter() - start
+
+    if executed.is_file():
+        run.paths["notebook"] = executed
+        if html:
+            try:
+                run.paths["html"], run.paths["review_html"] = render_html(
+                    executed, out_dir, name, notebook.path.parent
+                )
+            except Exception as exc:  # noqa: BLE001
+                message = f"HTML export failed: {type(exc).__name__}: {exc}"
+                run.error = f"{run.error}; {message}" if run.error else message
+                run.status = "failed"
+
+    results_path = out_dir / RESULTS_FILE
+    if _written_since(results_path, before):
+        run.paths["results"] = results_path
+        try:
+            headline = json.loads(results_path.read_text(encoding="utf-8")).get("headline")
+            run.headline = headline if isinstance(headline, dict) else None
+        except (json.JSONDecodeError, AttributeError) as exc:
+            run.status = "failed"
+            run.error = run.error or f"unreadable {RESULTS_FILE}: {exc}"
+    run.paths["figures"] = sorted(p for p in out_dir.glob("*.png") if _written_since(p, before))
+    return run
+
+
+def run_study(
+    notebooks: Sequence[str] | None = None,
+    overrides: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
+    output_dir: Path | str | None = None,
+    html: bool = True,
+    quiet: bool = False,
+    notebook_dir: Path | str | None = None,
+) -> list[NotebookRun]:
+    """Run the selected notebooks (default: all) and write ``output_dir/index.html``.
+
+    Raises StudyError, before running anything, for an unknown notebook or a
+    parameter that no selected notebook accepts. A failing notebook does not
+    raise: it is returned with ``status == "failed"``.
+    """
+    available = discover_notebooks(notebook_dir)
+    folder = Path(notebook_dir) if notebook_dir is not None else REPO_ROOT / "notebooks"
+    if not available:
+        raise StudyError(f"no notebooks named NN_name.ipynb in {folder}")
+    selected = select_notebooks(available, notebooks)
+    parameters = resolve_parameters(selected, available, overrides)
+    output_root = Path(output_dir).resolve() if output_dir is not None else REPO_ROOT / "output"
+    output_root.mkdir(parents=True, exist_ok=True)
+
+    warning = _kernel_python_warning()
+    if warning:
+        print(warning, file=sys.stderr)
+
+    runs: list[NotebookRun] = []
+    total = len(selected)
+    for i, nb in enumerate(selected, start=1):
+        label = f"[{i}/{total}] {nb.name}"
+        if not quiet:
+            extra = " ".join(f"{k}={v!r}" for k, v in parameters[nb.name].items())
+            print(f"{label} ...{' ' + extra if extra else ''}", flush=True)
+        run = run_notebook(nb, parameters[nb.name], output_root, html=html, quiet=quiet)
+        runs.append(run)
+        if run.ok:
+            if not quiet:
+                print(f"{label} ok in {run.seconds:.1f} s", flush=True)
+        else:
+            where = f" in {run.cell}" if run.cell else ""
+            print(f"{label} FAILED after {run.seconds:.1f} s{where}: {run.error}", flush=True)
+            if "html" in run.paths:
+                print(f"    traceback: {run.paths['html']}", flush=True)
+    write_index(output_root, runs)
+    return runs
+
+
+# --------------------------------------------------------------------------
+# index.html
+# --------------------------------------------------------------------------
+def _record(run: NotebookRun, output_root: Path) -> dict[str, Any]:
+    def rel(key):
+        path = run.paths.get(key)
+        return Path(path).relative_to(output_root).as_posix() if path else None
+
+    return {
+        "status": run.status,
+        "seconds": run.seconds,
+        "error": run.error,
+        "cell": run.cell,
+        "parameters": run.parameters,
+        "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "html": rel("html"),
+        "review_html": rel("review_html"),
+        "results": rel("results"),
+    }
+
+
+def write_index(output_root: Path, runs: Sequence[NotebookRun]) -> Path:
+    """Write ``index.html`` for *runs* plus earlier runs recorded in the same folder.
+
+    ``study_runs.json`` keeps the last record of every notebook run into this
+    folder, so running one notebook again does not drop the others from the
+    index.
+    """
+    manifest_path = output_root / MANIFEST_FILE
+    records: dict[str, dict[str, Any]] = {}
+    if manifest_path.is_file():
+        try:
+            records = json.loads(manifest_path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError:
+            records = {}
+    current = {run.name for run in runs}
+    for run in runs:
+        records[run.name] = _record(run, output_root)
+    records = dict(sorted(records.items()))
+    manifest_path.write_text(json.dumps(records, indent=2, default=str) + "\n", encoding="utf-8")
+
+    rows = []
+    for name, rec in records.items():
+        headline_html = "<em>no results.json</em>"
+        if rec.get("results"):
+            try:
+                data = json.loads((output_root / rec["results"]).read_text(encoding="utf-8"))
+                headline_html = _headline_table(data.get("headline"))
+            except (OSError, json.JSONDecodeError, AttributeError):
+                headline_html = "<em>results.json unreadable</em>"
+        elif (output_root / name / RESULTS_FILE).is_file():
+            headline_html = "<em>results.json is from an earlier run</em>"
+        links = " · ".join(
+            f'<a href="{quote(rec[key])}">{label}</a>'
+            for key, label in (("review_html", "review"), ("html", "full"))
+            if rec.get(key)
+        ) or "—"
+        status = escape(rec["status"])
+        if rec.get("error"):
+            where = f" in {rec['cell']}" if rec.get("cell") else ""
+            status += f'<div class="error">{escape(rec["error"] + where)}</div>'
+        params = ", ".join(f"{k}={v!r}" for k, v in (rec.get("parameters") or {}).items()) or "defaults"
+        earlier = "" if name in current else ' class="earlier" title="from an earlier run"'
+        rows.append(
+            f'<tr{earlier}><td>{escape(name)}</td>'
+            f'<td class="{escape(rec["status"])}">{status}</td>'
+            f'<td class="num">{rec["seconds"]:.1f}</td><td>{escape(rec["finished"])}</td>'
+            f"<td>{escape(params)}</td><td>{links}</td><td>{headline_html}</td></tr>"
+        )
+    page = _INDEX_TEMPLATE.format(
+        generated=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        rows="\n".join(rows),
+    )
+    index = output_root / "index.html"
+    index.write_text(page, encoding="utf-8")
+    return index
+
+
+def _headline_table(headline: Any) -> str:
+    if not isinstance(headline, dict) or not headline:
+        return "<em>no headline</em>"
+    cells = "".join(
+        f"<tr><th>{escape(str(k))}</th><td>{escape(_format_value(v))}</td></tr>"
+        for k, v in headline.items()
+    )
+    return f'<table class="headline">{cells}</table>'
+
+
+def _format_value(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (dict, list)):
+        return json.dumps(value)
+    return str(value)
+
+
+_INDEX_TEMPLATE = """<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>Suspension optimisation study — results</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em; }}
+table {{ border-collapse: collapse; }}
+th, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}
+table.headline th, table.headline td {{ border: none; padding: 0.1em 0.5em; }}
+td.num {{ text-align: right; }}
+td.ok {{ color: #060; }}
+td.failed {{ color: #b00; font-weight: bold; }}
+div.error {{ font-weight: normal; font-family: monospace; }}
+tr.earlier {{ color: #777; }}
+</style>
+</head>
+<body>
+<h1>Suspension optimisation study — results</h1>
+<p>Generated {generated} (UTC) by <code>python -m suspension_helpers.study</code>.
+Grey rows come from earlier runs into this folder.</p>
+<table>
+<tr><th>Notebook</th><th>Status</th><th>Seconds</th><th>Finished (UTC)</th><th>Parameters</th><th>Reports</th><th>Headline results</th></tr>
+{rows}
+</table>
+</body>
+</html>
+"""
+
+
+# --------------------------------------------------------------------------
+# references
+# --------------------------------------------------------------------------
+def _without_run_metadata(data: Any) -> Any:
+    return {k: v for k, v in data.items() if k != "run"} if isinstance(data, dict) else data
+
+
+def update_references(runs: Sequence[NotebookRun], repo_root: Path | str | None = None) -> list[str]:
+    """Copy each run's results.json and PNGs into data/reference/ and figures/.
+
+    Only results that differ (ignoring the ``run`` metadata) are rewritten,
+    and only PNGs whose bytes differ are replaced, so an unchanged result
+    leaves git clean. Returns a description of every change.
+    """
+    root = Path(repo_root) if repo_root is not None else REPO_ROOT
+    problems = [f"{r.name}: {r.status}" for r in runs if not r.ok]
+    problems += [f"{r.name}: wrote no {RESULTS_FILE} in this run" for r in runs if r.ok and "results" not in r.paths]
+    if problems:
+        raise StudyError("not updating references:\n  " + "\n  ".join(problems))
+
+    changes: list[str] = []
+    ref_dir = root / "data" / "reference"
+    ref_dir.mkdir(parents=True, exist_ok=True)
+    for run in runs:
+        src = Path(run.paths["results"])
+        dest = ref_dir / f"{run.name}.json"
+        new = json.loads(src.read_text(encoding="utf-8"))
+        if dest.is_file():
+            old = json.loads(dest.read_text(encoding="utf-8"))
+            if _without_run_metadata(old) != _without_run_metadata(new):
+                shutil.copyfile(src, dest)
+                changes.append(f"updated {dest.relative_to(root)}{_headline_diff(old, new)}")
+        else:
+            shutil.copyfile(src, dest)
+            changes.append(f"added {dest.relative_to(root)}")
+
+        figures = {Path(p).name: Path(p) for p in run.paths.get("figures", [])}
+        fig_dir = root / "figures" / run.name
+        existing = {p.name: p for p in fig_dir.glob("*.png")} if fig_dir.is_dir() else {}
+        for fname in sorted(set(existing) - set(figures)):
+            existing[fname].unlink()
+            changes.append(f"removed {(fig_dir / fname).relative_to(root)}")
+        if figures:
+            fig_dir.mkdir(parents=True, exist_ok=True)
+        for fname, src_png in sorted(figures.items()):
+            dest_png = fig_dir / fname
+            if fname not in existing:
+                shutil.copyfile(src_png, dest_png)
+                changes.append(f"added {dest_png.relative_to(root)}")
+            elif not filecmp.cmp(src_png, dest_png, shallow=False):
+                shutil.copyfile(src_png, dest_png)
+                changes.append(f"updated {dest_png.relative_to(root)}")
+    return changes
+
+
+def _headline_diff(old: dict, new: dict) -> str:
+    a, b = old.get("headline") or {}, new.get("headline") or {}
+    diffs = [
+        f"{k}: {_format_value(a[k]) if k in a else '-'} -> {_format_value(b[k]) if k in b else '-'}"
+        for k in dict.fromkeys([*a, *b])
+        if a.get(k, object()) != b.get(k, object())
+    ]
+    if diffs:
+        return " (headline " + "; ".join(diffs) + ")"
+    return " (details changed, headline unchanged)"
+
+
+# --------------------------------------------------------------------------
+# command line
+# --------------------------------------------------------------------------
+def _print_summary(runs: Sequence[NotebookRun]) -> None:
+    width = max([len("notebook"), *(len(r.name) for r in runs)])
+    print()
+    print(f"{'notebook':<{width}}  {'status':<6}  {'seconds':>8}")
+    for r in runs:
+        print(f"{r.name:<{width}}  {r.status:<6}  {r.seconds:>8.1f}")
+    failed = sum(not r.ok for r in runs)
+    print(f"{len(runs) - failed} ok, {failed} failed, {sum(r.seconds for r in runs):.1f} s in notebooks")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m suspension_helpers.study",
+        description="Execute the study notebooks with papermill and collect HTML reports.",
+    )
+    parser.add_argument(
+        "-n", "--notebook", action="append", metavar="NOTEBOOK",
+        help="run only this notebook, by number (01) or name (03_ga_cb_quarter_car); repeatable",
+    )
+    parser.add_argument(
+        "-p", "--parameter", action="append", nargs=2, metavar=("NAME", "VALUE"),
+        help="override a parameter (value read as YAML: 7, 1e4, 0.08, lqr); repeatable",
+    )
+    parser.add_argument(
+        "-f", "--parameters-file", type=Path, metavar="PARAMS.yaml",
+        help="YAML mapping of overrides, optionally with sections keyed by notebook name",
+    )
+    parser.add_argument(
+        "-o", "--output-dir", type=Path, metavar="OUTPUT_DIR",
+        help="where executed notebooks and reports go (default: output/ in the repo root)",
+    )
+    parser.add_argument(
+        "--update-references", action="store_true",
+        help="after a fully successful run at default parameters, copy results.json to "
+        "data/reference/<name>.json and PNGs to figures/<name>/",
+    )
+    parser.add_argument(
+        "--notebook-dir", type=Path, metavar="DIR",
+        help="folder holding the NN_name.ipynb notebooks (default: notebooks/ in the repo root)",
+    )
+    parser.add_argument("--no-html", action="store_true", help="skip the HTML reports")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    parser.add_argument(
+        "--list", action="store_true", help="list the notebooks and their parameters, run nothing"
+    )
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.list:
+            from suspension_helpers.notebook_tools import parameter_defaults
+
+            for nb in discover_notebooks(args.notebook_dir):
+                defaults = parameter_defaults(nb.path)
+                print(nb.name)
+                for k, v in defaults.items():
+                    print(f"    {k} = {v!r}")
+            return 0
+        layers: list[Mapping[str, Any]] = []
+        if args.parameters_file is not None:
+            layers.append(load_parameter_file(args.parameters_file))
+        if args.parameter:
+            layers.append({name: parse_value(value) for name, value in args.parameter})
+        if args.update_references and layers:
+            raise StudyError(
+                "--update-references needs a run at default parameters; drop -p/-f "
+                "(references are changed only on purpose)"
+            )
+        runs = run_study(
+            notebooks=args.notebook,
+            overrides=layers,
+            output_dir=args.output_dir,
+            html=not args.no_html,
+            quiet=args.quiet,
+            notebook_dir=args.notebook_dir,
+        )
+    except StudyError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+    _print_summary(runs)
+    index = (Path(args.output_dir).resolve() if args.output_dir else REPO_ROOT / "output") / "index.html"
+    print(f"index: {index}")
+    failed = [r for r in runs if not r.ok]
+    if failed:
+        if args.update_references:
+            print("references not updated: not every notebook succeeded.", file=sys.stderr)
+        return 1
+    if args.update_references:
+        try:
+            changes = update_references(runs)
+        except StudyError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+        print("references:" if changes else "references unchanged.")
+        for change in changes:
+            print(f"  {change}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,320 @@
+"""The study runner on throwaway notebooks, executed in real kernels."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from suspension_helpers import study
+from suspension_helpers.notebook_tools import parameter_names, save_figure, write_results
+
+CODE_TOKEN = "code_only_token_4711"
+
+GOOD = [
+    ("markdown", "# Good notebook\nIt draws a line."),
+    ("code", 'output_dir = "."\nx = 1', ["parameters"]),
+    (
+        "code",
+        "import sys\n"
+        "import matplotlib.pyplot as plt\n"
+        "from suspension_helpers.notebook_tools import save_figure, write_results\n"
+        f"{CODE_TOKEN} = 2 * x\n"
+        "fig, ax = plt.subplots(figsize=(3, 2))\n"
+        "ax.plot([0, 1], [0, x])\n"
+        'save_figure(fig, output_dir, "line")\n'
+        "plt.show()",
+    ),
+    (
+        "code",
+        'write_results(output_dir, "01_good", {\n'
+        f'    "headline": {{"x": x, "twice x": {CODE_TOKEN}}},\n'
+        '    "kernel_prefix": sys.prefix,\n'
+        "})",
+    ),
+]
+
+BAD = [
+    ("code", 'output_dir = "."', ["parameters"]),
+    ("code", 'print("partial output before the failure")'),
+    ("code", 'raise ValueError("x must be positive")'),
+    ("code", 'print("never printed")'),
+]
+
+
+@pytest.fixture(scope="module")
+def notebook_dir(tmp_path_factory, make_notebook):
+    folder = tmp_path_factory.mktemp("notebooks")
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    make_notebook(folder / "02_bad.ipynb", BAD)
+    make_notebook(folder / "scratch.ipynb", [("code", "1/0")])  # not NN_name: ignored
+    return folder
+
+
+@pytest.fixture(scope="module")
+def study_run(notebook_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("output")
+    runs = study.run_study(output_dir=out, quiet=True, notebook_dir=notebook_dir)
+    return out, {r.name: r for r in runs}
+
+
+# --------------------------------------------------------------------------
+# running notebooks
+# --------------------------------------------------------------------------
+@pytest.mark.notebooks
+def test_discovers_numbered_notebooks_only(notebook_dir):
+    found = study.discover_notebooks(notebook_dir)
+    assert [nb.name for nb in found] == ["01_good", "02_bad"]
+    assert found[0].parameters == ["output_dir", "x"]
+
+
+@pytest.mark.notebooks
+def test_good_notebook_outputs(study_run):
+    out, runs = study_run
+    good = runs["01_good"]
+    assert good.status == "ok", good.error
+    folder = out / "01_good"
+    for name in ("01_good.ipynb", "01_good.html", "01_good_review.html", "results.json", "line.png"):
+        assert (folder / name).is_file(), name
+    assert (out / "index.html").is_file()
+    assert good.paths["results"] == folder / "results.json"
+    assert good.paths["figures"] == [folder / "line.png"]
+    assert good.headline == {"x": 1, "twice x": 2}
+    results = json.loads((folder / "results.json").read_text())
+    assert results["notebook"] == "01_good"
+    assert results["run"]["numpy"] == np.__version__
+    # the kernel ran this environment's Python (the .venv), not some other one
+    assert results["kernel_prefix"] == sys.prefix
+    executed = json.loads((folder / "01_good.ipynb").read_text())
+    injected = [c for c in executed["cells"] if "injected-parameters" in c["metadata"].get("tags", [])]
+    assert len(injected) == 1 and f"output_dir = {str(folder)!r}" in "".join(injected[0]["source"]).replace('"', "'")
+
+
+@pytest.mark.notebooks
+def test_html_reports(study_run):
+    out, _ = study_run
+    full = (out / "01_good" / "01_good.html").read_text()
+    review = (out / "01_good" / "01_good_review.html").read_text()
+    assert CODE_TOKEN in full
+    assert CODE_TOKEN not in review, "the review report must not show code"
+    assert "Good notebook" in review, "markdown stays in the review report"
+    for page in (full, review):
+        assert "data:image/png;base64," in page, "the inline figure must be embedded"
+
+
+@pytest.mark.notebooks
+def test_failing_notebook_is_reported_and_rendered(study_run):
+    out, runs = study_run
+    bad = runs["02_bad"]
+    assert bad.status == "failed"
+    assert bad.error == "ValueError: x must be positive"
+    assert bad.cell.startswith("In [") and "raise ValueError" in bad.cell
+    page = (out / "02_bad" / "02_bad.html").read_text()
+    assert "partial output before the failure" in page
+    assert "x must be positive" in page
+    executed = json.loads((out / "02_bad" / "02_bad.ipynb").read_text())
+    assert executed["cells"][-1]["outputs"] == [], "execution stops at the failing cell"
+    assert (out / "02_bad" / "02_bad_review.html").is_file()
+    # the good notebook ran first; its outputs are still there
+    assert runs["01_good"].status == "ok"
+    assert (out / "01_good" / "results.json").is_file()
+
+
+@pytest.mark.notebooks
+def test_index(study_run):
+    out, _ = study_run
+    index = (out / "index.html").read_text()
+    assert 'href="01_good/01_good.html"' in index
+    assert 'href="01_good/01_good_review.html"' in index
+    assert 'href="02_bad/02_bad.html"' in index
+    assert "twice x" in index and "failed" in index and "x must be positive" in index
+    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    assert manifest["01_good"]["status"] == "ok" and manifest["02_bad"]["status"] == "failed"
+
+
+@pytest.mark.notebooks
+def test_cli_parameter_reaches_notebook(notebook_dir, tmp_path, capsys):
+    out = tmp_path / "out"
+    code = study.main(["--notebook-dir", str(notebook_dir), "-n", "01", "-p", "x", "5", "-o", str(out), "-q"])
+    assert code == 0, capsys.readouterr()
+    results = json.loads((out / "01_good" / "results.json").read_text())
+    assert results["headline"] == {"x": 5, "twice x": 10}
+    assert "01_good" in capsys.readouterr().out
+
+
+@pytest.mark.notebooks
+def test_cli_exits_nonzero_when_a_notebook_fails_and_deletes_nothing(notebook_dir, tmp_path, capsys):
+    out = tmp_path / "out"
+    (out / "01_good").mkdir(parents=True)
+    (out / "01_good" / "keep.txt").write_text("earlier run")
+    (out / "02_bad").mkdir()
+    (out / "02_bad" / "earlier.txt").write_text("earlier run")
+    code = study.main(["--notebook-dir", str(notebook_dir), "-n", "02_bad", "-o", str(out), "-q"])
+    printed = capsys.readouterr().out
+    assert code == 1
+    assert "FAILED" in printed and "x must be positive" in printed
+    assert (out / "01_good" / "keep.txt").is_file() and (out / "02_bad" / "earlier.txt").is_file()
+    assert (out / "02_bad" / "02_bad.html").is_file()
+
+
+# --------------------------------------------------------------------------
+# errors before anything runs
+# --------------------------------------------------------------------------
+def test_unknown_parameter_is_rejected_before_running(notebook_dir, tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(study.StudyError, match="no_such_parameter"):
+        study.run_study(overrides={"no_such_parameter": 1}, output_dir=out, quiet=True, notebook_dir=notebook_dir)
+    assert not out.exists(), "nothing may run or be written"
+
+
+def test_parameter_of_unselected_notebook_is_rejected(notebook_dir, tmp_path):
+    # x belongs to 01_good only
+    with pytest.raises(study.StudyError, match="'x'"):
+        study.run_study(notebooks=["02"], overrides={"x": 3}, output_dir=tmp_path, notebook_dir=notebook_dir)
+
+
+def test_cli_rejects_unknown_parameter(notebook_dir, tmp_path, capsys):
+    code = study.main(["--notebook-dir", str(notebook_dir), "-p", "nope", "1", "-o", str(tmp_path / "o")])
+    assert code == 2
+    assert "nope" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_unknown_notebook_lists_available(notebook_dir):
+    with pytest.raises(study.StudyError) as info:
+        study.run_study(notebooks=["07_missing"], notebook_dir=notebook_dir)
+    assert "07_missing" in str(info.value)
+    assert "01_good" in str(info.value) and "02_bad" in str(info.value)
+
+
+def test_output_dir_cannot_be_overridden(notebook_dir):
+    with pytest.raises(study.StudyError, match="output_dir"):
+        study.run_study(overrides={"output_dir": "/tmp/x"}, notebook_dir=notebook_dir)
+
+
+def test_update_references_refuses_overrides(notebook_dir, capsys):
+    code = study.main(["--notebook-dir", str(notebook_dir), "-p", "x", "2", "--update-references"])
+    assert code == 2
+    assert "default parameters" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------
+# parameters: values, files, precedence
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "text, value",
+    [("7", 7), ("1e4", 1e4), ("-2.5E-3", -2.5e-3), ("0.08", 0.08), ("lqr", "lqr"), ("true", True),
+     ("[1, 2]", [1, 2]), ("'7'", "7")],
+)
+def test_parse_value(text, value):
+    parsed = study.parse_value(text)
+    assert parsed == value and type(parsed) is type(value)
+
+
+def test_parameter_file_sections_and_precedence(tmp_path, make_notebook):
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_a.ipynb", [("code", 'output_dir = "."\nseed = 1\nalpha = 1.0', ["parameters"])])
+    make_notebook(folder / "02_b.ipynb", [("code", 'output_dir = "."\nseed = 1', ["parameters"])])
+    params = tmp_path / "params.yaml"
+    params.write_text("seed: 3\nalpha: 1e4\n02_b:\n  seed: 4\n")
+    available = study.discover_notebooks(folder)
+    file_layer = study.load_parameter_file(params)
+    assert study.resolve_parameters(available, available, file_layer) == {
+        "01_a": {"seed": 3, "alpha": 1e4},
+        "02_b": {"seed": 4},
+    }
+    # a later layer (-p on the command line) beats the file's sections
+    assert study.resolve_parameters(available, available, [file_layer, {"seed": 9}]) == {
+        "01_a": {"seed": 9, "alpha": 1e4},
+        "02_b": {"seed": 9},
+    }
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("02_b:\n  alpha: 2\n")
+    with pytest.raises(study.StudyError, match="02_b has no parameter 'alpha'"):
+        study.resolve_parameters(available, available, study.load_parameter_file(bad))
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("03_c:\n  seed: 2\n")
+    with pytest.raises(study.StudyError, match="names no notebook"):
+        study.resolve_parameters(available, available, study.load_parameter_file(typo))
+
+
+# --------------------------------------------------------------------------
+# references
+# --------------------------------------------------------------------------
+@pytest.mark.notebooks
+def test_update_references(study_run, tmp_path):
+    out, runs = study_run
+    with pytest.raises(study.StudyError, match="02_bad"):
+        study.update_references([runs["01_good"], runs["02_bad"]], repo_root=tmp_path)
+    assert not (tmp_path / "data").exists(), "nothing is copied when a run failed"
+
+    (tmp_path / "figures" / "01_good").mkdir(parents=True)
+    (tmp_path / "figures" / "01_good" / "old.png").write_bytes(b"stale")
+    changes = study.update_references([runs["01_good"]], repo_root=tmp_path)
+    assert (tmp_path / "data" / "reference" / "01_good.json").read_bytes() == (out / "01_good" / "results.json").read_bytes()
+    assert (tmp_path / "figures" / "01_good" / "line.png").read_bytes() == (out / "01_good" / "line.png").read_bytes()
+    assert not (tmp_path / "figures" / "01_good" / "old.png").exists()
+    assert sorted(changes) == sorted([
+        "added data/reference/01_good.json",
+        "added figures/01_good/line.png",
+        "removed figures/01_good/old.png",
+    ])
+    # same results again (only the run metadata would differ): nothing changes
+    assert study.update_references([runs["01_good"]], repo_root=tmp_path) == []
+    # a changed headline is reported
+    ref = tmp_path / "data" / "reference" / "01_good.json"
+    data = json.loads(ref.read_text())
+    data["headline"]["x"] = 0
+    ref.write_text(json.dumps(data))
+    (changed,) = study.update_references([runs["01_good"]], repo_root=tmp_path)
+    assert changed.startswith("updated data/reference/01_good.json") and "x: 0 -> 1" in changed
+
+
+# --------------------------------------------------------------------------
+# notebook_tools
+# --------------------------------------------------------------------------
+def test_write_results_converts_numpy_and_keeps_precision(tmp_path):
+    value = 0.1 + 0.2  # 0.30000000000000004
+    path = write_results(
+        tmp_path / "o",
+        "01_x",
+        {"headline": {"rms": np.float64(value), "n": np.int64(3), "ok": np.bool_(True)},
+         "series": np.array([1.5, 2.5]), "gains": (np.float32(0.5),)},
+    )
+    data = json.loads(path.read_text())
+    assert data["notebook"] == "01_x"
+    assert data["headline"] == {"rms": value, "n": 3, "ok": True}
+    assert type(data["headline"]["n"]) is int and data["headline"]["rms"] == value
+    assert data["series"] == [1.5, 2.5] and data["gains"] == [0.5]
+    assert set(data["run"]) >= {"python", "numpy", "timestamp"}
+    with pytest.raises(ValueError, match="headline"):
+        write_results(tmp_path, "01_x", {"rms": 1.0})
+
+
+def test_save_figure_is_reproducible(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(2, 2))
+    ax.plot([0, 1], [1, 0])
+    first = save_figure(fig, tmp_path / "a", "fig").read_bytes()
+    second = save_figure(fig, tmp_path / "b", "fig.png").read_bytes()
+    plt.close(fig)
+    assert first == second
+    assert first.startswith(b"\x89PNG") and b"Software" not in first and b"matplotlib" not in first.lower()
+    from matplotlib.image import imread
+
+    assert imread(tmp_path / "a" / "fig.png").shape[:2] == (200, 200)  # 2 in at dpi=100
+
+
+def test_parameter_names(tmp_path, make_notebook):
+    path = make_notebook(
+        tmp_path / "01_p.ipynb",
+        [("code", "import os"), ("code", 'output_dir = "."\nseed: int = 3\na = b = 2.0', ["parameters"])],
+    )
+    assert parameter_names(path) == ["output_dir", "seed", "a", "b"]
+    assert parameter_names(make_notebook(tmp_path / "02_none.ipynb", [("code", "x = 1")])) == []
