@@ -1,0 +1,111 @@
+"""Execute all six notebooks headless at the paper's settings and check them against references.
+
+The study runs once per session (papermill, population 100, 50 generations: no smoke mode) into a
+temporary folder. Then, per notebook:
+* the optimised values and costs equal ``data/reference/<name>.json`` to ``RTOL`` (a seeded run
+  on the pinned environment should repeat exactly; the tolerance only absorbs last-bit BLAS
+  differences),
+* every figure matches ``figures/<name>/<figure>.png`` with
+  ``matplotlib.testing.compare.compare_images`` at ``FIGURE_TOL`` (RMS of the pixel difference,
+  0-255 scale), with the fixed style of ``suspension_helpers.plotting`` and the Agg/inline
+  backend,
+* both HTML reports exist and embed the figures.
+Regenerate the references on purpose with ``make references`` (and say why in the commit).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.notebooks
+
+NOTEBOOKS = ["01_passive_quarter_car", "02_ga_lqr_quarter_car", "03_ga_cb_quarter_car",
+             "04_passive_full_car", "05_ga_lqr_full_car", "06_ga_cb_full_car"]
+RTOL = 1e-9
+FIGURE_TOL = 2.0
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def study(tmp_path_factory):
+    from suspension_helpers.study import run_study
+
+    out = tmp_path_factory.mktemp("study")
+    runs = run_study(output_dir=out, quiet=True)
+    return out, {r.name: r for r in runs}
+
+
+def _compare(actual, expected, where):
+    if isinstance(expected, dict):
+        assert isinstance(actual, dict), where
+        assert set(actual) == set(expected), f"{where}: keys differ"
+        for k in expected:
+            _compare(actual[k], expected[k], f"{where}[{k!r}]")
+    elif isinstance(expected, list):
+        assert len(actual) == len(expected), where
+        for i, (a, e) in enumerate(zip(actual, expected)):
+            _compare(a, e, f"{where}[{i}]")
+    elif isinstance(expected, float):
+        assert math.isclose(actual, expected, rel_tol=RTOL, abs_tol=1e-12), \
+            f"{where}: {actual!r} != reference {expected!r}"
+    else:
+        assert actual == expected, f"{where}: {actual!r} != reference {expected!r}"
+
+
+def test_all_six_notebooks_present():
+    assert sorted(p.stem for p in (REPO / "notebooks").glob("*.ipynb")) == NOTEBOOKS
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_notebook_runs_and_matches_reference(study, name):
+    out, runs = study
+    run = runs[name]
+    assert run.ok, f"{name} failed: {run.error} at {run.cell}"
+    results = json.loads((out / name / "results.json").read_text())
+    reference_file = REPO / "data" / "reference" / f"{name}.json"
+    assert reference_file.exists(), f"missing {reference_file}: run `make references`"
+    reference = json.loads(reference_file.read_text())
+    for key in ("optimised", "cost", "paper_cost", "constraints", "metrics", "headline"):
+        if key in reference:
+            _compare(results[key], reference[key], f"{name}.{key}")
+    assert results["parameters"] == reference["parameters"]
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_figures_match_baselines(study, name):
+    from matplotlib.testing.compare import compare_images
+
+    out, _ = study
+    produced = sorted((out / name).glob("*.png"))
+    baselines = sorted((REPO / "figures" / name).glob("*.png"))
+    assert produced, f"{name} wrote no figures"
+    assert [p.name for p in produced] == [b.name for b in baselines], \
+        "figure set differs from figures/ (run `make references` if that is intended)"
+    for png, base in zip(produced, baselines):
+        diff = compare_images(str(base), str(png), tol=FIGURE_TOL, in_decorator=True)
+        assert diff is None, f"{png.name}: RMS {diff['rms']:.2f} > {FIGURE_TOL}"
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_html_reports_written_with_figures(study, name):
+    out, _ = study
+    full = (out / name / f"{name}.html").read_text(encoding="utf-8")
+    review = (out / name / f"{name}_review.html").read_text(encoding="utf-8")
+    n_figures = len(list((out / name).glob("*.png")))
+    assert full.count("data:image/png;base64") >= n_figures
+    assert review.count("data:image/png;base64") >= n_figures
+    assert "check_parameters" in full and "check_parameters" not in review  # code cells only in full
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert f"{name}_review.html" in index
+
+
+def test_bad_parameter_fails_that_notebook_with_a_clear_message(tmp_path):
+    from suspension_helpers.study import run_study
+
+    runs = run_study(["01"], overrides={"road_speed": -2.0}, output_dir=tmp_path, quiet=True)
+    assert runs[0].status == "failed"
+    assert "parameter 'road_speed' must be a finite number > 0 m/s; got -2.0" in runs[0].error
+    assert (tmp_path / "01_passive_quarter_car" / "01_passive_quarter_car.html").exists()
