@@ -97,6 +97,12 @@ WHEEL_CONSTRAINTS = ("printed", "road", "off")
 FULL_CAR_GAIN_NAMES = [f"{g}_{c}" for c in FULL_CAR_CORNERS for g in ("kp", "ki", "kd")]
 
 
+def _check_alpha(alpha):
+    ok = isinstance(alpha, (int, float, np.floating, np.integer)) and not isinstance(alpha, bool)
+    if not (ok and np.isfinite(alpha) and alpha >= 0):
+        raise ValueError(f"'alpha' must be a finite number >= 0; got {alpha!r}")
+
+
 def _window(f, low, high):
     return np.maximum(0.0, low - f) + np.maximum(0.0, f - high)
 
@@ -168,8 +174,7 @@ class QuarterCarCB(_Objective):
         bad = [v for v in variables if v not in allowed]
         if bad or len(set(variables)) != len(variables) or not variables:
             raise ValueError(f"variables must be distinct names from {allowed}; got {variables}")
-        if not (np.isfinite(alpha) and alpha >= 0):
-            raise ValueError(f"'alpha' must be a finite number >= 0; got {alpha!r}")
+        _check_alpha(alpha)
         if wheel_constraint not in WHEEL_CONSTRAINTS:
             raise ValueError(f"'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
                              f"got {wheel_constraint!r}")
@@ -229,13 +234,13 @@ class FullCarCB(_Objective):
 
     def __init__(self, variables=None, params=None, road: RoadInput | None = None,
                  alpha: float = 1e4, wheel_constraint: str = "printed", constraints=None):
-        variables = tuple(variables or ("ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES))
         allowed = ("ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES)
-        bad = [v for v in variables if v not in allowed]
-        if bad or len(set(variables)) != len(variables):
-            raise ValueError(f"variables must be distinct names from {allowed}; got {bad}")
-        if not (np.isfinite(alpha) and alpha >= 0):
-            raise ValueError(f"'alpha' must be a finite number >= 0; got {alpha!r}")
+        variables = allowed if variables is None else tuple(variables)
+        if (not variables or any(v not in allowed for v in variables)
+                or len(set(variables)) != len(variables)):
+            raise ValueError(f"variables must be distinct names from {allowed}; "
+                             f"got {variables}")
+        _check_alpha(alpha)
         if wheel_constraint not in WHEEL_CONSTRAINTS:
             raise ValueError(f"'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
                              f"got {wheel_constraint!r}")
@@ -300,9 +305,11 @@ class FullCarCB(_Objective):
 
 
 def _combine(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
-    G = np.stack([g[k] for k in names], axis=1)
+    # unstable rows hold inf (never simulated): replace them before any arithmetic
+    G = np.stack([np.where(stable, g[k], 0.0) for k in names], axis=1)
+    f = np.where(stable, f, 0.0)
     J = f + alpha * np.maximum(G, 0.0).sum(axis=1)
-    J = np.where(stable & np.isfinite(J), J, UNSTABLE_COST)
+    J = np.where(stable, J, UNSTABLE_COST)
     f = np.where(stable, f, UNSTABLE_COST)
     G = np.where(stable[:, None], G, UNSTABLE_COST)
     return Evaluation(J, f, G, list(names), stable, horizon)
@@ -327,7 +334,8 @@ def full_car_lqr_weights() -> dict[str, float]:
 class _LQR(_Objective):
     def _init(self, weights, road):
         for name, q in weights.items():
-            if not (np.isfinite(q) and q >= 0):
+            number = isinstance(q, (int, float, np.floating, np.integer)) and not isinstance(q, bool)
+            if not (number and np.isfinite(q) and q >= 0):
                 raise ValueError(f"LQR weight for {name!r} must be a finite number >= 0; "
                                  f"got {q!r}")
         self.weights = dict(weights)
@@ -340,9 +348,9 @@ class _LQR(_Objective):
         q = np.array([self.weights[k] for k in names])
         T = self.road.t.size
         # J = 1/2 sum_k dt * sum_i q_i y_i[k]^2  (rectangle rule on the samples)
-        parts = 0.5 * self.road.dt * T * s.rms ** 2 * q
-        J = parts.sum(axis=1)
-        J = np.where(s.stable & np.isfinite(J), J, UNSTABLE_COST)
+        rms = np.where(s.stable[:, None], s.rms, 0.0)      # unstable rows: inf, not simulated
+        parts = 0.5 * self.road.dt * T * rms ** 2 * q
+        J = np.where(s.stable, parts.sum(axis=1), UNSTABLE_COST)
         parts = np.where(s.stable[:, None], parts, UNSTABLE_COST)
         return Evaluation(J, J, parts, [f"J[{k}]" for k in names], s.stable,
                           self.road.settings.horizon if self.road.settings else np.nan)
