@@ -89,7 +89,11 @@ class LinearSystem:
         return C, D
 
     def design(self, i: int) -> "LinearSystem":
-        """The i-th design alone, as a LinearSystem with N = 1."""
+        """The i-th design alone, as a LinearSystem with N = 1 (negative i counts from the end)."""
+        n = self.n_designs
+        if not -n <= i < n:
+            raise IndexError(f"design index {i} out of range for {n} design(s)")
+        i = i % n
         sl = slice(i, i + 1)
         return LinearSystem(
             self.model, self.A[sl], self.B[sl], self.state_names, self.input_names,

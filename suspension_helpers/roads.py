@@ -88,7 +88,9 @@ class RoadSettings:
         if self.shape not in SHAPES:
             raise ValueError(f"road parameter 'shape' must be one of {SHAPES}; "
                              f"got {self.shape!r}")
-        if int(self.n_bumps) != self.n_bumps or not 1 <= self.n_bumps <= 10:
+        n_bumps = self.n_bumps
+        if (isinstance(n_bumps, bool) or not isinstance(n_bumps, (int, float, np.integer, np.floating))
+                or not math.isfinite(n_bumps) or int(n_bumps) != n_bumps or not 1 <= n_bumps <= 10):
             raise ValueError(f"road parameter 'n_bumps' must be an integer in [1, 10]; "
                              f"got {self.n_bumps!r}")
         n_samples = self.horizon / self.dt
@@ -177,7 +179,8 @@ def full_car_road(settings: RoadSettings | None = None, wheelbase: float = 3.1,
     fl: 0; fr: left_right_delay; rl: wheelbase / speed; rr: both. ``wheelbase`` is a + b.
     """
     s = (settings or RoadSettings()).replace(**changes) if changes else (settings or RoadSettings())
-    if not (math.isfinite(wheelbase) and wheelbase > 0):
+    if (isinstance(wheelbase, bool) or not isinstance(wheelbase, (int, float, np.integer, np.floating))
+            or not (math.isfinite(wheelbase) and wheelbase > 0)):
         raise ValueError(f"'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
     rear = wheelbase / s.speed
     lr = s.left_right_delay

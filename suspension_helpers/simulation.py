@@ -168,6 +168,9 @@ def road_inputs(system: LinearSystem, road: RoadInput, force=None) -> np.ndarray
         raise ValueError(f"road wheels {road.wheels} do not match the model's corners "
                          f"{system.corners}; use quarter_car_road for the quarter car and "
                          "full_car_road for the full car")
+    if np.any(road.z[:, 0] != 0):
+        raise ValueError("the road must start at height 0 under every wheel "
+                         "(the car starts at rest in static equilibrium)")
     T = road.t.size
     U = np.zeros((T, 2 * n_c))
     U[:-1, :n_c] = (np.diff(road.z, axis=1) / road.dt).T
@@ -193,17 +196,14 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None,
     The car starts at rest in static equilibrium on a road at height 0.
     """
     names = list(system.outputs) if outputs is None else list(outputs)
+    C, D = system.output_matrices(names)                    # checks the names
     U = road_inputs(system, road, force)
-    if np.any(road.z[:, 0] != 0):
-        raise ValueError("the road must start at height 0 under every wheel "
-                         "(the car starts at rest in static equilibrium)")
     stable = system.stable()
     N = system.n_designs
     signals = np.zeros((N, len(names), road.t.size))
     idx = np.flatnonzero(stable)
     if idx.size:
         used = np.flatnonzero(np.any(U != 0, axis=0))       # drop inputs that stay zero
-        C, D = system.output_matrices(names)
         Ad, Bd = discretise(system.A[idx], system.B[idx][:, :, used], road.dt)
         x0 = np.zeros((idx.size, system.n_states))
         kept = np.empty((idx.size, len(names), road.t.size))
@@ -235,6 +235,7 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     the GA objectives). Unstable designs get peak and RMS = +inf.
     """
     names = list(outputs)
+    C, D = system.output_matrices(names)                    # checks the names
     U = road_inputs(system, road)
     stable = system.stable()
     N, p, T = system.n_designs, len(names), road.t.size
@@ -243,7 +244,6 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     idx = np.flatnonzero(stable)
     if idx.size:
         used = np.flatnonzero(np.any(U != 0, axis=0))
-        C, D = system.output_matrices(names)
         Ad, Bd = discretise(system.A[idx], system.B[idx][:, :, used], road.dt)
         pk = np.empty((idx.size, p))
         ss = np.empty((idx.size, p))

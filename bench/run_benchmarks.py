@@ -1,0 +1,130 @@
+"""Benchmarks, each a ratio against a baseline measured in the same run (``make bench``).
+
+1. Simulation: a population of 100 PID designs (random within the paper's Table 1 bounds) over
+   10 s of the default double bump (dt = 2 ms, 5001 samples), quarter car and full car, with the
+   outputs the GA-CB objective needs. Baseline: a loop of ``scipy.signal.lsim`` (zero-order
+   hold, the same discretisation) over the designs on the same time grid, run on a subset and
+   scaled to 100. Also printed: the largest difference between the two, relative to each
+   signal's peak.
+2. GA: a paper-size GA-CB run (population 100, 50 generations, 5100 evaluations) for the
+   quarter car (5 variables) and the full car (16). Baseline: evaluating the same number of
+   designs one at a time with ``lsim`` (scaled from a subset).
+
+Timings are the median of several repeats; nothing here asserts a wall-clock time.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+import scipy.signal
+
+import suspension_helpers as sh
+from suspension_helpers import objectives
+from suspension_helpers.ga import ga
+from suspension_helpers.simulation import road_inputs
+
+LOWER = {"ks": 15000, "cs": 400, "kp": 1, "ki": 1, "kd": 1}
+UPPER = {"ks": 80000, "cs": 5500, "kp": 150000, "ki": 150000, "kd": 150000}
+
+
+def median_time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def random_population(model, n, rng):
+    u = lambda k, size=None: rng.uniform(LOWER[k], UPPER[k], size)  # noqa: E731
+    if model == "quarter":
+        return sh.quarter_car(ks=u("ks", n), cs=u("cs", n), kp=u("kp", n), ki=u("ki", n),
+                              kd=u("kd", n))
+    return sh.full_car(ksf=u("ks", n), ksr=u("ks", n), csf=u("cs", n), csr=u("cs", n),
+                       kp=u("kp", (n, 4)), ki=u("ki", (n, 4)), kd=u("kd", (n, 4)))
+
+
+def cb_outputs(model):
+    if model == "quarter":
+        return ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "zu", "force_qc"]
+    c4 = ("fl", "fr", "rl", "rr")
+    return (["z_acc", "z_jerk"] + [f"travel_{c}" for c in c4] + [f"tyre_deflection_{c}" for c in c4]
+            + [f"zu_{c}" for c in c4] + [f"force_{c}" for c in c4])
+
+
+def lsim_design(system, i, road, outputs):
+    """One design with scipy.signal.lsim (ZOH on the road velocity, as in our discretisation)."""
+    n_w = len(system.corners)
+    C, D = system.output_matrices(outputs)
+    U = road_inputs(system, road)[:, :n_w]
+    _, y, _ = scipy.signal.lsim((system.A[i], system.B[i][:, :n_w], C[i], D[i][:, :n_w]), U,
+                                road.t, interp=False)
+    return np.atleast_2d(y.T) if y.ndim == 1 else y.T
+
+
+def simulation_benchmark(model, rng, subset=10, repeats=5):
+    road = sh.quarter_car_road() if model == "quarter" else sh.full_car_road()
+    system = random_population(model, 100, rng)
+    outputs = cb_outputs(model)
+    ours = median_time(lambda: sh.simulate(system, road, outputs=outputs), repeats)
+    peaks = median_time(lambda: sh.simulate_peaks(system, road, outputs), repeats)
+    idx = np.flatnonzero(system.stable())[:subset]
+    t0 = time.perf_counter()
+    reference = [lsim_design(system, i, road, outputs) for i in idx]
+    loop = (time.perf_counter() - t0) / len(idx) * 100
+    result = sh.simulate(system, road, outputs=outputs)
+    err = max(np.max(np.abs(result.signals[i] - ref), axis=1).max() /
+              1.0 for i, ref in zip(idx, reference))
+    rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
+              keepdims=True), 1e-300)) for i, ref in zip(idx, reference))
+    print(f"simulation, {model} car: 100 PID designs, {road.t.size} samples, {len(outputs)} outputs")
+    print(f"  lsim loop (scaled from {len(idx)} designs): {loop:8.3f} s per population")
+    print(f"  simulate (all signals kept):        {ours:8.4f} s  -> {loop / ours:6.1f} x faster")
+    print(f"  simulate_peaks (GA path, reduced):  {peaks:8.4f} s  -> {loop / peaks:6.1f} x faster")
+    print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
+    return loop / ours, loop / peaks
+
+
+def ga_benchmark(model, rng, subset=10, repeats=3):
+    objective = objectives.QuarterCarCB() if model == "quarter" else objectives.FullCarCB()
+    lower, upper = objective.bounds()
+    runs = []
+    seconds = median_time(lambda: runs.append(ga(objective, lower, upper, seed=1, verbose=False)),
+                          repeats)
+    evaluations = runs[-1].n_evaluations
+    X = lower + rng.uniform(size=(subset, lower.size)) * (upper - lower)
+    outputs = cb_outputs(model)
+    t0 = time.perf_counter()
+    for x in X:
+        system = objective.system(x[None, :])[0]
+        lsim_design(system, 0, objective.road, outputs)
+    per_design = (time.perf_counter() - t0) / subset
+    baseline = per_design * evaluations
+    print(f"GA-CB, {model} car: population 100 x 50 generations, {evaluations} evaluations")
+    print(f"  one lsim per design (scaled from {subset}): {baseline:8.2f} s")
+    print(f"  ga() with the vectorised objective:      {seconds:8.2f} s  -> "
+          f"{baseline / seconds:6.1f} x faster (best J {runs[-1].fun:.6g})")
+    return baseline / seconds
+
+
+def main():
+    rng = np.random.default_rng(12345)
+    print(__doc__.split("\n\n")[0], "\n")
+    ratios = {}
+    for model in ("quarter", "full"):
+        ratios[f"simulation {model}"] = simulation_benchmark(model, rng)
+    print()
+    for model in ("quarter", "full"):
+        ratios[f"ga {model}"] = ga_benchmark(model, rng)
+    print("\nsummary (speed-up over the per-design lsim loop, same run):")
+    for name, value in ratios.items():
+        text = (f"{value[0]:.1f} x (all signals), {value[1]:.1f} x (peaks)"
+                if isinstance(value, tuple) else f"{value:.1f} x")
+        print(f"  {name:20s} {text}")
+
+
+if __name__ == "__main__":
+    main()

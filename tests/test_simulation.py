@@ -1,0 +1,700 @@
+"""Tests for suspension_helpers.simulation against independent oracles.
+
+The oracles are written here, not taken from the package:
+
+* the equations of motion, typed from the paper (eq. 2.1 for the quarter car, eq. 2.9 for the
+  full car with the typo of eq. 2.11 corrected as in NOTES section 1) plus the PID force of
+  NOTES section 4, ``Fa = -(Kp s + Ki int(s) + Kd s')`` acting +Fa on the body corner and -Fa on
+  the wheel, integrated by ``scipy.integrate.solve_ivp(method="Radau")`` over the same
+  piecewise-linear road, segment by segment so that every kink of the road is a step boundary;
+* static equilibria solved by hand;
+* symmetry (no roll from identical left and right inputs), and consistency between batched and
+  single-design calls.
+"""
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from suspension_helpers import (
+    FullCarParameters,
+    QuarterCarParameters,
+    RoadSettings,
+    UnstableDesignError,
+    full_car,
+    full_car_road,
+    quarter_car,
+    quarter_car_road,
+    simulate,
+    simulate_frame,
+    simulate_peaks,
+)
+from suspension_helpers import metrics
+from suspension_helpers.roads import RoadInput
+
+CORNERS = ("fl", "fr", "rl", "rr")
+LOWER = np.array([15000.0, 400.0, 1.0, 1.0, 1.0])          # paper Table 1: [Ks Cs Kp Ki Kd]
+UPPER = np.array([80000.0, 5500.0, 150000.0, 150000.0, 150000.0])
+
+# A short double bump (1 s per bump, dt = 2 ms) so that the oracle stays fast.
+ORACLE_ROAD = RoadSettings(length=2.5, speed=2.5, spacing=1.25, start=0.5, horizon=4.0,
+                           dt=0.002)
+
+
+# ---------------------------------------------------------------------------------------------
+# equations of motion typed from the paper (independent of suspension_helpers.models)
+
+def qc_eom(p, kp=0.0, ki=0.0, kd=0.0):
+    """Eq. (2.1) with the PID force; state [zs, zs', zu, zu', int(s)].
+
+    Returns f(x, zr, zr_dot) -> (x', Fa).
+    """
+    ms, mu, ks, cs, kt, ct = p.ms, p.mu, p.ks, p.cs, p.kt, p.ct
+
+    def f(x, zr, zr_dot):
+        zs, vs, zu, vu, integral = x
+        s, s_dot = zs - zu, vs - vu
+        fa = -(kp * s + ki * integral + kd * s_dot)
+        zs_dd = (-cs * (vs - vu) - ks * (zs - zu) + fa) / ms
+        zu_dd = (cs * (vs - vu) + ks * (zs - zu) - ct * (vu - zr_dot[0]) - kt * (zu - zr[0])
+                 - fa) / mu
+        return np.array([vs, zs_dd, vu, zu_dd, s]), np.array([fa])
+
+    return f
+
+
+def fc_eom(p, kp=0.0, ki=0.0, kd=0.0):
+    """Eq. (2.9) (typo of 2.11 corrected) with one PID per corner.
+
+    State [Z, Z', theta, theta', phi, phi', Zu_fl, Zu_fl', ..., Zu_rr', I_fl, ..., I_rr].
+    Returns f(x, zr, zr_dot) -> (x', Fa) with Fa per corner (fl, fr, rl, rr).
+    """
+    Ms, Mu, Ksf, Ksr, Csf, Csr = p.ms, p.mu, p.ksf, p.ksr, p.csf, p.csr
+    Kt, Ct, Ixx, Iyy, a, b, w = p.kt, p.ct, p.ixx, p.iyy, p.a, p.b, p.w
+    kp, ki, kd = (np.broadcast_to(np.asarray(g, float), (4,)) for g in (kp, ki, kd))
+
+    def f(x, zr, zrd):
+        Z, Zd, th, thd, ph, phd = x[:6]
+        Zfl, Vfl, Zfr, Vfr, Zrl, Vrl, Zrr, Vrr = x[6:14]
+        integral = x[14:18]
+        # eq. (2.12): body corner displacements and velocities
+        zs = np.array([Z - a * th + w / 2 * ph, Z - a * th - w / 2 * ph,
+                       Z + b * th + w / 2 * ph, Z + b * th - w / 2 * ph])
+        vs = np.array([Zd - a * thd + w / 2 * phd, Zd - a * thd - w / 2 * phd,
+                       Zd + b * thd + w / 2 * phd, Zd + b * thd - w / 2 * phd])
+        s = zs - np.array([Zfl, Zfr, Zrl, Zrr])
+        s_dot = vs - np.array([Vfl, Vfr, Vrl, Vrr])
+        F = -(kp * s + ki * integral + kd * s_dot)
+        Ffl, Ffr, Frl, Frr = F
+        Zdd = (-(2 * Ksf + 2 * Ksr) * Z - (2 * Csf + 2 * Csr) * Zd
+               + (2 * a * Ksf - 2 * b * Ksr) * th + (2 * a * Csf - 2 * b * Csr) * thd
+               + Ksf * Zfl + Csf * Vfl + Ksf * Zfr + Csf * Vfr
+               + Ksr * Zrl + Csr * Vrl + Ksr * Zrr + Csr * Vrr
+               + Ffl + Ffr + Frl + Frr) / Ms
+        thdd = ((2 * a * Ksf - 2 * b * Ksr) * Z + (2 * a * Csf - 2 * b * Csr) * Zd
+                - (2 * a ** 2 * Ksf + 2 * b ** 2 * Ksr) * th
+                - (2 * a ** 2 * Csf + 2 * b ** 2 * Csr) * thd
+                - a * Ksf * Zfl - a * Csf * Vfl - a * Ksf * Zfr - a * Csf * Vfr
+                + b * Ksr * Zrl + b * Csr * Vrl + b * Ksr * Zrr + b * Csr * Vrr
+                - a * Ffl - a * Ffr + b * Frl + b * Frr) / Iyy
+        phdd = (-0.25 * w ** 2 * (2 * Ksf + 2 * Ksr) * ph
+                - 0.25 * w ** 2 * (2 * Csf + 2 * Csr) * phd
+                + 0.5 * w * Ksf * Zfl + 0.5 * w * Csf * Vfl
+                - 0.5 * w * Ksf * Zfr - 0.5 * w * Csf * Vfr
+                + 0.5 * w * Ksr * Zrl + 0.5 * w * Csr * Vrl
+                - 0.5 * w * Ksr * Zrr - 0.5 * w * Csr * Vrr
+                + 0.5 * w * (Ffl - Ffr + Frl - Frr)) / Ixx
+        afl = (Ksf * Z + Csf * Zd - a * Ksf * th - a * Csf * thd
+               + 0.5 * w * Ksf * ph + 0.5 * w * Csf * phd
+               - (Ksf + Kt) * Zfl - (Csf + Ct) * Vfl + Kt * zr[0] + Ct * zrd[0] - Ffl) / Mu
+        afr = (Ksf * Z + Csf * Zd - a * Ksf * th - a * Csf * thd
+               - 0.5 * w * Ksf * ph - 0.5 * w * Csf * phd
+               - (Ksf + Kt) * Zfr - (Csf + Ct) * Vfr + Kt * zr[1] + Ct * zrd[1] - Ffr) / Mu
+        arl = (Ksr * Z + Csr * Zd + b * Ksr * th + b * Csr * thd
+               + 0.5 * w * Ksr * ph + 0.5 * w * Csr * phd
+               - (Ksr + Kt) * Zrl - (Csr + Ct) * Vrl + Kt * zr[2] + Ct * zrd[2] - Frl) / Mu
+        arr = (Ksr * Z + Csr * Zd + b * Ksr * th + b * Csr * thd
+               - 0.5 * w * Ksr * ph - 0.5 * w * Csr * phd
+               - (Ksr + Kt) * Zrr - (Csr + Ct) * Vrr + Kt * zr[3] + Ct * zrd[3] - Frr) / Mu
+        xdot = np.array([Zd, Zdd, thd, thdd, phd, phdd,
+                         Vfl, afl, Vfr, afr, Vrl, arl, Vrr, arr, *s])
+        return xdot, F
+
+    return f
+
+
+def integrate_oracle(f, n_states, road):
+    """Integrate f over the sampled road with Radau, segment by segment.
+
+    The road is piecewise linear between samples (np.interp of road.z); its velocity is the
+    slope of each segment. Every sample where any wheel's slope changes is a segment boundary,
+    so the integrator never steps across a kink. Within a segment f is affine in (x, t), and
+    the right-hand side is evaluated as J x + g0 + g1 (t - t0) with J, g0, g1 read off f itself
+    (exact, only faster than calling f at every stage).
+
+    Returns the states X (T, n) and the right-limit road velocity per sample (wheels, T).
+    """
+    t, dt = road.t, road.dt
+    n_w = road.z.shape[0]
+    slope = np.zeros_like(road.z)
+    slope[:, :-1] = np.diff(road.z, axis=1) / dt
+    zero_w = np.zeros(n_w)
+    zero_x = np.zeros(n_states)
+    J = np.column_stack([f(e, zero_w, zero_w)[0] for e in np.eye(n_states)])
+    change = np.flatnonzero(np.any(np.diff(slope[:, :-1], axis=1) != 0, axis=0)) + 1
+    breaks = np.unique(np.concatenate([[0], change, [t.size - 1]]))
+    X = np.zeros((t.size, n_states))
+    x = np.zeros(n_states)
+    for k0, k1 in zip(breaks[:-1], breaks[1:]):
+        t0 = t[k0]
+        v = slope[:, k0]
+        z0 = np.array([np.interp(t0, t, road.z[i]) for i in range(n_w)])
+        g0 = f(zero_x, z0, v)[0]
+        g1 = f(zero_x, z0 + v, v)[0] - g0          # d/dt of the forcing (zr = z0 + v (t - t0))
+
+        def rhs(tt, xx, g0=g0, g1=g1, t0=t0):
+            return J @ xx + g0 + g1 * (tt - t0)
+
+        sol = solve_ivp(rhs, (t[k0], t[k1]), x, method="Radau", rtol=1e-9, atol=1e-12,
+                        t_eval=t[k0:k1 + 1], jac=J, max_step=dt)
+        assert sol.success, sol.message
+        X[k0:k1 + 1] = sol.y.T
+        x = sol.y[:, -1]
+    return X, slope
+
+
+def oracle_signals(f, X, road, slope):
+    """Derivatives, accelerations, jerks and forces at the samples, from the EOM.
+
+    At a sample the road velocity jumps; the value used is that of the segment that starts
+    there (the only difference it makes is Ct * jump / Mu, ~1e-5 of the peak acceleration).
+    """
+    zr = road.z
+    xdot = np.empty_like(X)
+    jerk = np.empty_like(X)
+    forces = []
+    n_w = zr.shape[0]
+    for k in range(X.shape[0]):
+        xdot[k], F = f(X[k], zr[:, k], slope[:, k])
+        # f is linear in (x, zr, zr_dot): d/dt f = f(x', zr', 0) within a segment
+        jerk[k] = f(xdot[k], slope[:, k], np.zeros(n_w))[0]
+        forces.append(F)
+    return xdot, jerk, np.array(forces)
+
+
+def report(label, errors):
+    """Print the worst error per kind of signal (shown with pytest -s)."""
+    kinds = {"acc": "_acc", "jerk": "_jerk", "force": "force_"}
+    worst = {}
+    for name, e in errors.items():
+        kind = next((k for k, tag in kinds.items() if tag in name), "displacement/travel")
+        worst[kind] = max(worst.get(kind, 0.0), e)
+    print(f"{label}: max error / peak vs solve_ivp: "
+          + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
+
+
+def max_rel_error(got, want):
+    scale = np.abs(want).max()
+    assert scale > 0
+    return np.abs(got - want).max() / scale
+
+
+QC_CASES = {
+    "passive": None,
+    "pid_mid": (12225.0, 22241.0, 841.7),            # paper Table 3, GA-CB
+    "pid_upper_bound": (150000.0, 150000.0, 150000.0),
+}
+
+
+@pytest.mark.parametrize("case", list(QC_CASES))
+def test_quarter_car_matches_solve_ivp(case):
+    p = QuarterCarParameters.from_table()
+    gains = QC_CASES[case]
+    road = quarter_car_road(ORACLE_ROAD)
+    if gains is None:
+        system = quarter_car(p)
+        f = qc_eom(p)
+    else:
+        kp, ki, kd = gains
+        system = quarter_car(p, kp=kp, ki=ki, kd=kd)
+        f = qc_eom(p, kp, ki, kd)
+    assert system.stable()[0]
+    X, slope = integrate_oracle(f, 5, road)
+    xdot, jerk, F = oracle_signals(f, X, road, slope)
+    res = simulate(system, road)
+    want = {
+        "zs": X[:, 0], "zs_dot": X[:, 1], "zu": X[:, 2], "zu_dot": X[:, 3],
+        "travel_qc": X[:, 0] - X[:, 2], "tyre_deflection_qc": X[:, 2] - road.z[0],
+        "zs_acc": xdot[:, 1], "zu_acc": xdot[:, 3], "zs_jerk": jerk[:, 1],
+        "zr_qc": road.z[0],
+    }
+    if gains is not None:
+        want["force_qc"] = F[:, 0]
+        want["int_travel_qc"] = X[:, 4]
+    else:
+        assert np.all(res["force_qc"] == 0)
+    errors = {name: max_rel_error(res[name][0], sig) for name, sig in want.items()}
+    report(f"QC {case}", errors)
+    bad = {k: v for k, v in errors.items() if not v < 1e-3}
+    assert not bad, bad
+
+
+FC_CASES = {
+    "passive": None,
+    # different gains per corner, one gain of each kind at the paper's upper bound 150000
+    "pid_mixed": ([28001.0, 6793.0, 28162.0, 150000.0],
+                  [7261.0, 12257.0, 150000.0, 17675.0],
+                  [3587.0, 150000.0, 6694.0, 1673.0]),
+}
+
+
+@pytest.mark.parametrize("case", list(FC_CASES))
+def test_full_car_matches_solve_ivp(case):
+    p = FullCarParameters.from_table()                   # Table 2 (Ksr = 3800 as printed)
+    gains = FC_CASES[case]
+    road = full_car_road(ORACLE_ROAD, wheelbase=p.a + p.b)
+    if gains is None:
+        system = full_car(p)
+        f = fc_eom(p)
+    else:
+        system = full_car(p, kp=gains[0], ki=gains[1], kd=gains[2])
+        f = fc_eom(p, *gains)
+    assert system.stable()[0]
+    X, slope = integrate_oracle(f, 18, road)
+    xdot, jerk, F = oracle_signals(f, X, road, slope)
+    res = simulate(system, road)
+    a, b, h = p.a, p.b, p.w / 2
+    Z, th, ph = X[:, 0], X[:, 2], X[:, 4]
+    body = {"fl": Z - a * th + h * ph, "fr": Z - a * th - h * ph,
+            "rl": Z + b * th + h * ph, "rr": Z + b * th - h * ph}
+    want = {"z": Z, "theta": th, "phi": ph, "z_dot": X[:, 1],
+            "z_acc": xdot[:, 1], "theta_acc": xdot[:, 3], "phi_acc": xdot[:, 5],
+            "z_jerk": jerk[:, 1]}
+    for i, c in enumerate(CORNERS):
+        zu = X[:, 6 + 2 * i]
+        want[f"zu_{c}"] = zu
+        want[f"zu_{c}_acc"] = xdot[:, 7 + 2 * i]
+        want[f"zs_{c}"] = body[c]
+        want[f"travel_{c}"] = body[c] - zu
+        want[f"tyre_deflection_{c}"] = zu - road.z[i]
+        if gains is not None:
+            want[f"force_{c}"] = F[:, i]
+            want[f"int_travel_{c}"] = X[:, 14 + i]
+        else:
+            assert np.all(res[f"force_{c}"] == 0)
+    errors = {name: max_rel_error(res[name][0], sig) for name, sig in want.items()}
+    report(f"FC {case}", errors)
+    bad = {k: v for k, v in errors.items() if not v < 1e-3}
+    assert not bad, bad
+
+
+# ---------------------------------------------------------------------------------------------
+# steady states
+
+def held_step_road(wheels, height=0.05, dt=0.01, horizon=40.0, rise=(10, 15)):
+    """A road that rises linearly from 0 to ``height`` between two samples, then is held."""
+    t = np.arange(int(round(horizon / dt)) + 1) * dt
+    z1 = np.interp(np.arange(t.size), rise, [0.0, height])
+    z = np.tile(z1, (len(wheels), 1))
+    z_dot = np.zeros_like(z)
+    z_dot[:, :-1] = np.diff(z, axis=1) / dt
+    return RoadInput(t, z, z_dot, tuple(wheels), np.zeros(len(wheels)), float(t[rise[1]]))
+
+
+def flat_road(wheels, dt=0.01, horizon=40.0):
+    t = np.arange(int(round(horizon / dt)) + 1) * dt
+    z = np.zeros((len(wheels), t.size))
+    return RoadInput(t, z, z.copy(), tuple(wheels), np.zeros(len(wheels)), 0.0)
+
+
+@pytest.mark.parametrize("gains", [None, (12225.0, 22241.0, 841.7), (1.0, 150000.0, 150000.0)])
+def test_quarter_car_held_road_step_leaves_no_travel(gains):
+    p = QuarterCarParameters.from_table()
+    system = quarter_car(p) if gains is None else quarter_car(p, kp=gains[0], ki=gains[1],
+                                                              kd=gains[2])
+    road = held_step_road(("qc",), dt=0.02, horizon=200.0)   # slowest mode: ~ -0.12 1/s
+    res = simulate(system, road)
+    assert res.stable[0]
+    assert np.abs(res["travel_qc"][0]).max() > 1e-3          # it did move
+    assert abs(res["travel_qc"][0, -1]) < 1e-8
+    assert abs(res["tyre_deflection_qc"][0, -1]) < 1e-8
+    assert res["zs"][0, -1] == pytest.approx(0.05, abs=1e-8)
+    assert res["zu"][0, -1] == pytest.approx(0.05, abs=1e-8)
+
+
+def test_full_car_held_road_step_leaves_no_travel():
+    p = FullCarParameters.from_table()
+    road = held_step_road(CORNERS, dt=0.02, horizon=200.0)
+    # PID: slowest closed-loop eigenvalue about -0.094 1/s
+    for system in (full_car(p), full_car(p, kp=[20000, 10000, 5000, 30000],
+                                         ki=[20000, 25000, 15000, 30000], kd=1500)):
+        res = simulate(system, road)
+        assert res.stable[0]
+        for c in CORNERS:
+            assert abs(res[f"travel_{c}"][0, -1]) < 1e-8, c
+            assert abs(res[f"tyre_deflection_{c}"][0, -1]) < 1e-8, c
+            assert res[f"zs_{c}"][0, -1] == pytest.approx(0.05, abs=1e-8)
+        assert abs(res["theta"][0, -1]) < 1e-8 and abs(res["phi"][0, -1]) < 1e-8
+
+
+def test_quarter_car_constant_force_static_travel():
+    """A constant open-loop force F is internal: static travel F/Ks, no tyre deflection."""
+    p = QuarterCarParameters.from_table()
+    road = flat_road(("qc",))
+    F = 300.0
+    force = np.full(road.t.size, F)
+    force[:5] = 0.0
+    res = simulate(quarter_car(p), road, force=force)
+    assert res["travel_qc"][0, -1] == pytest.approx(F / p.ks, rel=1e-7)
+    assert abs(res["tyre_deflection_qc"][0, -1]) < 1e-9
+    assert res["zs"][0, -1] == pytest.approx(F / p.ks, rel=1e-7)
+    assert np.all(res["force_qc"][0, 5:] == F) and np.all(res["force_qc"][0, :5] == 0)
+    # proportional gain only adds stiffness: travel F / (Ks + Kp)
+    res = simulate(quarter_car(p, kp=12225.0, ki=0.0, kd=841.7), road, force=force)
+    assert res["travel_qc"][0, -1] == pytest.approx(F / (p.ks + 12225.0), rel=1e-7)
+    # with integral action the travel returns to zero and the PID cancels F
+    res = simulate(quarter_car(p, kp=12225.0, ki=22241.0, kd=841.7),
+                   flat_road(("qc",), horizon=60.0), force=np.full(6001, F))
+    assert abs(res["travel_qc"][0, -1]) < 1e-9
+    assert abs(res["force_qc"][0, -1]) < 1e-6
+    assert res["int_travel_qc"][0, -1] == pytest.approx(F / 22241.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("rear_spring", ["3800", "38000"])
+def test_full_car_constant_force_static_equilibrium(rear_spring):
+    """Static equilibrium under corner forces F_c, solved by hand.
+
+    With g_c = F_c - ks_c s_c the net force of corner c on the body, body equilibrium
+    (heave, pitch, roll) leaves only the warp pattern g = alpha (1, -1, -1, 1). The wheel gives
+    kt zu_c = ks_c s_c - F_c = -g_c, and the body corners zs_c = s_c + zu_c must be those of a
+    rigid body, i.e. have no warp: sum_c w_c zs_c = 0. Hence
+    alpha = sum(w_c F_c / ks_c) / sum(1 / ks_c + 1 / kt).
+    """
+    p = FullCarParameters.from_table(rear_spring=rear_spring)
+    F = np.array([300.0, -200.0, 150.0, 400.0])
+    road = flat_road(CORNERS, horizon=60.0)
+    force = np.tile(F[:, None], (1, road.t.size))
+    res = simulate(full_car(p), road, force=force)
+    ks = np.array([p.ksf, p.ksf, p.ksr, p.ksr])
+    warp = np.array([1.0, -1.0, -1.0, 1.0])
+    alpha = np.sum(warp * F / ks) / np.sum(1 / ks + 1 / p.kt)
+    travel = (F - alpha * warp) / ks
+    zu = -alpha * warp / p.kt
+    assert abs(alpha) > 1.0                                   # the warp is really exercised
+    for i, c in enumerate(CORNERS):
+        assert res[f"travel_{c}"][0, -1] == pytest.approx(travel[i], rel=1e-7, abs=1e-12), c
+        assert res[f"tyre_deflection_{c}"][0, -1] == pytest.approx(zu[i], rel=1e-6,
+                                                                    abs=1e-12), c
+        assert res[f"zs_{c}"][0, -1] == pytest.approx(travel[i] + zu[i], rel=1e-7), c
+    # body pose from the corners (eq. 2.12)
+    zs = travel + zu
+    assert res["phi"][0, -1] == pytest.approx((zs[0] - zs[1]) / p.w, rel=1e-7)
+    assert res["theta"][0, -1] == pytest.approx((zs[2] - zs[0]) / (p.a + p.b), rel=1e-7)
+
+
+# ---------------------------------------------------------------------------------------------
+# symmetry
+
+@pytest.mark.parametrize("gains", [None, ([20000, 20000, 35000, 35000], [9000, 9000, 150000,
+                                                                          150000],
+                                          [3000, 3000, 1500, 1500])])
+def test_identical_left_right_inputs_give_no_roll(gains):
+    p = FullCarParameters.from_table(rear_spring="38000")
+    road = full_car_road(left_right_delay=0.0, horizon=8.0, wheelbase=p.a + p.b)
+    assert np.array_equal(road.z[0], road.z[1]) and np.array_equal(road.z[2], road.z[3])
+    system = full_car(p) if gains is None else full_car(p, kp=gains[0], ki=gains[1],
+                                                          kd=gains[2])
+    res = simulate(system, road)
+    heave = np.abs(res["z"][0]).max()
+    assert heave > 0.01 and np.abs(res["theta"][0]).max() > 1e-3
+    for roll, ref in (("phi", "z"), ("phi_dot", "z_dot"), ("phi_acc", "z_acc")):
+        assert np.abs(res[roll][0]).max() <= 1e-12 * np.abs(res[ref][0]).max(), roll
+    for left, right in (("fl", "fr"), ("rl", "rr")):
+        scale = np.abs(res[f"travel_{left}"][0]).max()
+        np.testing.assert_allclose(res[f"travel_{left}"][0], res[f"travel_{right}"][0],
+                                   rtol=0, atol=1e-10 * scale)
+
+
+def test_delayed_right_side_excites_roll():
+    """Guard for the test above: with a left/right delay the roll is not small."""
+    p = FullCarParameters.from_table(rear_spring="38000")
+    res = simulate(full_car(p), full_car_road(horizon=8.0, wheelbase=p.a + p.b))
+    assert np.abs(res["phi"][0]).max() > 1e-3
+
+
+# ---------------------------------------------------------------------------------------------
+# batched = single; simulate_peaks = simulate
+
+def random_designs(rng, n, per_corner=False):
+    X = LOWER + (UPPER - LOWER) * rng.random((n, 5))
+    if not per_corner:
+        return X
+    gains = LOWER[2:, None, None] + (UPPER - LOWER)[2:, None, None] * rng.random((3, n, 4))
+    return X, gains
+
+
+def assert_same_signals(batch, single, i, rtol=1e-12):
+    for name in batch.names:
+        want = single[name][0]
+        got = batch[name][i]
+        scale = np.abs(want).max()
+        assert np.abs(got - want).max() <= rtol * scale, (i, name)
+
+
+def test_quarter_car_batched_equals_single_designs():
+    p = QuarterCarParameters.from_table()
+    X = random_designs(np.random.default_rng(7), 20)
+    X[3] = [15000, 400, 1, 150000, 1]                        # unstable (see test_models)
+    road = quarter_car_road(horizon=6.0)
+    system = quarter_car(p, ks=X[:, 0], cs=X[:, 1], kp=X[:, 2], ki=X[:, 3], kd=X[:, 4])
+    batch = simulate(system, road)
+    assert batch.signals.shape == (20, len(system.outputs), road.t.size)
+    assert not batch.stable[3] and batch.stable.sum() >= 15
+    for i in range(20):
+        single = simulate(quarter_car(p, ks=X[i, 0], cs=X[i, 1], kp=X[i, 2], ki=X[i, 3],
+                                      kd=X[i, 4]), road)
+        assert single.stable[0] == batch.stable[i]
+        if single.stable[0]:
+            assert_same_signals(batch, single, i)
+            assert_same_signals(batch, simulate(system.design(i), road), i)
+        else:
+            assert np.all(batch.signals[i] == 0)
+
+
+def test_full_car_batched_equals_single_designs():
+    p = FullCarParameters.from_table()
+    X, (kp, ki, kd) = random_designs(np.random.default_rng(11), 20, per_corner=True)
+    ksf, ksr = X[:, 0], LOWER[0] + (UPPER[0] - LOWER[0]) * np.random.default_rng(3).random(20)
+    csf, csr = X[:, 1], LOWER[1] + (UPPER[1] - LOWER[1]) * np.random.default_rng(4).random(20)
+    road = full_car_road(horizon=5.0, wheelbase=p.a + p.b)
+    system = full_car(p, ksf=ksf, ksr=ksr, csf=csf, csr=csr, kp=kp, ki=ki, kd=kd)
+    names = ["z", "theta", "phi", "z_acc", "z_jerk", "theta_acc", "phi_acc"] + [
+        f"{s}_{c}" for c in CORNERS for s in ("zu", "travel", "tyre_deflection", "force")]
+    batch = simulate(system, road, outputs=names)
+    assert batch.stable.sum() >= 10
+    for i in range(20):
+        single = simulate(full_car(p, ksf=ksf[i], ksr=ksr[i], csf=csf[i], csr=csr[i],
+                                   kp=kp[i], ki=ki[i], kd=kd[i]), road, outputs=names)
+        assert single.stable[0] == batch.stable[i]
+        if single.stable[0]:
+            assert_same_signals(batch, single, i)
+
+
+@pytest.mark.parametrize("model", ["quarter", "full"])
+def test_simulate_peaks_equals_peaks_and_rms_of_simulate(model):
+    rng = np.random.default_rng(5)
+    if model == "quarter":
+        X = random_designs(rng, 20)
+        X[0] = [15000, 400, 1, 150000, 1]                    # unstable
+        system = quarter_car(ks=X[:, 0], cs=X[:, 1], kp=X[:, 2], ki=X[:, 3], kd=X[:, 4])
+        road = quarter_car_road(horizon=6.0)
+        names = ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "zu", "force_qc"]
+    else:
+        X, (kp, ki, kd) = random_designs(rng, 20, per_corner=True)
+        system = full_car(ksf=X[:, 0], csf=X[:, 1], kp=kp, ki=ki, kd=kd)
+        road = full_car_road(horizon=5.0)
+        names = ["z_acc", "z_jerk", "phi", "theta_acc"] + [f"travel_{c}" for c in CORNERS] + [
+            f"force_{c}" for c in CORNERS]
+    full = simulate(system, road, outputs=names)
+    summary = simulate_peaks(system, road, names)
+    assert np.array_equal(summary.stable, full.stable)
+    ok = full.stable
+    if model == "quarter":
+        assert not ok[0]
+    for k, name in enumerate(names):
+        sig = full[name]
+        peak = np.abs(sig).max(axis=1)
+        rms = np.sqrt(np.mean(sig ** 2, axis=1))
+        np.testing.assert_allclose(summary.peak[ok, k], peak[ok], rtol=1e-12)
+        np.testing.assert_allclose(summary.rms[ok, k], rms[ok], rtol=1e-12)
+        assert np.all(np.isinf(summary.peak[~ok, k])) and np.all(np.isinf(summary.rms[~ok, k]))
+        p_, r_ = summary[name]
+        assert np.array_equal(p_, summary.peak[:, k]) and np.array_equal(r_, summary.rms[:, k])
+        # metrics.peak / metrics.rms agree, +inf for unstable designs
+        np.testing.assert_allclose(metrics.peak(full, name)[ok], peak[ok], rtol=1e-15)
+        np.testing.assert_allclose(metrics.rms(full, name)[ok], rms[ok], rtol=1e-15)
+        assert np.all(np.isinf(metrics.peak(full, name)[~ok]))
+
+
+# ---------------------------------------------------------------------------------------------
+# stability
+
+def hand_quarter_car_eigenvalues(p, ks, cs, kp, ki, kd):
+    """Eigenvalues of the closed loop from the hand-written EOM (road held at 0)."""
+    f = qc_eom(p.replace(ks=ks, cs=cs), kp, ki, kd)
+    z = np.zeros(1)
+    A = np.column_stack([f(e, z, z)[0] for e in np.eye(5)])
+    return np.linalg.eigvals(A)
+
+
+def test_unstable_design_within_the_paper_bounds_is_flagged():
+    """Ks, Cs at their lower bounds and Ki at its upper bound, Kp = Kd = 1, is unstable.
+
+    Reason: on the body mode m s'' + c s' + k s + Ki int(s) = 0 is Hurwitz only if
+    c k > m Ki; here c k / m ~ 401 * 15001 / 375 = 16000 << Ki = 150000.
+    """
+    p = QuarterCarParameters.from_table()
+    design = dict(ks=15000.0, cs=400.0, kp=1.0, ki=150000.0, kd=1.0)
+    eig = hand_quarter_car_eigenvalues(p, **design)
+    assert eig.real.max() > 1.0                               # independently unstable
+    system = quarter_car(p, **design)
+    assert not system.stable()[0]
+    np.testing.assert_allclose(np.sort_complex(system.eigenvalues()[0]), np.sort_complex(eig),
+                               rtol=1e-9)
+    with pytest.raises(UnstableDesignError, match="unstable"):
+        simulate_frame(system, quarter_car_road())
+    # the same for the full car: rear corner at the bounds' unstable corner
+    fc = full_car(ksr=15000.0, csr=400.0, kp=[1000, 1000, 1, 1], ki=[1000, 1000, 150000, 150000],
+                  kd=[1000, 1000, 1, 1])
+    assert not fc.stable()[0]
+    assert fc.eigenvalues()[0].real.max() > 0
+    with pytest.raises(UnstableDesignError, match="unstable"):
+        simulate_frame(fc, full_car_road())
+
+
+def test_stability_flags_agree_with_hand_eigenvalues():
+    p = QuarterCarParameters.from_table()
+    rng = np.random.default_rng(2)
+    X = random_designs(rng, 200)
+    # soft, lightly damped, little Kp and Kd, any Ki: a mix of both outcomes
+    X[:, 0] = LOWER[0] + 5000 * rng.random(200)
+    X[:, 1] = LOWER[1] + 1500 * rng.random(200)
+    X[:, 2] = 1 + 5000 * rng.random(200)
+    X[:, 4] = 1 + 2000 * rng.random(200)
+    system = quarter_car(p, ks=X[:, 0], cs=X[:, 1], kp=X[:, 2], ki=X[:, 3], kd=X[:, 4])
+    want = np.array([hand_quarter_car_eigenvalues(p, *x).real.max() < 0 for x in X])
+    assert 20 <= want.sum() <= 180                            # a real mix
+    assert np.array_equal(system.stable(), want)
+
+
+def test_integrator_without_feedback_does_not_count_as_unstable():
+    """Ki = 0: the integral state is a read-out (exact zero eigenvalue), the car is stable."""
+    p = QuarterCarParameters.from_table()
+    system = quarter_car(p, kp=1000.0, ki=0.0, kd=100.0)
+    eig = hand_quarter_car_eigenvalues(p, p.ks, p.cs, 1000.0, 0.0, 100.0)
+    mech = eig[np.abs(eig) > 1e-9]
+    assert mech.real.max() < 0
+    assert system.stable()[0]
+    fc = full_car(kp=1000.0, ki=[0, 500, 0, 500], kd=100.0)
+    assert fc.stable()[0]
+
+
+def test_mixed_population_simulates_cleanly():
+    p = QuarterCarParameters.from_table()
+    X = random_designs(np.random.default_rng(9), 10)
+    X[[2, 7]] = [[15000, 400, 1, 150000, 1], [16000, 420, 5, 140000, 2]]
+    system = quarter_car(p, ks=X[:, 0], cs=X[:, 1], kp=X[:, 2], ki=X[:, 3], kd=X[:, 4])
+    road = quarter_car_road(horizon=6.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with np.errstate(divide="raise", over="raise", invalid="raise"):
+            res = simulate(system, road)
+            summary = simulate_peaks(system, road, ["zs_acc", "travel_qc"])
+            table = metrics.response_metrics(res)
+    stable = res.stable
+    assert list(np.flatnonzero(~stable)) == [2, 7]
+    assert np.all(np.isfinite(res.signals))
+    assert np.all(res.signals[~stable] == 0)
+    assert np.all(np.isinf(summary.peak[~stable])) and np.all(np.isfinite(summary.peak[stable]))
+    assert list(table["stable"]) == list(stable)
+    assert np.all(np.isinf(table.loc[~stable, "peak_travel"]))
+    assert np.all(np.isfinite(table.loc[stable].drop(columns="stable").to_numpy(float)))
+    frame = simulate_frame(system.design(0), road)
+    assert list(frame.columns[:1]) == ["t"] and len(frame) == road.t.size
+    with pytest.raises(UnstableDesignError, match="unstable"):
+        simulate_frame(system.design(2), road)
+
+
+def test_positive_eigenvalue_by_construction_is_flagged():
+    """The mechanism itself, on a system whose A is replaced by hand."""
+    system = quarter_car()
+    A = system.A.copy()
+    A[0, 1, 1] = +50.0                                        # negative damping on the body
+    bad = dataclasses.replace(system, A=A)
+    assert bad.eigenvalues()[0].real.max() > 0
+    assert not bad.stable()[0]
+    res = simulate(bad, quarter_car_road(horizon=2.0))
+    assert not res.stable[0] and np.all(res.signals == 0)
+    with pytest.raises(UnstableDesignError, match="unstable"):
+        simulate_frame(bad, quarter_car_road(horizon=2.0))
+
+
+# ---------------------------------------------------------------------------------------------
+# bad input to the simulation
+
+def test_road_model_mismatch_is_rejected():
+    with pytest.raises(ValueError, match="do not match"):
+        simulate(full_car(), quarter_car_road())
+    with pytest.raises(ValueError, match="do not match"):
+        simulate(quarter_car(), full_car_road())
+    with pytest.raises(ValueError, match="do not match"):
+        simulate_peaks(full_car(), quarter_car_road(), ["z"])
+
+
+def test_wrong_force_shape_is_rejected():
+    road = full_car_road(horizon=1.0)
+    T = road.t.size
+    with pytest.raises(ValueError, match=r"'force' must have shape \(4, %d\)" % T):
+        simulate(full_car(), road, force=np.zeros((4, T - 1)))
+    with pytest.raises(ValueError, match="'force' must have shape"):
+        simulate(full_car(), road, force=np.zeros(T))
+    with pytest.raises(ValueError, match="'force' must be finite"):
+        f = np.zeros((4, T))
+        f[1, 3] = np.nan
+        simulate(full_car(), road, force=f)
+    qroad = quarter_car_road(horizon=1.0)
+    with pytest.raises(ValueError, match=r"'force' must have shape \(1, "):
+        simulate(quarter_car(), qroad, force=np.zeros((2, qroad.t.size)))
+
+
+def test_unknown_output_names_are_rejected():
+    road = quarter_car_road(horizon=1.0)
+    with pytest.raises(ValueError, match="unknown output.*'zs_acceleration'"):
+        simulate(quarter_car(), road, outputs=["zs", "zs_acceleration"])
+    with pytest.raises(ValueError, match="unknown output.*'travel_fl'"):
+        simulate_peaks(quarter_car(), road, ["travel_fl"])
+    res = simulate(quarter_car(), road, outputs=["zs"])
+    with pytest.raises(KeyError, match="zu"):
+        res["zu"]
+
+
+def test_unknown_output_names_rejected_even_if_every_design_is_unstable():
+    """Regression (fixed): simulate() validates output names only when at least one
+    design is stable (output_matrices is called inside ``if idx.size``), so with an all-unstable
+    population a misspelt name is silently accepted and returns zeros; simulate_peaks returns
+    +inf for it."""
+    system = quarter_car(ks=15000.0, cs=400.0, kp=1.0, ki=150000.0, kd=1.0)
+    road = quarter_car_road(horizon=1.0)
+    with pytest.raises(ValueError, match="unknown output"):
+        simulate(system, road, outputs=["zs_acceleration"])
+    with pytest.raises(ValueError, match="unknown output"):
+        simulate_peaks(system, road, ["zs_acceleration"])
+
+
+def test_road_must_start_at_zero():
+    road = quarter_car_road(horizon=1.0)
+    shifted = dataclasses.replace(road, z=road.z + 0.01)
+    with pytest.raises(ValueError, match="start at height 0"):
+        simulate(quarter_car(), shifted)
+
+
+def test_simulate_peaks_rejects_road_not_starting_at_zero():
+    """Regression (fixed): simulate() refuses a road that does not start at height 0
+    (the car starts at rest in static equilibrium), but simulate_peaks(), documented as "the
+    same exact simulation", has no such check: it silently treats the road as z - z[:, 0]
+    (the road state integrates the road velocity from 0), so peaks of displacements are
+    reported relative to the starting height without any error."""
+    road = quarter_car_road(horizon=1.0)
+    shifted = dataclasses.replace(road, z=road.z + 0.01)
+    with pytest.raises(ValueError, match="start at height 0"):
+        simulate_peaks(quarter_car(), shifted, ["zs"])
+
+
+def test_simulate_frame_takes_one_design():
+    system = quarter_car(ks=[30000.0, 40000.0])
+    with pytest.raises(ValueError, match="one design; got 2"):
+        simulate_frame(system, quarter_car_road(horizon=1.0))
