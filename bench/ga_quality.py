@@ -34,14 +34,21 @@ def log_mask(objective):
 
 
 def run_de(objective, evaluations, seed):
+    """scipy's differential evolution with about ``evaluations`` designs evaluated in all."""
     lower, upper = objective.bounds()
     popsize = 10                       # DE population = popsize * n_vars
     n_pop = popsize * len(lower)
     maxiter = max(1, evaluations // n_pop - 1)
+    count = [0]
+
+    def fitness(X):                    # vectorized=True: X has shape (n_vars, S)
+        count[0] += X.shape[1]
+        return objective(X.T)
+
     result = differential_evolution(
-        lambda X: objective(X.T), list(zip(lower, upper)), popsize=popsize, maxiter=maxiter,
+        fitness, list(zip(lower, upper)), popsize=popsize, maxiter=maxiter,
         tol=0, seed=seed, vectorized=True, polish=False, updating="deferred")
-    return float(result.fun), int(result.nfev)
+    return float(result.fun), count[0]
 
 
 def main(argv=None):
