@@ -20,13 +20,35 @@ False for them, so no overflow or NaN ever appears.
 """
 from __future__ import annotations
 
+import ctypes
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .models import LinearSystem
 from .roads import RoadInput
+
+
+def _keep_freed_memory() -> None:
+    """Ask glibc to keep freed memory for reuse instead of returning it to the OS.
+
+    Every simulation call allocates and frees the same few tens of MB of work arrays; by
+    default glibc hands blocks above 128 kB back to the OS, and the next call then page-faults
+    them in again, which measured here as about half of a simulation call. Raising the mmap
+    and trim thresholds (glibc's documented ``mallopt`` settings) removes that cost. A no-op
+    where glibc is not the C library.
+    """
+    try:
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024)             # glibc's maximum on 64-bit
+    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024)
+
+
+_keep_freed_memory()
 
 
 class UnstableDesignError(ValueError):
@@ -64,14 +86,36 @@ class SimulationResult:
         return pd.DataFrame(data)
 
 
+def expm_batched(M: np.ndarray) -> np.ndarray:
+    """exp(M) for a stack (N, n, n): scaling and squaring with a degree-18 Taylor sum.
+
+    Each matrix is scaled by 2^-s so that its 1-norm is at most 1/2 (the truncated terms are
+    then below 1e-22 of the sum), summed by Horner's rule, and squared s times. Vectorised over
+    the stack (``scipy.linalg.expm`` loops over it in Python); the tests check it against
+    ``scipy.linalg.expm``.
+    """
+    N, n, _ = M.shape
+    norm = np.abs(M).sum(axis=1).max(axis=1)
+    s = np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5)).clip(0, None).astype(int)
+    X = M / (2.0 ** s)[:, None, None]
+    eye = np.eye(n)
+    E = eye + X / 18.0
+    for k in range(17, 0, -1):
+        E = eye + (X @ E) / k
+    for level in range(1, int(s.max(initial=0)) + 1):
+        more = s >= level
+        E[more] = E[more] @ E[more]
+    return E
+
+
 def discretise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Zero-order-hold (Ad, Bd) of stacked (N, n, n), (N, n, m) systems, one ``expm`` call."""
+    """Zero-order-hold (Ad, Bd) of stacked (N, n, n), (N, n, m) systems, one exponential."""
     N, n, _ = A.shape
     m = B.shape[2]
     M = np.zeros((N, n + m, n + m))
     M[:, :n, :n] = A * dt
     M[:, :n, n:] = B * dt
-    E = scipy.linalg.expm(M)
+    E = expm_batched(M)
     return E[:, :n, :n], E[:, :n, n:]
 
 
@@ -81,6 +125,23 @@ def choose_block(n_outputs: int, n_inputs: int) -> int:
     Tuned on this project's 2-core machine (16 for the quarter car, 8 for the full car).
     """
     return 16 if n_outputs * max(n_inputs, 1) <= 32 else 8
+
+
+def linear_recurrence(S: np.ndarray, F: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """All ``x[c]`` of ``x[c+1] = S x[c] + F[c]``, ``x[0] = x0``: S (N, n, n), F (nb, N, n).
+
+    Returns (nb, N, n). One small batched product per step; ``propagate`` calls this once per
+    block, not per sample.
+    """
+    nb, N, n = F.shape
+    X = np.empty((nb, N, n, 1))
+    x = np.array(x0, dtype=float)[:, :, None]
+    F = F[..., None]
+    for c in range(nb):
+        X[c] = x
+        x = S @ x
+        x += F[c]
+    return X[..., 0]
 
 
 def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
@@ -98,53 +159,47 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
     nb = -(-T // mb)
     Up = np.zeros((nb * mb, m))
     Up[:T] = U
-    U_blocks = Up.reshape(nb, mb * m).T                     # column c: inputs of block c
-    active = np.flatnonzero(np.any(U_blocks != 0, axis=0)) if m else np.array([], int)
-    U_active = U_blocks[:, active]
+    U_blocks = np.ascontiguousarray(Up.reshape(nb, mb * m).T)   # column c: inputs of block c
 
     powers = np.empty((N, mb + 1, n, n))                    # Ad^i, i = 0..mb
     powers[:, 0] = np.eye(n)
     for i in range(1, mb + 1):
         powers[:, i] = Ad @ powers[:, i - 1]
-    # free response inside a block, rows ordered (output, i): C Ad^i
-    free_maps = np.ascontiguousarray(
-        (C[:, None] @ powers[:, :mb]).transpose(0, 2, 1, 3).reshape(N, p * mb, n))
-
-    # one matrix per design maps [block-start state; block inputs] to the block's outputs
-    block_maps = np.zeros((N, p * mb, n + mb * m))
-    block_maps[:, :, :n] = free_maps
+    # one matrix per design maps [block-start state; block inputs] to the block's outputs,
+    # rows ordered (output, i): the free part C Ad^i, then the forced part
+    # D u[i] + sum_{j<i} C Ad^(i-1-j) Bd u[j] (a block-Toeplitz matrix of Markov parameters)
+    block_maps = np.zeros((N, p, mb, n + mb * m))
+    block_maps[:, :, :, :n] = (C[:, None] @ powers[:, :mb]).transpose(0, 2, 1, 3)
     forced_next = np.zeros((nb, N, n))
-    if active.size:
+    if m:
         powers_b = powers[:, :mb] @ Bd[:, None]             # Ad^l Bd, (N, mb, n, m)
         # state at the next block start: sum_j Ad^(mb-1-j) Bd u[j]
         to_next = powers_b[:, ::-1].transpose(0, 2, 1, 3).reshape(N * n, mb * m)
-        forced_next[active] = (to_next @ U_active).reshape(N, n, -1).transpose(2, 0, 1)
-        # outputs inside a block: D u[i] + sum_{j<i} C Ad^(i-1-j) Bd u[j]
+        forced_next = np.ascontiguousarray(
+            (to_next @ U_blocks).reshape(N, n, nb).transpose(2, 0, 1))
         markov = C[:, None] @ powers_b[:, : mb - 1]         # (N, mb-1, p, m)
-        toeplitz = np.zeros((N, p, mb, mb, m))
+        toeplitz = block_maps[:, :, :, n:].reshape(N, p, mb, mb, m)   # a view
         diag = np.arange(mb)
         toeplitz[:, :, diag, diag, :] = D[:, :, None, :]
         ii, jj = np.tril_indices(mb, -1)
         toeplitz[:, :, ii, jj, :] = markov[:, ii - jj - 1].transpose(0, 2, 1, 3)
-        block_maps[:, :, n:] = toeplitz.reshape(N, p * mb, mb * m)
+    block_maps = block_maps.reshape(N, p * mb, n + mb * m)
 
-    step = powers[:, mb]
-    starts = np.empty((nb, N, n))                           # state at each block start
-    x = np.array(x0, dtype=float)
-    for c in range(nb):
-        starts[c] = x
-        x = np.einsum("nij,nj->ni", step, x)
-        x += forced_next[c]
+    starts = linear_recurrence(powers[:, mb], forced_next, x0)   # states at block starts
 
     pad = nb * mb - T
-    operand = np.empty((n + mb * m, nb))
-    operand[n:] = U_blocks
-    for d in range(N):
-        operand[:n] = starts[:, d, :].T
-        Y = (block_maps[d] @ operand).reshape(p, mb, nb)
-        if pad:
-            Y[:, mb - pad:, nb - 1] = 0.0
-        consumer(d, Y)
+
+    def outputs_of(designs):
+        operand = np.empty((n + mb * m, nb))
+        operand[n:] = U_blocks
+        for d in designs:
+            operand[:n] = starts[:, d, :].T
+            Y = (block_maps[d] @ operand).reshape(p, mb, nb)
+            if pad:
+                Y[:, mb - pad:, nb - 1] = 0.0
+            consumer(d, Y)
+
+    outputs_of(range(N))
 
 
 def _store_into(out: np.ndarray, T: int):

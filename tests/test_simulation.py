@@ -698,3 +698,20 @@ def test_simulate_frame_takes_one_design():
     system = quarter_car(ks=[30000.0, 40000.0])
     with pytest.raises(ValueError, match="one design; got 2"):
         simulate_frame(system, quarter_car_road(horizon=1.0))
+
+
+def test_expm_batched_matches_scipy_expm():
+    """The vectorised matrix exponential against scipy.linalg.expm, including stiff designs."""
+    import scipy.linalg
+    from suspension_helpers.simulation import expm_batched
+
+    rng = np.random.default_rng(3)
+    system = quarter_car(ks=rng.uniform(15000, 80000, 20), cs=rng.uniform(400, 5500, 20),
+                         kp=rng.uniform(1, 150000, 20), ki=rng.uniform(1, 150000, 20),
+                         kd=rng.uniform(1, 150000, 20))
+    for dt in (0.0005, 0.002, 0.02):
+        M = system.A * dt
+        ours = expm_batched(M)
+        theirs = np.stack([scipy.linalg.expm(m) for m in M])
+        assert np.max(np.abs(ours - theirs)) <= 1e-12 * np.max(np.abs(theirs))
+    assert np.array_equal(expm_batched(np.zeros((2, 3, 3))), np.broadcast_to(np.eye(3), (2, 3, 3)))
