@@ -22,6 +22,7 @@ the returned :class:`LinearSystem` holds N state-space models stacked along axis
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,7 +48,7 @@ class LinearSystem:
     B: np.ndarray
     state_names: list[str]
     input_names: list[str]
-    outputs: dict[str, tuple[np.ndarray, np.ndarray]]
+    outputs: Mapping[str, tuple[np.ndarray, np.ndarray]]
     corners: tuple[str, ...]
     mechanical: np.ndarray
     designs: dict[str, np.ndarray] = field(default_factory=dict)
@@ -97,8 +98,28 @@ class LinearSystem:
         sl = slice(i, i + 1)
         return LinearSystem(
             self.model, self.A[sl], self.B[sl], self.state_names, self.input_names,
-            {k: (c[sl], d[sl]) for k, (c, d) in self.outputs.items()}, self.corners,
+            OutputRows({k: (lambda k=k: tuple(a[sl] for a in self.outputs[k]))
+                        for k in self.outputs}), self.corners,
             self.mechanical, {k: v[sl] for k, v in self.designs.items()}, self.active)
+
+
+class OutputRows(Mapping):
+    """Output name -> (C row (N, n), D row (N, m)); each pair is built on first use."""
+
+    def __init__(self, builders: dict):
+        self._builders = builders
+        self._built: dict = {}
+
+    def __getitem__(self, name):
+        if name not in self._built:
+            self._built[name] = self._builders[name]()
+        return self._built[name]
+
+    def __iter__(self):
+        return iter(self._builders)
+
+    def __len__(self):
+        return len(self._builders)
 
 
 def _as_design_array(name: str, value, n: int | None, positive: bool, corners: int = 0):
@@ -191,42 +212,54 @@ def _assemble(model, mass, geometry_d, wheel_index, ks, cs, kt, ct, kp, ki, kd,
     mechanical = np.ones(n, dtype=bool)
     mechanical[road] = False
 
-    outputs: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-
     def unit(j):
         row = np.zeros((N, n))
         row[:, j] = 1.0
         return row
 
     zero_d = np.zeros((N, m))
+    builders = {}
     for j, s in enumerate(state_names):
-        outputs[s] = (unit(j), zero_d)
+        builders[s] = lambda j=j: (unit(j), zero_d)
     # accelerations straight from the state equations: rows of A and B
     for k, name in enumerate(dof_names):
-        outputs[name + "_acc"] = (A[:, vel[k], :].copy(), B[:, vel[k], :].copy())
+        builders[name + "_acc"] = lambda k=k: (A[:, vel[k], :].copy(), B[:, vel[k], :].copy())
     for k, name in enumerate(dof_names):
-        c_acc, d_acc = outputs[name + "_acc"]
         # jerk = d/dt (C_acc x + D_acc u) = C_acc (A x + B u), input held within a sample
-        outputs[name + "_jerk"] = (np.einsum("ni,nij->nj", c_acc, A),
-                                   np.einsum("ni,nij->nj", c_acc, B))
-    for ci, c in enumerate(corners):
-        travel = np.zeros((N, n))
-        travel[:, pos] = D[ci]
+        builders[name + "_jerk"] = lambda k=k: (np.einsum("ni,nij->nj", A[:, vel[k], :], A),
+                                                np.einsum("ni,nij->nj", A[:, vel[k], :], B))
+
+    def travel(ci):
+        row = np.zeros((N, n))
+        row[:, pos] = D[ci]
+        return row, zero_d
+
+    def tyre_deflection(ci):
+        return unit(pos[wheel_index[ci]]) - unit(road[ci]), zero_d
+
+    def force(ci):
         travel_rate = np.zeros((N, n))
         travel_rate[:, vel] = D[ci]
-        outputs[f"travel_{c}"] = (travel, zero_d)
-        tyre_row = unit(pos[wheel_index[ci]]) - unit(road[ci])
-        outputs[f"tyre_deflection_{c}"] = (tyre_row, zero_d)
-        force = -(kp[:, ci, None] * travel + kd[:, ci, None] * travel_rate)
+        row = -(kp[:, ci, None] * travel(ci)[0] + kd[:, ci, None] * travel_rate)
         if active:
-            force = force - ki[:, ci, None] * unit(integ[ci])
+            row = row - ki[:, ci, None] * unit(integ[ci])
         d_force = zero_d.copy()
         d_force[:, n_c + ci] = 1.0                           # external force adds directly
-        outputs[f"force_{c}"] = (force, d_force)
-    for name, (row_q, row_v) in extra_outputs.items():
+        return row, d_force
+
+    for ci, c in enumerate(corners):
+        builders[f"travel_{c}"] = lambda ci=ci: travel(ci)
+        builders[f"tyre_deflection_{c}"] = lambda ci=ci: tyre_deflection(ci)
+        builders[f"force_{c}"] = lambda ci=ci: force(ci)
+
+    def body_point(row_q):
         c_row = np.zeros((N, n))
         c_row[:, pos] = row_q
-        outputs[name] = (c_row, zero_d)
+        return c_row, zero_d
+
+    for name, (row_q, _) in extra_outputs.items():
+        builders[name] = lambda row_q=row_q: body_point(row_q)
+    outputs = OutputRows(builders)
 
     return LinearSystem(model, A, B, state_names, input_names, outputs, tuple(corners),
                         mechanical, designs, active)

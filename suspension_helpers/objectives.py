@@ -204,7 +204,7 @@ class QuarterCarCB(_Objective):
         outputs = ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "zu", "force_qc"]
         if self.wheel_constraint == "road":
             outputs[4] = "tyre_deflection_qc"
-        s = simulate_peaks(system, self.road, outputs)
+        s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
         peak, rms = s.peak, s.rms
         freq = quarter_car_frequencies(self.params, kw.get("ks"), kw.get("cs"))
         fd = np.broadcast_to(freq["damped_frequency"], (system.n_designs,))
@@ -277,7 +277,7 @@ class FullCarCB(_Objective):
         outputs = (["z_acc", "z_jerk"] + [f"travel_{c}" for c in c4]
                    + [f"tyre_deflection_{c}" for c in c4] + [f"{wheel}_{c}" for c in c4]
                    + [f"force_{c}" for c in c4])
-        s = simulate_peaks(system, self.road, outputs)
+        s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
         peak, rms = s.peak, s.rms
         n = system.n_designs
         fr = full_car_frequencies(self.params, kw.get("ksf"), kw.get("ksr"), kw.get("csf"),

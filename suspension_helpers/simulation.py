@@ -208,11 +208,12 @@ def _store_into(out: np.ndarray, T: int):
     return consumer
 
 
-def _reduce_into(peak: np.ndarray, sumsq: np.ndarray):
+def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows):
     def consumer(d, Y):
         flat = Y.reshape(Y.shape[0], -1)
         peak[d] = np.maximum(flat.max(axis=1), -flat.min(axis=1))
-        sumsq[d] = np.einsum("pt,pt->p", flat, flat)
+        picked = flat[rms_rows]
+        sumsq[d] = np.einsum("pt,pt->p", picked, picked)
     return consumer
 
 
@@ -270,43 +271,53 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None,
 
 @dataclass
 class PeakSummary:
-    """Per design and output: peak of |y| and RMS of y over the samples (N, p)."""
+    """Per design: peak of |y| for each output (N, p), RMS for the outputs in ``rms_names``."""
 
     names: list[str]
     peak: np.ndarray
     rms: np.ndarray
     stable: np.ndarray
+    rms_names: list[str] | None = None
 
     def __getitem__(self, name):
+        """(peak, rms) of output ``name``; rms is None when it was not asked for."""
         k = self.names.index(name)
-        return self.peak[:, k], self.rms[:, k]
+        rms_names = self.names if self.rms_names is None else self.rms_names
+        rms = self.rms[:, rms_names.index(name)] if name in rms_names else None
+        return self.peak[:, k], rms
 
 
-def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | None = None
-                   ) -> PeakSummary:
+def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | None = None,
+                   rms_outputs=None) -> PeakSummary:
     """Peak |y| and RMS of the named outputs for every design, without keeping the signals.
 
     The same exact simulation as :func:`simulate`, reduced on the fly (the fast path used by
-    the GA objectives). Unstable designs get peak and RMS = +inf.
+    the GA objectives). ``rms_outputs`` (default: all of ``outputs``) limits the RMS to some of
+    them. Unstable designs get peak and RMS = +inf.
     """
     names = list(outputs)
+    rms_names = names if rms_outputs is None else list(rms_outputs)
+    missing = [r for r in rms_names if r not in names]
+    if missing:
+        raise ValueError(f"rms_outputs {missing} are not among the outputs {names}")
+    rms_rows = [names.index(r) for r in rms_names]
     C, D = system.output_matrices(names)                    # checks the names
     U = road_inputs(system, road)
     stable = system.stable()
     N, p, T = system.n_designs, len(names), road.t.size
     peak = np.full((N, p), np.inf)
-    rms = np.full((N, p), np.inf)
+    rms = np.full((N, len(rms_rows)), np.inf)
     idx = np.flatnonzero(stable)
     if idx.size:
         used = np.flatnonzero(np.any(U != 0, axis=0))
         Ad, Bd = discretise(system.A[idx], system.B[idx][:, :, used], road.dt)
         pk = np.empty((idx.size, p))
-        ss = np.empty((idx.size, p))
+        ss = np.empty((idx.size, len(rms_rows)))
         propagate(Ad, Bd, C[idx], D[idx][:, :, used], U[:, used],
-                  np.zeros((idx.size, system.n_states)), _reduce_into(pk, ss), block)
+                  np.zeros((idx.size, system.n_states)), _reduce_into(pk, ss, rms_rows), block)
         peak[idx] = pk
         rms[idx] = np.sqrt(ss / T)
-    return PeakSummary(names, peak, rms, stable)
+    return PeakSummary(names, peak, rms, stable, rms_names)
 
 
 def simulate_frame(system: LinearSystem, road: RoadInput, force=None):
