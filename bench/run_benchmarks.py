@@ -8,9 +8,10 @@
    signal's peak.
 2. GA: a paper-size GA-CB run (population 100, 50 generations, 5100 evaluations) for the
    quarter car (5 variables) and the full car (16). Baseline: evaluating the same number of
-   designs one at a time with ``lsim`` (scaled from a subset).
+   designs one at a time as a MATLAB ``ga`` + ``lsim`` user does: build the design's model,
+   then ``lsim`` it (the median of a subset, scaled).
 
-Timings are the median of several repeats; nothing here asserts a wall-clock time.
+Timings are medians of several repeats; nothing here asserts a wall-clock time.
 """
 from __future__ import annotations
 
@@ -65,30 +66,33 @@ def lsim_design(system, i, road, outputs):
     return np.atleast_2d(y.T) if y.ndim == 1 else y.T
 
 
-def simulation_benchmark(model, rng, subset=10, repeats=5):
+def simulation_benchmark(model, rng, subset=20, repeats=7):
     road = sh.quarter_car_road() if model == "quarter" else sh.full_car_road()
     system = random_population(model, 100, rng)
     outputs = cb_outputs(model)
     ours = median_time(lambda: sh.simulate(system, road, outputs=outputs), repeats)
     peaks = median_time(lambda: sh.simulate_peaks(system, road, outputs), repeats)
     idx = np.flatnonzero(system.stable())[:subset]
-    t0 = time.perf_counter()
-    reference = [lsim_design(system, i, road, outputs) for i in idx]
-    loop = (time.perf_counter() - t0) / len(idx) * 100
+    reference, per_design = [], []
+    for i in idx:
+        t0 = time.perf_counter()
+        reference.append(lsim_design(system, i, road, outputs))
+        per_design.append(time.perf_counter() - t0)
+    loop = statistics.median(per_design) * 100
     result = sh.simulate(system, road, outputs=outputs)
     err = max(np.max(np.abs(result.signals[i] - ref), axis=1).max() /
               1.0 for i, ref in zip(idx, reference))
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
               keepdims=True), 1e-300)) for i, ref in zip(idx, reference))
     print(f"simulation, {model} car: 100 PID designs, {road.t.size} samples, {len(outputs)} outputs")
-    print(f"  lsim loop (scaled from {len(idx)} designs): {loop:8.3f} s per population")
+    print(f"  lsim loop (median of {len(idx)} designs x 100): {loop:8.3f} s per population")
     print(f"  simulate (all signals kept):        {ours:8.4f} s  -> {loop / ours:6.1f} x faster")
     print(f"  simulate_peaks (GA path, reduced):  {peaks:8.4f} s  -> {loop / peaks:6.1f} x faster")
     print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
     return loop / ours, loop / peaks
 
 
-def ga_benchmark(model, rng, subset=10, repeats=3):
+def ga_benchmark(model, rng, subset=20, repeats=3):
     objective = objectives.QuarterCarCB() if model == "quarter" else objectives.FullCarCB()
     lower, upper = objective.bounds()
     runs = []
@@ -97,14 +101,15 @@ def ga_benchmark(model, rng, subset=10, repeats=3):
     evaluations = runs[-1].n_evaluations
     X = lower + rng.uniform(size=(subset, lower.size)) * (upper - lower)
     outputs = cb_outputs(model)
-    t0 = time.perf_counter()
+    per_design = []
     for x in X:
+        t0 = time.perf_counter()
         system = objective.system(x[None, :])[0]
         lsim_design(system, 0, objective.road, outputs)
-    per_design = (time.perf_counter() - t0) / subset
-    baseline = per_design * evaluations
+        per_design.append(time.perf_counter() - t0)
+    baseline = statistics.median(per_design) * evaluations
     print(f"GA-CB, {model} car: population 100 x 50 generations, {evaluations} evaluations")
-    print(f"  one lsim per design (scaled from {subset}): {baseline:8.2f} s")
+    print(f"  model + lsim per design (median of {subset} x {evaluations}): {baseline:8.2f} s")
     print(f"  ga() with the vectorised objective:      {seconds:8.2f} s  -> "
           f"{baseline / seconds:6.1f} x faster (best J {runs[-1].fun:.6g})")
     return baseline / seconds

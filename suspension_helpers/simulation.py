@@ -135,12 +135,11 @@ def linear_recurrence(S: np.ndarray, F: np.ndarray, x0: np.ndarray) -> np.ndarra
     """
     nb, N, n = F.shape
     X = np.empty((nb, N, n, 1))
-    x = np.array(x0, dtype=float)[:, :, None]
+    X[0, :, :, 0] = x0
     F = F[..., None]
-    for c in range(nb):
-        X[c] = x
-        x = S @ x
-        x += F[c]
+    for c in range(1, nb):
+        np.matmul(S, X[c - 1], out=X[c])
+        X[c] += F[c - 1]
     return X[..., 0]
 
 
@@ -175,8 +174,7 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
         powers_b = powers[:, :mb] @ Bd[:, None]             # Ad^l Bd, (N, mb, n, m)
         # state at the next block start: sum_j Ad^(mb-1-j) Bd u[j]
         to_next = powers_b[:, ::-1].transpose(0, 2, 1, 3).reshape(N * n, mb * m)
-        forced_next = np.ascontiguousarray(
-            (to_next @ U_blocks).reshape(N, n, nb).transpose(2, 0, 1))
+        forced_next = (U_blocks.T @ to_next.T).reshape(nb, N, n)   # computed in (nb, N, n) order
         markov = C[:, None] @ powers_b[:, : mb - 1]         # (N, mb-1, p, m)
         toeplitz = block_maps[:, :, :, n:].reshape(N, p, mb, mb, m)   # a view
         diag = np.arange(mb)
