@@ -12,13 +12,14 @@ STAMP  := $(VENV)/.installed
 HEADLESS := MPLBACKEND=Agg
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test study lab bench references strip clean distclean
+.PHONY: help venv test study lab bench quality references strip clean distclean
 
 help:
 	@echo "make study       run every notebook -> output/index.html"
 	@echo "make test        run the test suite"
 	@echo "make lab         JupyterLab in notebooks/"
-	@echo "make bench       run bench/run_benchmarks.py"
+	@echo "make bench       run bench/run_benchmarks.py (speed-ups over a per-design lsim loop)"
+	@echo "make quality     run bench/ga_quality.py (GA against differential evolution, 5 seeds)"
 	@echo "make references  rerun at default parameters and refresh data/reference/ and figures/"
 	@echo "make strip       strip outputs and metadata from notebooks/*.ipynb"
 	@echo "make clean       remove output/ and caches (keeps .venv)"
@@ -51,6 +52,9 @@ lab: venv
 
 bench: venv
 	$(VPY) bench/run_benchmarks.py
+
+quality: venv
+	$(VPY) bench/ga_quality.py --seeds 5
 
 strip: venv
 	$(VPY) tools/strip_notebooks.py

@@ -90,7 +90,8 @@ def expm_batched(M: np.ndarray) -> np.ndarray:
     """exp(M) for a stack (N, n, n): scaling and squaring with a degree-18 Taylor sum.
 
     Each matrix is scaled by 2^-s so that its 1-norm is at most 1/2 (the truncated terms are
-    then below 1e-22 of the sum), summed by Horner's rule, and squared s times. Vectorised over
+    then below 1e-22 of the sum), summed by the Paterson-Stockmeyer scheme, and squared s
+    times. Vectorised over
     the stack (``scipy.linalg.expm`` loops over it in Python); the tests check it against
     ``scipy.linalg.expm``.
     """
@@ -98,10 +99,18 @@ def expm_batched(M: np.ndarray) -> np.ndarray:
     norm = np.abs(M).sum(axis=1).max(axis=1)
     s = np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5)).clip(0, None).astype(int)
     X = M / (2.0 ** s)[:, None, None]
-    eye = np.eye(n)
-    E = eye + X / 18.0
-    for k in range(17, 0, -1):
-        E = eye + (X @ E) / k
+    # sum_{k<=18} X^k / k! by Paterson-Stockmeyer: powers X..X^4, then Horner in X^4
+    # (7 matrix products instead of 18)
+    coef = 1.0 / np.cumprod(np.r_[1.0, np.arange(1.0, 19.0)])        # 1/k!, k = 0..18
+    powers = [np.broadcast_to(np.eye(n), M.shape), X, X @ X]
+    powers += [powers[2] @ X, powers[2] @ powers[2]]                  # X^3, X^4
+
+    def chunk(j):                                                   # sum_{i<4} c[4j+i] X^i
+        return sum(coef[4 * j + i] * powers[i] for i in range(4) if 4 * j + i <= 18)
+
+    E = chunk(4)
+    for j in range(3, -1, -1):
+        E = chunk(j) + E @ powers[4]
     for level in range(1, int(s.max(initial=0)) + 1):
         more = s >= level
         E[more] = E[more] @ E[more]
