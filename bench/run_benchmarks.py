@@ -11,7 +11,10 @@
    designs one at a time as a MATLAB ``ga`` + ``lsim`` user does: build the design's model,
    then ``lsim`` it (the median of a subset, scaled).
 
-Timings are medians of several repeats; nothing here asserts a wall-clock time.
+Timings are medians of several repeats; nothing here asserts a wall-clock time. The baseline
+runs in one process; ``simulate_peaks`` shares a full-car population between two worker
+processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set it to 1 to measure
+one process).
 """
 from __future__ import annotations
 
@@ -117,7 +120,9 @@ def ga_benchmark(model, rng, subset=20, repeats=3):
 
 def main():
     rng = np.random.default_rng(12345)
-    print(__doc__.split("\n\n")[0], "\n")
+    from suspension_helpers import simulation
+    print(__doc__.split("\n\n")[0])
+    print(f"worker processes for large populations: {simulation.WORKERS}\n")
     ratios = {}
     for model in ("quarter", "full"):
         ratios[f"simulation {model}"] = simulation_benchmark(model, rng)

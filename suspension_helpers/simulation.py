@@ -20,7 +20,10 @@ False for them, so no overflow or NaN ever appears.
 """
 from __future__ import annotations
 
+import atexit
 import ctypes
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -195,18 +198,14 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
     starts = linear_recurrence(powers[:, mb], forced_next, x0)   # states at block starts
 
     pad = nb * mb - T
-
-    def outputs_of(designs):
-        operand = np.empty((n + mb * m, nb))
-        operand[n:] = U_blocks
-        for d in designs:
-            operand[:n] = starts[:, d, :].T
-            Y = (block_maps[d] @ operand).reshape(p, mb, nb)
-            if pad:
-                Y[:, mb - pad:, nb - 1] = 0.0
-            consumer(d, Y)
-
-    outputs_of(range(N))
+    operand = np.empty((n + mb * m, nb))
+    operand[n:] = U_blocks
+    for d in range(N):
+        operand[:n] = starts[:, d, :].T
+        Y = (block_maps[d] @ operand).reshape(p, mb, nb)
+        if pad:
+            Y[:, mb - pad:, nb - 1] = 0.0
+        consumer(d, Y)
 
 
 def _store_into(out: np.ndarray, T: int):
@@ -317,14 +316,85 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     idx = np.flatnonzero(stable)
     if idx.size:
         used = np.flatnonzero(np.any(U != 0, axis=0))
-        Ad, Bd = discretise(system.A[idx], system.B[idx][:, :, used], road.dt)
-        pk = np.empty((idx.size, p))
-        ss = np.empty((idx.size, len(rms_rows)))
-        propagate(Ad, Bd, C[idx], D[idx][:, :, used], U[:, used],
-                  np.zeros((idx.size, system.n_states)), _reduce_into(pk, ss, rms_rows), block)
-        peak[idx] = pk
-        rms[idx] = np.sqrt(ss / T)
+        work = idx.size * T * p * system.n_states
+        parts = [(system.A[i], system.B[i][:, :, used], C[i], D[i][:, :, used], U[:, used],
+                  road.dt, block, rms_rows)
+                 for i in np.array_split(idx, _worker_count(idx.size, work))]
+        if len(parts) > 1:
+            done = list(_pool().map(_peaks_part, *zip(*parts)))
+        else:
+            done = [_peaks_part(*parts[0])]
+        peak[idx] = np.concatenate([pk for pk, _ in done])
+        rms[idx] = np.sqrt(np.concatenate([ss for _, ss in done]) / T)
     return PeakSummary(names, peak, rms, stable, rms_names)
+
+
+def _peaks_part(A, B, C, D, U, dt, block, rms_rows):
+    """Peaks and sums of squares of stable designs (one worker's share, or all of them)."""
+    Ad, Bd = discretise(A, B, dt)
+    pk = np.empty((A.shape[0], C.shape[1]))
+    ss = np.empty((A.shape[0], len(rms_rows)))
+    propagate(Ad, Bd, C, D, U, np.zeros(A.shape[:2]), _reduce_into(pk, ss, rms_rows), block)
+    return pk, ss
+
+
+# ---------------------------------------------------------------------------------------------
+# two worker processes for large populations (the project's machines have two cores)
+
+WORKERS = int(os.environ.get("SUSPENSION_WORKERS", min(2, os.cpu_count() or 1)))
+MIN_DESIGNS_PER_WORKER = 24
+MIN_WORK = 5e7          # designs x samples x outputs x states; below it one process is faster
+_POOL = None
+
+
+def _worker_count(n_designs: int, work: float) -> int:
+    """How many processes share a population: several only for large full-car-sized work
+    (measured: a full-car population of 100 over 5001 samples takes 0.74x the time on two
+    processes; a quarter-car one is faster in one, the transfer costing more than it saves)."""
+    if work < MIN_WORK:
+        return 1
+    return max(1, min(WORKERS, n_designs // MIN_DESIGNS_PER_WORKER))
+
+
+def _pool():
+    """Worker processes, started on first use with single-threaded BLAS (spawned, not forked:
+    forking a process that runs BLAS or Jupyter threads is unsafe). ``SUSPENSION_WORKERS=1``
+    turns them off."""
+    global _POOL
+    if _POOL is None:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        saved = {k: os.environ.get(k) for k in _SINGLE_THREAD}
+        os.environ.update(_SINGLE_THREAD)             # inherited by the spawned workers
+        # the workers need only this module: keep them from re-running the caller's script
+        # (spawn re-imports a __main__ that has a file, running any unguarded code in it)
+        main = sys.modules.get("__main__")
+        main_file = main.__dict__.pop("__file__", None) if main is not None else None
+        main_spec = getattr(main, "__spec__", None)
+        if main is not None:
+            main.__spec__ = None
+        try:
+            pool = ProcessPoolExecutor(max_workers=WORKERS,
+                                       mp_context=multiprocessing.get_context("spawn"))
+            list(pool.map(int, range(WORKERS)))       # start them now, under this environment
+        finally:
+            if main is not None:
+                main.__spec__ = main_spec
+                if main_file is not None:
+                    main.__file__ = main_file
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+        _POOL = pool
+        atexit.register(pool.shutdown, wait=False, cancel_futures=True)
+    return _POOL
+
+
+_SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                  "SUSPENSION_WORKERS": "1"}
 
 
 def simulate_frame(system: LinearSystem, road: RoadInput, force=None):

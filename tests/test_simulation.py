@@ -715,3 +715,49 @@ def test_expm_batched_matches_scipy_expm():
         theirs = np.stack([scipy.linalg.expm(m) for m in M])
         assert np.max(np.abs(ours - theirs)) <= 1e-12 * np.max(np.abs(theirs))
     assert np.array_equal(expm_batched(np.zeros((2, 3, 3))), np.broadcast_to(np.eye(3), (2, 3, 3)))
+
+
+def test_two_worker_processes_give_the_same_peaks_as_one(monkeypatch):
+    """A full-car population large enough to be shared by two worker processes."""
+    from suspension_helpers import simulation
+
+    rng = np.random.default_rng(11)
+    n = 60
+    system = full_car(ksf=rng.uniform(15000, 80000, n), kp=rng.uniform(1, 150000, (n, 4)),
+                      ki=rng.uniform(1, 150000, (n, 4)), kd=rng.uniform(1, 150000, (n, 4)))
+    road = full_car_road(horizon=6.0)
+    names = ["z_acc", "travel_fl", "force_rr", "zu_rl"]
+    monkeypatch.setattr(simulation, "MIN_WORK", 0)
+    monkeypatch.setattr(simulation, "WORKERS", 1)
+    one = simulate_peaks(system, road, names)
+    monkeypatch.setattr(simulation, "WORKERS", 2)
+    assert simulation._worker_count(n, 1e12) == 2
+    two = simulate_peaks(system, road, names)
+    np.testing.assert_array_equal(one.stable, two.stable)
+    finite = np.isfinite(one.peak)
+    np.testing.assert_allclose(two.peak[finite], one.peak[finite], rtol=1e-12)
+    np.testing.assert_allclose(two.rms[np.isfinite(one.rms)], one.rms[np.isfinite(one.rms)],
+                               rtol=1e-12)
+
+
+def test_worker_processes_do_not_rerun_the_callers_script(tmp_path):
+    """spawn re-imports a __main__ with a file; the pool hides it, so unguarded code runs once."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "import numpy as np\n"
+        "from suspension_helpers import full_car, full_car_road, simulate_peaks, simulation\n"
+        "simulation.MIN_WORK = 0\n"
+        "simulation.WORKERS = 2\n"
+        "print('top level ran', flush=True)\n"
+        "rng = np.random.default_rng(0)\n"
+        "s = full_car(kp=rng.uniform(1, 1e5, (60, 4)), ki=1.0, kd=1.0)\n"
+        "r = simulate_peaks(s, full_car_road(horizon=3.0), ['z_acc'])\n"
+        "print('peaks', r.peak.shape, flush=True)\n")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=120, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.count("top level ran") == 1
+    assert "peaks (60, 1)" in out.stdout
