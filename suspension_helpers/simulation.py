@@ -12,7 +12,9 @@ samples are grouped in blocks of ``m``: the states at block starts follow
 outputs inside every block come from two large matrix products, the free part
 ``C Ad^i x[cm]`` and the forced part, a block-Toeplitz matrix of the Markov parameters
 ``C Ad^l Bd`` times the inputs, which are shared by all designs; both are one matrix product per
-design. The result is the same recurrence, evaluated in a different order.
+design. The result is the same recurrence, evaluated in a different order. Large full-car
+populations are shared between two worker processes (the machines have two cores); see
+``_pool``.
 
 Unstable designs (an eigenvalue of the closed loop with real part >= 0) are detected before
 simulating; their signals are not computed (left at zero) and ``SimulationResult.stable`` is
