@@ -11,7 +11,8 @@
    designs one at a time as a MATLAB ``ga`` + ``lsim`` user does: build the design's model,
    then ``lsim`` it (the median of a subset, scaled).
 
-Timings are medians of several repeats; nothing here asserts a wall-clock time. The baseline
+Timings are medians of several repeats, interleaved with the baseline's so that drifts of the
+machine's speed cancel in the ratio; nothing here asserts a wall-clock time. The baseline
 runs in one process; ``simulate_peaks`` shares a full-car population between two worker
 processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set it to 1 to measure
 one process).
@@ -69,50 +70,60 @@ def lsim_design(system, i, road, outputs):
     return np.atleast_2d(y.T) if y.ndim == 1 else y.T
 
 
-def simulation_benchmark(model, rng, subset=20, repeats=7):
+def simulation_benchmark(model, rng, rounds=5, per_round=4):
     road = sh.quarter_car_road() if model == "quarter" else sh.full_car_road()
     system = random_population(model, 100, rng)
     outputs = cb_outputs(model)
-    ours = median_time(lambda: sh.simulate(system, road, outputs=outputs), repeats)
-    peaks = median_time(lambda: sh.simulate_peaks(system, road, outputs), repeats)
-    idx = np.flatnonzero(system.stable())[:subset]
-    reference, per_design = [], []
-    for i in idx:
-        t0 = time.perf_counter()
-        reference.append(lsim_design(system, i, road, outputs))
-        per_design.append(time.perf_counter() - t0)
+    idx = np.flatnonzero(system.stable())
+    timings = {"simulate": ([], []), "simulate_peaks": ([], [])}   # (first call, repeated)
+    per_design, reference = [], {}
+    calls = {"simulate": lambda: sh.simulate(system, road, outputs=outputs),
+             "simulate_peaks": lambda: sh.simulate_peaks(system, road, outputs)}
+    calls["simulate_peaks"]()                               # start worker processes
+    for r in range(rounds):                                 # interleaved, so drifts cancel
+        for name, call in calls.items():
+            timings[name][0].append(median_time(call, 1))   # first call after the baseline
+            timings[name][1].append(median_time(call, 3))   # back to back, as in a GA
+        for i in idx[r * per_round:(r + 1) * per_round]:
+            t0 = time.perf_counter()
+            reference[i] = lsim_design(system, i, road, outputs)
+            per_design.append(time.perf_counter() - t0)
     loop = statistics.median(per_design) * 100
     result = sh.simulate(system, road, outputs=outputs)
-    err = max(np.max(np.abs(result.signals[i] - ref), axis=1).max() /
-              1.0 for i, ref in zip(idx, reference))
+    err = max(np.max(np.abs(result.signals[i] - ref)) for i, ref in reference.items())
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
-              keepdims=True), 1e-300)) for i, ref in zip(idx, reference))
+              keepdims=True), 1e-300)) for i, ref in reference.items())
     print(f"simulation, {model} car: 100 PID designs, {road.t.size} samples, {len(outputs)} outputs")
-    print(f"  lsim loop (median of {len(idx)} designs x 100): {loop:8.3f} s per population")
-    print(f"  simulate (all signals kept):        {ours:8.4f} s  -> {loop / ours:6.1f} x faster")
-    print(f"  simulate_peaks (GA path, reduced):  {peaks:8.4f} s  -> {loop / peaks:6.1f} x faster")
+    print(f"  lsim loop (median of {len(per_design)} designs x 100): {loop:8.3f} s per population")
+    ratios = {}
+    for name, label in (("simulate", "all signals kept"), ("simulate_peaks", "GA path, reduced")):
+        first, repeated = (statistics.median(t) for t in timings[name])
+        ratios[name] = (loop / first, loop / repeated)
+        print(f"  {name} ({label}): first call {first:.4f} s -> {loop / first:6.1f} x, "
+              f"back to back {repeated:.4f} s -> {loop / repeated:6.1f} x faster")
     print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
-    return loop / ours, loop / peaks
+    return ratios
 
 
-def ga_benchmark(model, rng, subset=20, repeats=3):
+def ga_benchmark(model, rng, rounds=3, per_round=7):
     objective = objectives.QuarterCarCB() if model == "quarter" else objectives.FullCarCB()
     lower, upper = objective.bounds()
-    runs = []
-    seconds = median_time(lambda: runs.append(ga(objective, lower, upper, seed=1, verbose=False)),
-                          repeats)
-    evaluations = runs[-1].n_evaluations
-    X = lower + rng.uniform(size=(subset, lower.size)) * (upper - lower)
     outputs = cb_outputs(model)
-    per_design = []
-    for x in X:
-        t0 = time.perf_counter()
-        system = objective.system(x[None, :])[0]
-        lsim_design(system, 0, objective.road, outputs)
-        per_design.append(time.perf_counter() - t0)
+    runs, seconds, per_design = [], [], []
+    for _ in range(rounds):                                 # interleaved, so drifts cancel
+        seconds.append(median_time(
+            lambda: runs.append(ga(objective, lower, upper, seed=1, verbose=False)), 1))
+        for x in lower + rng.uniform(size=(per_round, lower.size)) * (upper - lower):
+            t0 = time.perf_counter()
+            system = objective.system(x[None, :])[0]
+            lsim_design(system, 0, objective.road, outputs)
+            per_design.append(time.perf_counter() - t0)
+    evaluations = runs[-1].n_evaluations
+    seconds = statistics.median(seconds)
     baseline = statistics.median(per_design) * evaluations
     print(f"GA-CB, {model} car: population 100 x 50 generations, {evaluations} evaluations")
-    print(f"  model + lsim per design (median of {subset} x {evaluations}): {baseline:8.2f} s")
+    print(f"  model + lsim per design (median of {len(per_design)} x {evaluations}): "
+          f"{baseline:8.2f} s")
     print(f"  ga() with the vectorised objective:      {seconds:8.2f} s  -> "
           f"{baseline / seconds:6.1f} x faster (best J {runs[-1].fun:.6g})")
     return baseline / seconds
@@ -131,8 +142,11 @@ def main():
         ratios[f"ga {model}"] = ga_benchmark(model, rng)
     print("\nsummary (speed-up over the per-design lsim loop, same run):")
     for name, value in ratios.items():
-        text = (f"{value[0]:.1f} x (all signals), {value[1]:.1f} x (peaks)"
-                if isinstance(value, tuple) else f"{value:.1f} x")
+        if isinstance(value, dict):
+            text = ", ".join(f"{k} {a:.1f} x first / {b:.1f} x back to back"
+                             for k, (a, b) in value.items())
+        else:
+            text = f"{value:.1f} x"
         print(f"  {name:20s} {text}")
 
 

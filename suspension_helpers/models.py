@@ -63,22 +63,12 @@ class LinearSystem:
         return self.A.shape[1]
 
     def eigenvalues(self) -> np.ndarray:
-        """Eigenvalues that decide stability, shape (N, n_mech).
-
-        The road displacements are left out (they only integrate the bounded road velocity
-        input), and so is an integral state that feeds nothing back (its PID's Ki = 0): its
-        exact zero eigenvalue belongs to a read-out integrator, not to the car's motion.
-        """
-        idx = np.flatnonzero(self.mechanical)
-        A = self.A[:, idx[:, None], idx[None, :]].copy()
-        n_idx, j_idx = np.nonzero(np.all(A == 0, axis=1))   # state j's column is all zero
-        A[n_idx, j_idx, j_idx] = -1.0                       # block-triangular: others unchanged
-        return np.linalg.eigvals(A)
+        """Eigenvalues that decide stability, shape (N, n_mech); see :func:`stability_eigenvalues`."""
+        return stability_eigenvalues(self.A, self.mechanical)
 
     def stable(self) -> np.ndarray:
         """True where every eigenvalue of the closed loop has a negative real part."""
-        eig = self.eigenvalues()
-        return np.all(np.isfinite(eig), axis=1) & (eig.real.max(axis=1) < 0)
+        return is_stable(self.A, self.mechanical)
 
     def output_matrices(self, names) -> tuple[np.ndarray, np.ndarray]:
         """Stacked (C, D) of the named outputs, shapes (N, p, n) and (N, p, m)."""
@@ -120,6 +110,26 @@ class OutputRows(Mapping):
 
     def __len__(self):
         return len(self._builders)
+
+
+def stability_eigenvalues(A: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
+    """Eigenvalues of stacked closed loops A (N, n, n) that decide stability, (N, n_mech).
+
+    The road displacements (``mechanical`` False) are left out: they only integrate the bounded
+    road velocity input. So is an integral state that feeds nothing back (its PID's Ki = 0):
+    its exact zero eigenvalue belongs to a read-out integrator, not to the car's motion.
+    """
+    idx = np.flatnonzero(mechanical)
+    A = A[:, idx[:, None], idx[None, :]].copy()
+    n_idx, j_idx = np.nonzero(np.all(A == 0, axis=1))       # state j's column is all zero
+    A[n_idx, j_idx, j_idx] = -1.0                           # block-triangular: others unchanged
+    return np.linalg.eigvals(A)
+
+
+def is_stable(A: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
+    """True per design where every eigenvalue that decides stability has real part < 0."""
+    eig = stability_eigenvalues(A, mechanical)
+    return np.all(np.isfinite(eig), axis=1) & (eig.real.max(axis=1) < 0)
 
 
 def _as_design_array(name: str, value, n: int | None, positive: bool, corners: int = 0):

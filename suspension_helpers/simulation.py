@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .models import LinearSystem
+from .models import LinearSystem, is_stable
 from .roads import RoadInput
 
 
@@ -311,33 +311,40 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     rms_rows = [names.index(r) for r in rms_names]
     C, D = system.output_matrices(names)                    # checks the names
     U = road_inputs(system, road)
-    stable = system.stable()
     N, p, T = system.n_designs, len(names), road.t.size
-    peak = np.full((N, p), np.inf)
-    rms = np.full((N, len(rms_rows)), np.inf)
-    idx = np.flatnonzero(stable)
-    if idx.size:
-        used = np.flatnonzero(np.any(U != 0, axis=0))
-        work = idx.size * T * p * system.n_states
-        parts = [(system.A[i], system.B[i][:, :, used], C[i], D[i][:, :, used], U[:, used],
-                  road.dt, block, rms_rows)
-                 for i in np.array_split(idx, _worker_count(idx.size, work))]
-        if len(parts) > 1:
-            done = list(_pool().map(_peaks_part, *zip(*parts)))
-        else:
-            done = [_peaks_part(*parts[0])]
-        peak[idx] = np.concatenate([pk for pk, _ in done])
-        rms[idx] = np.sqrt(np.concatenate([ss for _, ss in done]) / T)
+    used = np.flatnonzero(np.any(U != 0, axis=0))
+    work = N * T * p * system.n_states
+    parts = [(system.A[i], system.B[i][:, :, used], C[i], D[i][:, :, used], U[:, used],
+              road.dt, block, rms_rows, system.mechanical)
+             for i in np.array_split(np.arange(N), _worker_count(N, work))]
+    if len(parts) > 1:
+        done = list(_pool().map(_peaks_part, *zip(*parts)))
+    else:
+        done = [_peaks_part(*parts[0])]
+    stable = np.concatenate([st for st, _, _ in done])
+    peak = np.concatenate([pk for _, pk, _ in done])
+    rms = np.sqrt(np.concatenate([ss for _, _, ss in done]) / T)
     return PeakSummary(names, peak, rms, stable, rms_names)
 
 
-def _peaks_part(A, B, C, D, U, dt, block, rms_rows):
-    """Peaks and sums of squares of stable designs (one worker's share, or all of them)."""
-    Ad, Bd = discretise(A, B, dt)
-    pk = np.empty((A.shape[0], C.shape[1]))
-    ss = np.empty((A.shape[0], len(rms_rows)))
-    propagate(Ad, Bd, C, D, U, np.zeros(A.shape[:2]), _reduce_into(pk, ss, rms_rows), block)
-    return pk, ss
+def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical):
+    """Stability, peaks and sums of squares for some designs (one worker's share, or all).
+
+    Unstable designs are not simulated: their peak and sum of squares are +inf.
+    """
+    stable = is_stable(A, mechanical)
+    pk = np.full((A.shape[0], C.shape[1]), np.inf)
+    ss = np.full((A.shape[0], len(rms_rows)), np.inf)
+    idx = np.flatnonzero(stable)
+    if idx.size:
+        Ad, Bd = discretise(A[idx], B[idx], dt)
+        pk_s = np.empty((idx.size, C.shape[1]))
+        ss_s = np.empty((idx.size, len(rms_rows)))
+        propagate(Ad, Bd, C[idx], D[idx], U, np.zeros((idx.size, A.shape[1])),
+                  _reduce_into(pk_s, ss_s, rms_rows), block)
+        pk[idx] = pk_s
+        ss[idx] = ss_s
+    return stable, pk, ss
 
 
 # ---------------------------------------------------------------------------------------------

@@ -579,8 +579,13 @@ Grey rows come from earlier runs into this folder.</p>
 # --------------------------------------------------------------------------
 # references
 # --------------------------------------------------------------------------
+RUN_ONLY_KEYS = ("run", "run_time_s")   # where/when/how long: not part of a result
+
+
 def _without_run_metadata(data: Any) -> Any:
-    return {k: v for k, v in data.items() if k != "run"} if isinstance(data, dict) else data
+    if not isinstance(data, dict):
+        return data
+    return {k: v for k, v in data.items() if k not in RUN_ONLY_KEYS}
 
 
 def update_references(runs: Sequence[NotebookRun], repo_root: Path | str | None = None) -> list[str]:
