@@ -317,14 +317,24 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     parts = [(system.A[i], system.B[i][:, :, used], C[i], D[i][:, :, used], U[:, used],
               road.dt, block, rms_rows, system.mechanical)
              for i in np.array_split(np.arange(N), _worker_count(N, work))]
-    if len(parts) > 1:
-        done = list(_pool().map(_peaks_part, *zip(*parts)))
-    else:
-        done = [_peaks_part(*parts[0])]
+    done = _run_parts(parts)
     stable = np.concatenate([st for st, _, _ in done])
     peak = np.concatenate([pk for _, pk, _ in done])
     rms = np.sqrt(np.concatenate([ss for _, _, ss in done]) / T)
     return PeakSummary(names, peak, rms, stable, rms_names)
+
+
+def _run_parts(parts):
+    """Each part in a worker process when there are several; here if a worker has died."""
+    if len(parts) > 1:
+        from concurrent.futures.process import BrokenProcessPool
+
+        global _POOL
+        try:
+            return list(_pool().map(_peaks_part, *zip(*parts)))
+        except BrokenProcessPool:                   # a worker was killed: start afresh later
+            _POOL = None
+    return [_peaks_part(*part) for part in parts]
 
 
 def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical):

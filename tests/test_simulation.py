@@ -761,3 +761,24 @@ def test_worker_processes_do_not_rerun_the_callers_script(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout.count("top level ran") == 1
     assert "peaks (60, 1)" in out.stdout
+
+
+def test_a_killed_worker_process_does_not_break_later_calls(monkeypatch):
+    """If a worker dies, the call finishes in this process and the next call starts new ones."""
+    import os
+    import signal
+
+    from suspension_helpers import simulation
+
+    rng = np.random.default_rng(5)
+    system = full_car(kp=rng.uniform(1, 150000, (60, 4)), ki=1.0, kd=rng.uniform(1, 1e4, (60, 4)))
+    road = full_car_road(horizon=3.0)
+    monkeypatch.setattr(simulation, "MIN_WORK", 0)
+    monkeypatch.setattr(simulation, "WORKERS", 2)
+    first = simulate_peaks(system, road, ["z_acc", "travel_fl"])
+    for pid in list(simulation._pool()._processes):
+        os.kill(pid, signal.SIGKILL)
+    again = simulate_peaks(system, road, ["z_acc", "travel_fl"])
+    np.testing.assert_allclose(again.peak, first.peak, rtol=1e-12)
+    third = simulate_peaks(system, road, ["z_acc", "travel_fl"])
+    np.testing.assert_allclose(third.peak, first.peak, rtol=1e-12)
