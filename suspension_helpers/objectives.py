@@ -202,25 +202,27 @@ class QuarterCarCB(_Objective):
     def evaluate(self, X) -> Evaluation:
         system, kw = self.system(X)
         outputs = ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "zu", "force_qc"]
-        if self.wheel_constraint == "road":
-            outputs[4] = "tyre_deflection_qc"
+        if self.wheel_constraint != "printed":
+            outputs.remove("zu")                    # "road" reuses the tyre deflection
         s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
-        peak, rms = s.peak, s.rms
+        peak = dict(zip(outputs, s.peak.T))
+        f = s.rms[:, 0]
+        wheel = {"printed": "zu", "road": "tyre_deflection_qc"}.get(self.wheel_constraint)
         freq = quarter_car_frequencies(self.params, kw.get("ks"), kw.get("cs"))
         fd = np.broadcast_to(freq["damped_frequency"], (system.n_designs,))
         L = LIMITS
         g = {
-            "g1": rms[:, 0] - L["rms_acc"],
-            "g2": peak[:, 2] - L["travel"],
-            "g3": peak[:, 0] - L["peak_acc"],
-            "g4": peak[:, 3] - L["tyre"],
-            "g5": (peak[:, 4] - L["wheel"]) if self.wheel_constraint != "off"
+            "g1": f - L["rms_acc"],
+            "g2": peak["travel_qc"] - L["travel"],
+            "g3": peak["zs_acc"] - L["peak_acc"],
+            "g4": peak["tyre_deflection_qc"] - L["tyre"],
+            "g5": (peak[wheel] - L["wheel"]) if wheel
             else np.full(system.n_designs, -L["wheel"]),
             "g6": _window(fd, L["freq_low"], L["freq_high"]),
-            "g7": peak[:, 1] - L["jerk"],
-            "g8": peak[:, 5] - L["force_qc"],
+            "g7": peak["zs_jerk"] - L["jerk"],
+            "g8": peak["force_qc"] - L["force_qc"],
         }
-        return _combine(rms[:, 0], g, self.constraints, self.alpha, s.stable,
+        return _combine(f, g, self.constraints, self.alpha, s.stable,
                         self.road.settings.horizon if self.road.settings else np.nan)
 
 
@@ -273,34 +275,36 @@ class FullCarCB(_Objective):
     def evaluate(self, X) -> Evaluation:
         system, kw = self.system(X)
         c4 = FULL_CAR_CORNERS
-        wheel = "tyre_deflection" if self.wheel_constraint == "road" else "zu"
+        wheel = {"printed": "zu", "road": "tyre_deflection"}.get(self.wheel_constraint)
         outputs = (["z_acc", "z_jerk"] + [f"travel_{c}" for c in c4]
-                   + [f"tyre_deflection_{c}" for c in c4] + [f"{wheel}_{c}" for c in c4]
+                   + [f"tyre_deflection_{c}" for c in c4]
+                   + ([f"zu_{c}" for c in c4] if wheel == "zu" else [])   # "road": reused
                    + [f"force_{c}" for c in c4])
         s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
-        peak, rms = s.peak, s.rms
+        peak = dict(zip(outputs, s.peak.T))
+        f = s.rms[:, 0]
         n = system.n_designs
         fr = full_car_frequencies(self.params, kw.get("ksf"), kw.get("ksr"), kw.get("csf"),
                                   kw.get("csr"))
         fr = {k: np.broadcast_to(v, (n,)) for k, v in fr.items()}
         L = LIMITS
         lo, hi = L["freq_low"], L["freq_high"]
-        g = {"g1": rms[:, 0] - L["rms_acc"]}
-        for i in range(4):
-            g[f"g{2 + i}"] = peak[:, 2 + i] - L["travel"]
-            g[f"g{7 + i}"] = peak[:, 6 + i] - L["tyre"]
-            g[f"g{11 + i}"] = (peak[:, 10 + i] - L["wheel"] if self.wheel_constraint != "off"
+        g = {"g1": f - L["rms_acc"]}
+        for i, c in enumerate(c4):
+            g[f"g{2 + i}"] = peak[f"travel_{c}"] - L["travel"]
+            g[f"g{7 + i}"] = peak[f"tyre_deflection_{c}"] - L["tyre"]
+            g[f"g{11 + i}"] = (peak[f"{wheel}_{c}"] - L["wheel"] if wheel
                                else np.full(n, -L["wheel"]))
-            limit = L["force_front"] if i < 2 else L["force_rear"]
-            g[f"g{21 + i}"] = peak[:, 14 + i] - limit
-        g["g6"] = peak[:, 0] - L["peak_acc"]
+            limit = L["force_front"] if c[0] == "f" else L["force_rear"]
+            g[f"g{21 + i}"] = peak[f"force_{c}"] - limit
+        g["g6"] = peak["z_acc"] - L["peak_acc"]
         g["g15"] = _window(fr["front_damped_frequency"], lo, hi)
         g["g16"] = _window(fr["rear_damped_frequency"], lo, hi)
-        g["g17"] = peak[:, 1] - L["jerk"]
+        g["g17"] = peak["z_jerk"] - L["jerk"]
         g["g18"] = np.maximum(0.0, fr["rear_damped_frequency"] - fr["front_damped_frequency"])
         g["g19"] = _window(fr["pitch_damped_frequency"], lo, hi)
         g["g20"] = _window(fr["roll_damped_frequency"], lo, hi)
-        return _combine(rms[:, 0], g, self.constraints, self.alpha, s.stable,
+        return _combine(f, g, self.constraints, self.alpha, s.stable,
                         self.road.settings.horizon if self.road.settings else np.nan)
 
 

@@ -96,9 +96,8 @@ def expm_batched(M: np.ndarray) -> np.ndarray:
 
     Each matrix is scaled by 2^-s so that its 1-norm is at most 1/2 (the truncated terms are
     then below 1e-22 of the sum), summed by the Paterson-Stockmeyer scheme, and squared s
-    times. Vectorised over
-    the stack (``scipy.linalg.expm`` loops over it in Python); the tests check it against
-    ``scipy.linalg.expm``.
+    times. Vectorised over the stack (``scipy.linalg.expm`` loops over it in Python); the tests
+    check it against ``scipy.linalg.expm``.
     """
     N, n, _ = M.shape
     norm = np.abs(M).sum(axis=1).max(axis=1)
@@ -364,6 +363,9 @@ WORKERS = int(os.environ.get("SUSPENSION_WORKERS", min(2, os.cpu_count() or 1)))
 MIN_DESIGNS_PER_WORKER = 24
 MIN_WORK = 5e7          # designs x samples x outputs x states; below it one process is faster
 _POOL = None
+# environment of the workers: single-threaded BLAS, and no workers of their own
+_SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                  "SUSPENSION_WORKERS": "1"}
 
 
 def _worker_count(n_designs: int, work: float) -> int:
@@ -411,9 +413,6 @@ def _pool():
         atexit.register(pool.shutdown, wait=False, cancel_futures=True)
     return _POOL
 
-
-_SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-                  "SUSPENSION_WORKERS": "1"}
 
 
 def simulate_frame(system: LinearSystem, road: RoadInput, force=None):
