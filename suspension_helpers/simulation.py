@@ -141,28 +141,95 @@ def choose_block(n_outputs: int, n_inputs: int) -> int:
 
 
 def linear_recurrence(S: np.ndarray, F: np.ndarray, x0: np.ndarray) -> np.ndarray:
-    """All ``x[c]`` of ``x[c+1] = S x[c] + F[c]``, ``x[0] = x0``: S (N, n, n), F (nb, N, n).
+    """``x[0..nb]`` of ``x[c+1] = S x[c] + F[c]``, ``x[0] = x0``: S (N, n, n), F (nb, N, n).
 
-    Returns (nb, N, n). One small batched product per step; ``propagate`` calls this once per
-    block, not per sample.
+    Returns (nb + 1, N, n). One small batched product per step; ``propagate`` calls this once
+    per block of samples, not per sample.
     """
     nb, N, n = F.shape
-    X = np.empty((nb, N, n, 1))
+    X = np.empty((nb + 1, N, n, 1))
     X[0, :, :, 0] = x0
     F = F[..., None]
-    for c in range(1, nb):
-        np.matmul(S, X[c - 1], out=X[c])
-        X[c] += F[c - 1]
+    for c in range(nb):
+        np.matmul(S, X[c], out=X[c + 1])
+        X[c + 1] += F[c]
     return X[..., 0]
 
 
-def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
+def free_response(S: np.ndarray, x0: np.ndarray, count: int) -> np.ndarray:
+    """``x[c] = S^c x0`` for c = 0..count-1 (no input): S (N, n, n), x0 (N, n) -> (N, n, count).
+
+    By doubling: with the first ``h`` states known, ``S^h`` times them gives the next ``h``;
+    about log2(count) batched products instead of ``count``.
+    """
+    N, n = x0.shape
+    X = np.empty((N, n, count))
+    X[:, :, 0] = x0
+    power, have = S, 1                                      # power = S^have
+    while have < count:
+        take = min(have, count - have)
+        np.matmul(power, X[:, :, :take], out=X[:, :, have:have + take])
+        have += take
+        if have < count:
+            power = power @ power
+    return X
+
+
+def block_starts(S, to_next, U_blocks, x0, stride: int = 8):
+    """States at consecutive block starts, ``x[c+1] = S x[c] + to_next @ U_blocks[:, c]``.
+
+    S (N, n, n), to_next (N, n, q), U_blocks (q, nc) with nc a multiple of ``stride``, x0 (N, n).
+    Returns ``starts`` (stride, N, n, nc // stride), ``starts[i, :, :, g] = x[g*stride + i]``,
+    and ``x[nc]``. The same recurrence taken in two levels, because one small batched product
+    per block costs mostly Python overhead: (1) the forcing accumulated over each group of
+    ``stride`` blocks, for all groups at once; (2) the group starts one after another with
+    ``S^stride``; (3) the states inside the groups, again for all groups at once. About
+    ``nc / stride + 2 stride`` Python steps instead of ``nc``.
+    """
+    N, n = x0.shape
+    K = stride
+    ng = U_blocks.shape[1] // K
+    # one product per design (not one over all designs: a design's result must not depend on
+    # which others share its call, down to the last bit); forcing[i][:, :, g] = F[g K + i]
+    by_offset = U_blocks.reshape(-1, ng, K).transpose(0, 2, 1).reshape(-1, K * ng)
+    forcing = (to_next @ by_offset).reshape(N, n, K, ng)
+    forcing = [forcing[:, :, i] for i in range(K)]
+    group_forcing = forcing[0]
+    for i in range(1, K):
+        group_forcing = S @ group_forcing + forcing[i]
+    SK = np.linalg.matrix_power(S, K) if K > 1 else S
+    group = np.empty((ng + 1, N, n, 1))
+    group[0, :, :, 0] = x0
+    add = group_forcing.transpose(2, 0, 1)[..., None]
+    for g in range(ng):
+        np.matmul(SK, group[g], out=group[g + 1])
+        group[g + 1] += add[g]
+    starts = np.empty((K, N, n, ng))
+    starts[0] = group[:-1, :, :, 0].transpose(1, 2, 0)
+    for i in range(1, K):
+        np.matmul(S, starts[i - 1], out=starts[i])
+        starts[i] += forcing[i - 1]
+    return starts, group[-1, :, :, 0]
+
+
+DESIGNS_PER_BATCH = 2      # outputs of this many designs are handed to the consumer at once
+
+
+def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: int = 8):
     """Outputs ``y[k] = C x[k] + D u[k]`` of ``x[k+1] = Ad x[k] + Bd u[k]``, k = 0..T-1.
 
     Ad (N, n, n), Bd (N, n, m), C (N, p, n), D (N, p, m), U (T, m) shared by all designs,
-    x0 (N, n). Evaluated block-wise (see the module docstring). For each design ``d`` in turn
-    ``consumer(d, Y)`` receives its outputs as an array (p, block, n_blocks): sample
-    ``c * block + i`` is ``Y[:, i, c]``; samples from T on (padding of the last block) are zero.
+    x0 (N, n). Evaluated block-wise (see the module docstring). Three spans of blocks are told
+    apart, because the road is zero outside its bumps: before the first nonzero input a car
+    that starts at rest stays at rest (outputs exactly zero, not computed); from there, in
+    groups of ``stride`` blocks (see ``block_starts``), the full block method until the last
+    nonzero input; after it the response is free (no input columns in the product, and the
+    block starts by doubling, see ``free_response``).
+
+    ``consumer(d0, c0, Y)`` receives the outputs of designs ``d0 .. d0 + len(Y) - 1`` for
+    ``Y.shape[3]`` consecutive blocks from block ``c0``, as an array (designs, p, block,
+    blocks): sample ``(c0 + c) * block + i`` of output ``k`` is ``Y[:, k, i, c]``. Blocks not
+    passed to it have zero outputs; samples from T on (padding of the last block) are zero.
     """
     N, n, _ = Ad.shape
     T, m = U.shape
@@ -171,7 +238,17 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
     nb = -(-T // mb)
     Up = np.zeros((nb * mb, m))
     Up[:T] = U
-    U_blocks = np.ascontiguousarray(Up.reshape(nb, mb * m).T)   # column c: inputs of block c
+    U_blocks = np.zeros((mb * m, nb + stride))              # column c: inputs of block c
+    U_blocks[:, :nb] = Up.reshape(nb, mb * m).T
+    nonzero = np.flatnonzero(np.any(U_blocks != 0, axis=0))
+    at_rest = not np.any(x0)
+    if nonzero.size:
+        first = nonzero[0] if at_rest else 0
+        stop = first + -(-(nonzero[-1] + 1 - first) // stride) * stride   # whole groups
+    else:
+        first = stop = nb if at_rest else 0
+    if first == nb:                                         # at rest, no input: all zero
+        return
 
     powers = np.empty((N, mb + 1, n, n))                    # Ad^i, i = 0..mb
     powers[:, 0] = np.eye(n)
@@ -182,45 +259,63 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None):
     # D u[i] + sum_{j<i} C Ad^(i-1-j) Bd u[j] (a block-Toeplitz matrix of Markov parameters)
     block_maps = np.zeros((N, p, mb, n + mb * m))
     block_maps[:, :, :, :n] = (C[:, None] @ powers[:, :mb]).transpose(0, 2, 1, 3)
-    forced_next = np.zeros((nb, N, n))
-    if m:
+    x_first = np.asarray(x0, dtype=float) if first == 0 else np.zeros((N, n))
+    forced = min(stop, nb) - first                          # blocks computed with inputs
+    if stop > first:
         powers_b = powers[:, :mb] @ Bd[:, None]             # Ad^l Bd, (N, mb, n, m)
         # state at the next block start: sum_j Ad^(mb-1-j) Bd u[j]
-        to_next = powers_b[:, ::-1].transpose(0, 2, 1, 3).reshape(N * n, mb * m)
-        forced_next = (U_blocks.T @ to_next.T).reshape(nb, N, n)   # computed in (nb, N, n) order
+        to_next = powers_b[:, ::-1].transpose(0, 2, 1, 3).reshape(N, n, mb * m)
         markov = C[:, None] @ powers_b[:, : mb - 1]         # (N, mb-1, p, m)
         toeplitz = block_maps[:, :, :, n:].reshape(N, p, mb, mb, m)   # a view
         diag = np.arange(mb)
         toeplitz[:, :, diag, diag, :] = D[:, :, None, :]
         ii, jj = np.tril_indices(mb, -1)
         toeplitz[:, :, ii, jj, :] = markov[:, ii - jj - 1].transpose(0, 2, 1, 3)
+        starts, x_stop = block_starts(powers[:, mb], to_next, U_blocks[:, first:stop],
+                                      x_first, stride)
+        operand = np.empty((n + mb * m, stop - first))      # [block starts; inputs]
+        operand[n:] = U_blocks[:, first:stop]
+    else:
+        x_stop = x_first
+    free = nb - stop
+    free_starts = free_response(powers[:, mb], x_stop, free) if free > 0 else None
     block_maps = block_maps.reshape(N, p * mb, n + mb * m)
 
-    starts = linear_recurrence(powers[:, mb], forced_next, x0)   # states at block starts
-
     pad = nb * mb - T
-    operand = np.empty((n + mb * m, nb))
-    operand[n:] = U_blocks
-    for d in range(N):
-        operand[:n] = starts[:, d, :].T
-        Y = (block_maps[d] @ operand).reshape(p, mb, nb)
+    for d0 in range(0, N, DESIGNS_PER_BATCH):
+        designs = range(d0, min(d0 + DESIGNS_PER_BATCH, N))
+        Y = np.empty((len(designs), p * mb, nb - first))     # blocks first .. nb-1
+        for j, d in enumerate(designs):
+            if forced > 0:
+                operand[:n].reshape(n, -1, stride)[...] = starts[:, d].transpose(1, 2, 0)
+                np.matmul(block_maps[d], operand[:, :forced], out=Y[j, :, :forced])
+            if free > 0:
+                np.matmul(block_maps[d, :, :n], free_starts[d], out=Y[j, :, forced:])
+        Y = Y.reshape(len(designs), p, mb, nb - first)
         if pad:
-            Y[:, mb - pad:, nb - 1] = 0.0
-        consumer(d, Y)
+            Y[:, :, mb - pad:, -1] = 0.0
+        consumer(d0, first, Y)
 
 
-def _store_into(out: np.ndarray, T: int):
-    def consumer(d, Y):
-        out[d] = Y.transpose(0, 2, 1).reshape(Y.shape[0], -1)[:, :T]
+def _store_into(out: np.ndarray, T: int, rows):
+    """Consumer writing design d's outputs into ``out[rows[d]]`` (p, T), zero-initialised."""
+    def consumer(d0, c0, Y):
+        G, p, mb, count = Y.shape
+        k0 = c0 * mb
+        k1 = min(k0 + mb * count, T)
+        out[rows[d0:d0 + G], :, k0:k1] = Y.transpose(0, 1, 3, 2).reshape(G, p, -1)[..., :k1 - k0]
     return consumer
 
 
 def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows):
-    def consumer(d, Y):
-        flat = Y.reshape(Y.shape[0], -1)
-        peak[d] = np.maximum(flat.max(axis=1), -flat.min(axis=1))
-        picked = flat[rms_rows]
-        sumsq[d] = np.einsum("pt,pt->p", picked, picked)
+    """Consumer accumulating peak |y| and sum of y^2 (rows ``rms_rows``), zero-initialised."""
+    def consumer(d0, c0, Y):
+        G, p = Y.shape[:2]
+        flat = Y.reshape(G, p, -1)
+        here = slice(d0, d0 + G)
+        np.maximum(peak[here], np.maximum(flat.max(axis=2), -flat.min(axis=2)), out=peak[here])
+        for j, row in enumerate(rms_rows):
+            sumsq[here, j] += np.einsum("gt,gt->g", flat[:, row], flat[:, row])
     return consumer
 
 
@@ -262,18 +357,61 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None,
     C, D = system.output_matrices(names)                    # checks the names
     U = road_inputs(system, road, force)
     stable = system.stable()
-    N = system.n_designs
-    signals = np.zeros((N, len(names), road.t.size))
+    N, p, T = system.n_designs, len(names), road.t.size
     idx = np.flatnonzero(stable)
-    if idx.size:
-        used = np.flatnonzero(np.any(U != 0, axis=0))       # drop inputs that stay zero
-        Ad, Bd = discretise(system.A[idx], system.B[idx][:, :, used], road.dt)
-        x0 = np.zeros((idx.size, system.n_states))
-        kept = np.empty((idx.size, len(names), road.t.size))
-        propagate(Ad, Bd, C[idx], D[idx][:, :, used], U[:, used], x0,
-                  _store_into(kept, road.t.size), block)
-        signals[idx] = kept
+    used = np.flatnonzero(np.any(U != 0, axis=0))           # drop inputs that stay zero
+    parts = [rows for rows in np.array_split(idx, _worker_count(idx.size, idx.size * T * p
+                                                                  * system.n_states))]
+    if len(parts) > 1 and _shared_space() >= 2 * N * p * T * 8:
+        signals = _simulate_in_workers(system, C, D, U, used, road.dt, block, parts, (N, p, T))
+    else:
+        signals = np.zeros((N, p, T))
+        if idx.size:
+            _signals_part(system.A[idx], system.B[idx][:, :, used], C[idx],
+                          D[idx][:, :, used], U[:, used], road.dt, block, signals, idx)
     return SimulationResult(road.t, names, signals, stable, road, system)
+
+
+def _signals_part(A, B, C, D, U, dt, block, out, rows):
+    """Signals of some stable designs into ``out[rows]`` (an array, or a shared file's
+    ``(path, shape)`` when called in a worker process)."""
+    if isinstance(out, tuple):
+        out = np.memmap(out[0], dtype=np.float64, mode="r+", shape=out[1])
+    Ad, Bd = discretise(A, B, dt)
+    propagate(Ad, Bd, C, D, U, np.zeros((A.shape[0], A.shape[1])),
+              _store_into(out, U.shape[0], rows), block)
+
+
+SHARED_DIR = "/dev/shm"      # a RAM file system: worker processes write signals straight into it
+
+
+def _shared_space() -> int:
+    """Free bytes in SHARED_DIR (0 where there is none, e.g. not Linux): the signals of a
+    large population are shared with the workers only when twice their size is free there
+    (writing past a full tmpfs would kill the process with SIGBUS)."""
+    try:
+        st = os.statvfs(SHARED_DIR)
+    except (OSError, AttributeError):
+        return 0
+    return st.f_bavail * st.f_frsize if os.access(SHARED_DIR, os.W_OK) else 0
+
+
+def _simulate_in_workers(system, C, D, U, used, dt, block, parts, shape):
+    """The signals of a large population, computed by the worker processes directly into one
+    shared, RAM-backed file (no copy through a pipe). The file is removed at once; the
+    returned array keeps its memory mapped until it is garbage-collected."""
+    import tempfile
+
+    fd, path = tempfile.mkstemp(prefix="suspension-signals-", dir=SHARED_DIR)
+    os.close(fd)
+    try:
+        shared = np.memmap(path, dtype=np.float64, mode="w+", shape=shape)
+        _run_parts(_signals_part, [
+            (system.A[rows], system.B[rows][:, :, used], C[rows], D[rows][:, :, used],
+             U[:, used], dt, block, (path, shape), rows) for rows in parts])
+    finally:
+        os.unlink(path)
+    return shared.view(np.ndarray)
 
 
 @dataclass
@@ -316,24 +454,25 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     parts = [(system.A[i], system.B[i][:, :, used], C[i], D[i][:, :, used], U[:, used],
               road.dt, block, rms_rows, system.mechanical)
              for i in np.array_split(np.arange(N), _worker_count(N, work))]
-    done = _run_parts(parts)
+    done = _run_parts(_peaks_part, parts)
     stable = np.concatenate([st for st, _, _ in done])
     peak = np.concatenate([pk for _, pk, _ in done])
     rms = np.sqrt(np.concatenate([ss for _, _, ss in done]) / T)
     return PeakSummary(names, peak, rms, stable, rms_names)
 
 
-def _run_parts(parts):
-    """Each part in a worker process when there are several; here if a worker has died."""
+def _run_parts(function, parts):
+    """``function(*part)`` for each part: in the worker processes when there are several,
+    here if a worker has died."""
     if len(parts) > 1:
         from concurrent.futures.process import BrokenProcessPool
 
         global _POOL
         try:
-            return list(_pool().map(_peaks_part, *zip(*parts)))
+            return list(_pool().map(function, *zip(*parts)))
         except BrokenProcessPool:                   # a worker was killed: start afresh later
             _POOL = None
-    return [_peaks_part(*part) for part in parts]
+    return [function(*part) for part in parts]
 
 
 def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical):
@@ -347,8 +486,8 @@ def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical):
     idx = np.flatnonzero(stable)
     if idx.size:
         Ad, Bd = discretise(A[idx], B[idx], dt)
-        pk_s = np.empty((idx.size, C.shape[1]))
-        ss_s = np.empty((idx.size, len(rms_rows)))
+        pk_s = np.zeros((idx.size, C.shape[1]))
+        ss_s = np.zeros((idx.size, len(rms_rows)))
         propagate(Ad, Bd, C[idx], D[idx], U, np.zeros((idx.size, A.shape[1])),
                   _reduce_into(pk_s, ss_s, rms_rows), block)
         pk[idx] = pk_s
