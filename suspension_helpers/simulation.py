@@ -307,16 +307,76 @@ def _store_into(out: np.ndarray, T: int, rows):
     return consumer
 
 
-def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows):
-    """Consumer accumulating peak |y| and sum of y^2 (rows ``rms_rows``), zero-initialised."""
+def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_terms):
+    """Consumer accumulating peak |y| (N, p) and sum of y^2 (N, len(rms_rows)) per design,
+    both zero-initialised, in the order of all p outputs. ``Y`` holds the outputs
+    ``computed``; each of ``road_terms`` (row, base, signal) is formed here as output
+    ``base`` plus ``signal`` (T,), a road displacement shared by all designs."""
+    computed = list(computed)
+    position = {row: k for k, row in enumerate(computed)}
+    rows = [row for row, _, _ in road_terms]
+    bases = [position[base] for _, base, _ in road_terms]
+    signals = np.array([signal for _, _, signal in road_terms])
+    arranged = {}
+
     def consumer(d0, c0, Y):
-        G, p = Y.shape[:2]
-        flat = Y.reshape(G, p, -1)
+        G, q, mb, count = Y.shape
         here = slice(d0, d0 + G)
-        np.maximum(peak[here], np.maximum(flat.max(axis=2), -flat.min(axis=2)), out=peak[here])
+        flat = Y.reshape(G, q, -1)                          # sample (c0 + c) mb + i at i count + c
+        found = np.maximum(flat.max(axis=2), -flat.min(axis=2))
+        peak[here, computed] = np.maximum(peak[here, computed], found)
+        if rows:
+            if (c0, mb, count) not in arranged:
+                padded = np.zeros((len(rows), (c0 + count) * mb))
+                padded[:, :signals.shape[1]] = signals[:, :padded.shape[1]]
+                arranged[(c0, mb, count)] = np.ascontiguousarray(
+                    padded[:, c0 * mb:].reshape(len(rows), count, mb).transpose(0, 2, 1)
+                ).reshape(len(rows), -1)
+            formed = flat[:, bases] + arranged[(c0, mb, count)]
+            found = np.maximum(formed.max(axis=2), -formed.min(axis=2))
+            peak[here, rows] = np.maximum(peak[here, rows], found)
         for j, row in enumerate(rms_rows):
-            sumsq[here, j] += np.einsum("gt,gt->g", flat[:, row], flat[:, row])
+            y = flat[:, position[row]] if row in position else formed[:, rows.index(row)]
+            sumsq[here, j] += np.einsum("gt,gt->g", y, y)
     return consumer
+
+
+def road_terms(system: LinearSystem, C: np.ndarray, D: np.ndarray, U: np.ndarray, dt: float):
+    """Outputs that are another requested output plus a road displacement, such as the tyre
+    deflection ``zu - zr`` beside ``zu``: (row, base, signal) with output ``row`` = output
+    ``base`` + ``signal``, the same (T,) signal for every design.
+
+    Found from the matrices, not the names: rows k, l of C differ only in one road-displacement
+    state j, by the same weight w in every design, and D rows are equal. The road states only
+    integrate the road velocity (their rows of A are zero and their rows of B are equal in
+    every design), so that state is known exactly at the samples without simulating it:
+    ``zr[k + 1] = zr[k] + dt B_j u[k]`` from rest. ``simulate_peaks`` forms these outputs by
+    one addition instead of the block products (a fifth fewer for the full car's GA outputs).
+    """
+    road = np.flatnonzero(~system.mechanical)
+    A, B = system.A, system.B
+    if road.size == 0 or np.any(A[:, road, :] != 0) or np.any(B[:, road, :] != B[:1, road, :]):
+        return []
+    mechanical = np.flatnonzero(system.mechanical)
+    found, bases = [], set()
+    for k in range(C.shape[1]):
+        if k in bases:
+            continue
+        for l in range(C.shape[1]):
+            if l == k or l in {row for row, _, _ in found}:
+                continue
+            diff = C[:, k] - C[:, l]
+            w = diff[0, road]
+            if (np.any(diff[:, mechanical] != 0) or np.any(D[:, k] != D[:, l])
+                    or np.count_nonzero(w) != 1 or np.any(diff[:, road] != w)):
+                continue
+            j = np.flatnonzero(w)[0]
+            state = np.zeros(U.shape[0])
+            state[1:] = np.cumsum(dt * (U[:-1] @ B[0, road[j]]))
+            found.append((k, l, w[j] * state))
+            bases.add(l)
+            break
+    return found
 
 
 def road_inputs(system: LinearSystem, road: RoadInput, force=None) -> np.ndarray:
@@ -449,10 +509,12 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     C, D = system.output_matrices(names)                    # checks the names
     U = road_inputs(system, road)
     N, p, T = system.n_designs, len(names), road.t.size
+    terms = road_terms(system, C, D, U, road.dt)
+    computed = [k for k in range(p) if k not in {row for row, _, _ in terms}]
     used = np.flatnonzero(np.any(U != 0, axis=0))
-    work = N * T * p * system.n_states
-    parts = [(system.A[i], system.B[i][:, :, used], C[i], D[i][:, :, used], U[:, used],
-              road.dt, block, rms_rows, system.mechanical)
+    work = N * T * len(computed) * system.n_states
+    parts = [(system.A[i], system.B[i][:, :, used], C[i][:, computed], D[i][:, computed][:, :, used],
+              U[:, used], road.dt, block, rms_rows, system.mechanical, computed, terms)
              for i in np.array_split(np.arange(N), _worker_count(N, work))]
     done = _run_parts(_peaks_part, parts)
     stable = np.concatenate([st for st, _, _ in done])
@@ -475,21 +537,24 @@ def _run_parts(function, parts):
     return [function(*part) for part in parts]
 
 
-def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical):
+def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical, computed=None, terms=()):
     """Stability, peaks and sums of squares for some designs (one worker's share, or all).
 
-    Unstable designs are not simulated: their peak and sum of squares are +inf.
+    C, D hold the rows ``computed`` of the outputs (default: all); ``terms`` the others (see
+    ``road_terms``). Unstable designs are not simulated: their peak and sum of squares are +inf.
     """
+    computed = list(range(C.shape[1])) if computed is None else list(computed)
+    p = len(computed) + len(terms)
     stable = is_stable(A, mechanical)
-    pk = np.full((A.shape[0], C.shape[1]), np.inf)
+    pk = np.full((A.shape[0], p), np.inf)
     ss = np.full((A.shape[0], len(rms_rows)), np.inf)
     idx = np.flatnonzero(stable)
     if idx.size:
         Ad, Bd = discretise(A[idx], B[idx], dt)
-        pk_s = np.zeros((idx.size, C.shape[1]))
+        pk_s = np.zeros((idx.size, p))
         ss_s = np.zeros((idx.size, len(rms_rows)))
         propagate(Ad, Bd, C[idx], D[idx], U, np.zeros((idx.size, A.shape[1])),
-                  _reduce_into(pk_s, ss_s, rms_rows), block)
+                  _reduce_into(pk_s, ss_s, rms_rows, computed, terms), block)
         pk[idx] = pk_s
         ss[idx] = ss_s
     return stable, pk, ss
