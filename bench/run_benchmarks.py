@@ -16,19 +16,30 @@ machine's speed cancel in the ratio; nothing here asserts a wall-clock time. The
 runs in one process; ``simulate_peaks`` shares a full-car population between two worker
 processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set it to 1 to measure
 one process).
+
+This process runs with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1`` unless set otherwise):
+measured on the project's 2-core machine, ``lsim`` is faster so (full car: 11.9 against 18.7 ms
+a design with OpenBLAS's default two threads, whose start-up and spinning cost more than they
+give on matrices this small), so the baseline is the faster of the two. It also keeps idle
+OpenBLAS threads of this process from spinning on the cores the worker processes need.
 """
 from __future__ import annotations
 
-import statistics
-import time
+import os
 
-import numpy as np
-import scipy.signal
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy is imported; see above
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import suspension_helpers as sh
-from suspension_helpers import objectives
-from suspension_helpers.ga import ga
-from suspension_helpers.simulation import road_inputs
+import statistics  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+import scipy.signal  # noqa: E402
+
+import suspension_helpers as sh  # noqa: E402
+from suspension_helpers import objectives  # noqa: E402
+from suspension_helpers.ga import ga  # noqa: E402
+from suspension_helpers.simulation import road_inputs  # noqa: E402
 
 LOWER = {"ks": 15000, "cs": 400, "kp": 1, "ki": 1, "kd": 1}
 UPPER = {"ks": 80000, "cs": 5500, "kp": 150000, "ki": 150000, "kd": 150000}
@@ -60,12 +71,18 @@ def cb_outputs(model):
             + [f"zu_{c}" for c in c4] + [f"force_{c}" for c in c4])
 
 
-def lsim_design(system, i, road, outputs):
-    """One design with scipy.signal.lsim (ZOH on the road velocity, as in our discretisation)."""
+def lsim_inputs(system, road, outputs):
+    """What every design's lsim call shares, made once: output matrices and road velocities."""
     n_w = len(system.corners)
     C, D = system.output_matrices(outputs)
-    U = road_inputs(system, road)[:, :n_w]
-    _, y, _ = scipy.signal.lsim((system.A[i], system.B[i][:, :n_w], C[i], D[i][:, :n_w]), U,
+    return C, D[:, :, :n_w], road_inputs(system, road)[:, :n_w]
+
+
+def lsim_design(system, i, road, shared):
+    """One design with scipy.signal.lsim (ZOH on the road velocity, as in our discretisation)."""
+    C, D, U = shared
+    n_w = U.shape[1]
+    _, y, _ = scipy.signal.lsim((system.A[i], system.B[i][:, :n_w], C[i], D[i]), U,
                                 road.t, interp=False)
     return np.atleast_2d(y.T) if y.ndim == 1 else y.T
 
@@ -77,6 +94,7 @@ def simulation_benchmark(model, rng, rounds=5, per_round=4):
     idx = np.flatnonzero(system.stable())
     timings = {"simulate": ([], []), "simulate_peaks": ([], [])}   # (first call, repeated)
     per_design, reference = [], {}
+    shared = lsim_inputs(system, road, outputs)
     calls = {"simulate": lambda: sh.simulate(system, road, outputs=outputs),
              "simulate_peaks": lambda: sh.simulate_peaks(system, road, outputs)}
     calls["simulate_peaks"]()                               # start worker processes
@@ -86,7 +104,7 @@ def simulation_benchmark(model, rng, rounds=5, per_round=4):
             timings[name][1].append(median_time(call, 3))   # back to back, as in a GA
         for i in idx[r * per_round:(r + 1) * per_round]:
             t0 = time.perf_counter()
-            reference[i] = lsim_design(system, i, road, outputs)
+            reference[i] = lsim_design(system, i, road, shared)
             per_design.append(time.perf_counter() - t0)
     loop = statistics.median(per_design) * 100
     result = sh.simulate(system, road, outputs=outputs)
@@ -94,7 +112,8 @@ def simulation_benchmark(model, rng, rounds=5, per_round=4):
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
               keepdims=True), 1e-300)) for i, ref in reference.items())
     print(f"simulation, {model} car: 100 PID designs, {road.t.size} samples, {len(outputs)} outputs")
-    print(f"  lsim loop (median of {len(per_design)} designs x 100): {loop:8.3f} s per population")
+    print(f"  lsim loop (median of {len(per_design)} designs x 100): {loop:8.3f} s per population "
+          f"({loop * 10:.2f} ms a design)")
     ratios = {}
     for name, label in (("simulate", "all signals kept"), ("simulate_peaks", "GA path, reduced")):
         first, repeated = (statistics.median(t) for t in timings[name])
@@ -110,13 +129,16 @@ def ga_benchmark(model, rng, rounds=3, per_round=7):
     lower, upper = objective.bounds()
     outputs = cb_outputs(model)
     runs, seconds, per_design = [], [], []
+    n_w = len(objective.system(lower[None, :])[0].corners)
+    U = road_inputs(objective.system(lower[None, :])[0], objective.road)[:, :n_w]   # shared
     for _ in range(rounds):                                 # interleaved, so drifts cancel
         seconds.append(median_time(
             lambda: runs.append(ga(objective, lower, upper, seed=1, verbose=False)), 1))
         for x in lower + rng.uniform(size=(per_round, lower.size)) * (upper - lower):
             t0 = time.perf_counter()
-            system = objective.system(x[None, :])[0]
-            lsim_design(system, 0, objective.road, outputs)
+            system = objective.system(x[None, :])[0]            # the design's own model
+            C, D = system.output_matrices(outputs)
+            lsim_design(system, 0, objective.road, (C, D[:, :, :n_w], U))
             per_design.append(time.perf_counter() - t0)
     evaluations = runs[-1].n_evaluations
     seconds = statistics.median(seconds)

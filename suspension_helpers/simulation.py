@@ -117,7 +117,10 @@ def expm_batched(M: np.ndarray) -> np.ndarray:
         E = chunk(j) + E @ powers[4]
     for level in range(1, int(s.max(initial=0)) + 1):
         more = s >= level
-        E[more] = E[more] @ E[more]
+        if more.all():
+            E = E @ E
+        else:
+            E[more] = E[more] @ E[more]
     return E
 
 
@@ -194,9 +197,11 @@ def block_starts(S, to_next, U_blocks, x0, stride: int = 8):
     by_offset = U_blocks.reshape(-1, ng, K).transpose(0, 2, 1).reshape(-1, K * ng)
     forcing = (to_next @ by_offset).reshape(N, n, K, ng)
     forcing = [forcing[:, :, i] for i in range(K)]
-    group_forcing = forcing[0]
+    group_forcing, spare = np.array(forcing[0]), np.empty((N, n, ng))
     for i in range(1, K):
-        group_forcing = S @ group_forcing + forcing[i]
+        np.matmul(S, group_forcing, out=spare)
+        spare += forcing[i]
+        group_forcing, spare = spare, group_forcing
     SK = np.linalg.matrix_power(S, K) if K > 1 else S
     group = np.empty((ng + 1, N, n, 1))
     group[0, :, :, 0] = x0
@@ -312,31 +317,38 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
     both zero-initialised, in the order of all p outputs. ``Y`` holds the outputs
     ``computed``; each of ``road_terms`` (row, base, signal) is formed here as output
     ``base`` plus ``signal`` (T,), a road displacement shared by all designs."""
-    computed = list(computed)
+    computed = np.asarray(computed, dtype=int)
     position = {row: k for k, row in enumerate(computed)}
-    rows = [row for row, _, _ in road_terms]
-    bases = [position[base] for _, base, _ in road_terms]
+    rows = np.array([row for row, _, _ in road_terms], dtype=int)
+    bases = np.array([position[base] for _, base, _ in road_terms], dtype=int)
     signals = np.array([signal for _, _, signal in road_terms])
+    # each RMS row read from the computed outputs (True) or the formed ones, and where
+    rms_from = [(j, row in position, position[row] if row in position
+                 else list(rows).index(row)) for j, row in enumerate(rms_rows)]
     arranged = {}
 
     def consumer(d0, c0, Y):
         G, q, mb, count = Y.shape
         here = slice(d0, d0 + G)
         flat = Y.reshape(G, q, -1)                          # sample (c0 + c) mb + i at i count + c
-        found = np.maximum(flat.max(axis=2), -flat.min(axis=2))
-        peak[here, computed] = np.maximum(peak[here, computed], found)
-        if rows:
-            if (c0, mb, count) not in arranged:
-                padded = np.zeros((len(rows), (c0 + count) * mb))
+        found = np.empty((G, len(computed) + len(rows)))
+        np.maximum(flat.max(axis=2), -flat.min(axis=2), out=found[:, :q])
+        if rows.size:
+            key = (c0, mb, count)
+            if key not in arranged:
+                padded = np.zeros((rows.size, (c0 + count) * mb))
                 padded[:, :signals.shape[1]] = signals[:, :padded.shape[1]]
-                arranged[(c0, mb, count)] = np.ascontiguousarray(
-                    padded[:, c0 * mb:].reshape(len(rows), count, mb).transpose(0, 2, 1)
-                ).reshape(len(rows), -1)
-            formed = flat[:, bases] + arranged[(c0, mb, count)]
-            found = np.maximum(formed.max(axis=2), -formed.min(axis=2))
-            peak[here, rows] = np.maximum(peak[here, rows], found)
-        for j, row in enumerate(rms_rows):
-            y = flat[:, position[row]] if row in position else formed[:, rows.index(row)]
+                arranged[key] = np.ascontiguousarray(
+                    padded[:, c0 * mb:].reshape(rows.size, count, mb).transpose(0, 2, 1)
+                ).reshape(rows.size, -1)
+            formed = flat[:, bases]
+            formed += arranged[key]
+            np.maximum(formed.max(axis=2), -formed.min(axis=2), out=found[:, q:])
+        peak[here, computed] = np.maximum(peak[here, computed], found[:, :q])
+        if rows.size:
+            peak[here, rows] = np.maximum(peak[here, rows], found[:, q:])
+        for j, is_computed, k in rms_from:
+            y = flat[:, k] if is_computed else formed[:, k]
             sumsq[here, j] += np.einsum("gt,gt->g", y, y)
     return consumer
 

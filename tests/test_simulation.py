@@ -498,7 +498,8 @@ def test_simulate_peaks_equals_peaks_and_rms_of_simulate(model):
         system = full_car(ksf=X[:, 0], csf=X[:, 1], kp=kp, ki=ki, kd=kd)
         road = full_car_road(horizon=5.0)
         names = ["z_acc", "z_jerk", "phi", "theta_acc"] + [f"travel_{c}" for c in CORNERS] + [
-            f"force_{c}" for c in CORNERS]
+            f"force_{c}" for c in CORNERS] + ["tyre_deflection_fl", "zu_fl", "zu_rr",
+                                              "tyre_deflection_rr", "tyre_deflection_fr"]
     full = simulate(system, road, outputs=names)
     summary = simulate_peaks(system, road, names)
     assert np.array_equal(summary.stable, full.stable)
@@ -782,3 +783,27 @@ def test_a_killed_worker_process_does_not_break_later_calls(monkeypatch):
     np.testing.assert_allclose(again.peak, first.peak, rtol=1e-12)
     third = simulate_peaks(system, road, ["z_acc", "travel_fl"])
     np.testing.assert_allclose(third.peak, first.peak, rtol=1e-12)
+
+
+def test_road_terms_are_the_tyre_deflections_beside_the_wheel_displacements():
+    """An output that is another output minus the road under a wheel is found from the matrices;
+    its offset is minus the road profile itself (independent: the road's own samples)."""
+    from suspension_helpers.simulation import road_inputs, road_terms
+
+    system = full_car(kp=[[1e4, 2e4, 3e4, 4e4]], ki=10.0, kd=100.0)
+    road = full_car_road(horizon=8.0)
+    names = ["tyre_deflection_fl", "zu_fl", "travel_fr", "zu_rr", "tyre_deflection_rr",
+             "tyre_deflection_fr"]
+    C, D = system.output_matrices(names)
+    U = road_inputs(system, road)
+    terms = road_terms(system, C, D, U, road.dt)
+    assert sorted({row, base} == pair for row, base, _ in terms for pair in [{0, 1}, {3, 4}]) \
+        == [False, False, True, True]                   # either way round: zu = tyre + zr too
+    wheel = list(road.wheels)
+    for row, base, signal in terms:
+        corner = names[row][-2:]
+        sign = -1.0 if names[row].startswith("tyre") else 1.0
+        np.testing.assert_allclose(signal, sign * road.z[wheel.index(corner)], rtol=0, atol=1e-14)
+    # without the wheel displacement beside it, a tyre deflection is computed as it is
+    C, D = system.output_matrices(["tyre_deflection_fl", "travel_fl"])
+    assert road_terms(system, C, D, U, road.dt) == []
