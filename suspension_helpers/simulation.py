@@ -370,24 +370,25 @@ def road_terms(system: LinearSystem, C: np.ndarray, D: np.ndarray, U: np.ndarray
     if road.size == 0 or np.any(A[:, road, :] != 0) or np.any(B[:, road, :] != B[:1, road, :]):
         return []
     mechanical = np.flatnonzero(system.mechanical)
+    # candidate pairs from the first design (cheap), each then checked in every design
+    diff0 = C[0][:, None, :] - C[0][None, :, :]             # (k, l, state)
+    candidate = (np.all(diff0[:, :, mechanical] == 0, axis=2)
+                 & (np.count_nonzero(diff0[:, :, road], axis=2) == 1)
+                 & np.all(D[0][:, None, :] == D[0][None, :, :], axis=2))
     found, bases = [], set()
-    for k in range(C.shape[1]):
-        if k in bases:
+    for k, l in zip(*np.nonzero(candidate)):
+        if k in bases or l in {row for row, _, _ in found} or k in {row for row, _, _ in found}:
             continue
-        for l in range(C.shape[1]):
-            if l == k or l in {row for row, _, _ in found}:
-                continue
-            diff = C[:, k] - C[:, l]
-            w = diff[0, road]
-            if (np.any(diff[:, mechanical] != 0) or np.any(D[:, k] != D[:, l])
-                    or np.count_nonzero(w) != 1 or np.any(diff[:, road] != w)):
-                continue
-            j = np.flatnonzero(w)[0]
-            state = np.zeros(U.shape[0])
-            state[1:] = np.cumsum(dt * (U[:-1] @ B[0, road[j]]))
-            found.append((k, l, w[j] * state))
-            bases.add(l)
-            break
+        diff = C[:, k] - C[:, l]
+        w = diff[0, road]
+        if np.any(diff[:, mechanical] != 0) or np.any(D[:, k] != D[:, l]) \
+                or np.any(diff[:, road] != w):
+            continue
+        j = np.flatnonzero(w)[0]
+        state = np.zeros(U.shape[0])
+        state[1:] = np.cumsum(dt * (U[:-1] @ B[0, road[j]]))
+        found.append((int(k), int(l), w[j] * state))
+        bases.add(int(l))
     return found
 
 
