@@ -255,19 +255,22 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     if first == nb:                                         # at rest, no input: all zero
         return
 
-    powers = np.empty((N, mb + 1, n, n))                    # Ad^i, i = 0..mb
-    powers[:, 0] = np.eye(n)
-    for i in range(1, mb + 1):
-        powers[:, i] = Ad @ powers[:, i - 1]
+    S = np.linalg.matrix_power(Ad, mb) if mb > 1 else Ad   # Ad^mb, block start to block start
     # one matrix per design maps [block-start state; block inputs] to the block's outputs,
     # rows ordered (output, i): the free part C Ad^i, then the forced part
     # D u[i] + sum_{j<i} C Ad^(i-1-j) Bd u[j] (a block-Toeplitz matrix of Markov parameters)
     block_maps = np.zeros((N, p, mb, n + mb * m))
-    block_maps[:, :, :, :n] = (C[:, None] @ powers[:, :mb]).transpose(0, 2, 1, 3)
+    free_map = block_maps[:, :, :, :n].transpose(0, 2, 1, 3)   # (N, mb, p, n) view: C Ad^i
+    free_map[:, 0] = C
+    for i in range(1, mb):
+        np.matmul(free_map[:, i - 1], Ad, out=free_map[:, i])
     x_first = np.asarray(x0, dtype=float) if first == 0 else np.zeros((N, n))
     forced = min(stop, nb) - first                          # blocks computed with inputs
     if stop > first:
-        powers_b = powers[:, :mb] @ Bd[:, None]             # Ad^l Bd, (N, mb, n, m)
+        powers_b = np.empty((N, mb, n, m))                  # Ad^l Bd, l = 0..mb-1
+        powers_b[:, 0] = Bd
+        for i in range(1, mb):
+            np.matmul(Ad, powers_b[:, i - 1], out=powers_b[:, i])
         # state at the next block start: sum_j Ad^(mb-1-j) Bd u[j]
         to_next = powers_b[:, ::-1].transpose(0, 2, 1, 3).reshape(N, n, mb * m)
         markov = C[:, None] @ powers_b[:, : mb - 1]         # (N, mb-1, p, m)
@@ -276,14 +279,14 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
         toeplitz[:, :, diag, diag, :] = D[:, :, None, :]
         ii, jj = np.tril_indices(mb, -1)
         toeplitz[:, :, ii, jj, :] = markov[:, ii - jj - 1].transpose(0, 2, 1, 3)
-        starts, x_stop = block_starts(powers[:, mb], to_next, U_blocks[:, first:stop],
+        starts, x_stop = block_starts(S, to_next, U_blocks[:, first:stop],
                                       x_first, stride)
         operand = np.empty((n + mb * m, stop - first))      # [block starts; inputs]
         operand[n:] = U_blocks[:, first:stop]
     else:
         x_stop = x_first
     free = nb - stop
-    free_starts = free_response(powers[:, mb], x_stop, free) if free > 0 else None
+    free_starts = free_response(S, x_stop, free) if free > 0 else None
     block_maps = block_maps.reshape(N, p * mb, n + mb * m)
 
     pad = nb * mb - T
@@ -526,8 +529,12 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     computed = [k for k in range(p) if k not in {row for row, _, _ in terms}]
     used = np.flatnonzero(np.any(U != 0, axis=0))
     work = N * T * len(computed) * system.n_states
-    parts = [(system.A[i], system.B[i][:, :, used], C[i][:, computed], D[i][:, computed][:, :, used],
-              U[:, used], road.dt, block, rms_rows, system.mechanical, computed, terms)
+    term_rows = [(row, base) for row, base, _ in terms]
+    signals = np.array([signal for _, _, signal in terms]).reshape(len(terms), T)
+    U = U[:, used]
+    parts = [(system.A[i], system.B[i][:, :, used], C[i][:, computed],
+              D[i][:, computed][:, :, used], U, road.dt, block, rms_rows, system.mechanical,
+              computed, term_rows, signals)
              for i in np.array_split(np.arange(N), _worker_count(N, work))]
     done = _run_parts(_peaks_part, parts)
     stable = np.concatenate([st for st, _, _ in done])
@@ -538,25 +545,90 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
 
 def _run_parts(function, parts):
     """``function(*part)`` for each part: in the worker processes when there are several,
-    here if a worker has died."""
+    here if a worker has died. Large array arguments reach the workers through one shared
+    RAM file (see ``_share_arrays``), not through the pipe."""
     if len(parts) > 1:
         from concurrent.futures.process import BrokenProcessPool
 
         global _POOL
+        path = None
         try:
-            return list(_pool().map(function, *zip(*parts)))
+            shared, path = _share_arrays(parts)
+            return list(_pool().map(_call_with_arrays, [function] * len(parts), shared))
         except BrokenProcessPool:                   # a worker was killed: start afresh later
             _POOL = None
+        finally:
+            if path is not None:
+                os.unlink(path)
     return [function(*part) for part in parts]
 
 
-def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical, computed=None, terms=()):
+SHARE_ABOVE = 16384     # bytes: array arguments at least this large go through SHARED_DIR
+
+
+@dataclass(frozen=True)
+class _SharedArray:
+    """Where an array argument lies in the shared file of one ``_run_parts`` call."""
+
+    path: str
+    offset: int
+    shape: tuple
+    dtype: str
+
+
+def _share_arrays(parts):
+    """Copy the large ndarray arguments of ``parts`` (each once, however many parts pass it)
+    into one new file in SHARED_DIR and replace them by ``_SharedArray`` references: copying
+    0.5 MB a part through the pipe to a worker measured about 2 ms a call here, the file a
+    few tenths. Returns the parts unchanged (and no path) if SHARED_DIR lacks the space."""
+    big = {}
+    for part in parts:
+        for a in part:
+            if isinstance(a, np.ndarray) and a.nbytes >= SHARE_ABOVE and id(a) not in big:
+                big[id(a)] = np.ascontiguousarray(a)
+    size = sum(-(-a.nbytes // 64) * 64 for a in big.values())
+    if not big or _shared_space() < 2 * size:
+        return parts, None
+    import tempfile
+
+    fd, path = tempfile.mkstemp(prefix="suspension-inputs-", dir=SHARED_DIR)
+    os.close(fd)
+    buffer = np.memmap(path, dtype=np.uint8, mode="w+", shape=(size,))
+    where, offset = {}, 0
+    for key, a in big.items():
+        buffer[offset:offset + a.nbytes] = a.reshape(-1).view(np.uint8)
+        where[key] = _SharedArray(path, offset, a.shape, a.dtype.str)
+        offset += -(-a.nbytes // 64) * 64
+    del buffer
+    return [tuple(where.get(id(a), a) if isinstance(a, np.ndarray) else a for a in part)
+            for part in parts], path
+
+
+def _call_with_arrays(function, part):
+    """In a worker: ``function(*part)`` with the ``_SharedArray`` references mapped (read-only)."""
+    files = {}
+
+    def resolve(a):
+        if not isinstance(a, _SharedArray):
+            return a
+        if a.path not in files:
+            files[a.path] = np.memmap(a.path, dtype=np.uint8, mode="r")
+        nbytes = int(np.prod(a.shape)) * np.dtype(a.dtype).itemsize
+        return files[a.path][a.offset:a.offset + nbytes].view(a.dtype).reshape(a.shape)
+
+    return function(*[resolve(a) for a in part])
+
+
+def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical, computed=None, term_rows=(),
+                signals=None):
     """Stability, peaks and sums of squares for some designs (one worker's share, or all).
 
-    C, D hold the rows ``computed`` of the outputs (default: all); ``terms`` the others (see
-    ``road_terms``). Unstable designs are not simulated: their peak and sum of squares are +inf.
+    C, D hold the rows ``computed`` of the outputs (default: all); the others are
+    ``term_rows`` (row, base) with ``signals`` (see ``road_terms``). Unstable designs are not
+    simulated: their peak and sum of squares are +inf.
     """
     computed = list(range(C.shape[1])) if computed is None else list(computed)
+    terms = [(row, base, signals[k]) for k, (row, base) in enumerate(term_rows)]
     p = len(computed) + len(terms)
     stable = is_stable(A, mechanical)
     pk = np.full((A.shape[0], p), np.inf)

@@ -807,3 +807,29 @@ def test_road_terms_are_the_tyre_deflections_beside_the_wheel_displacements():
     # without the wheel displacement beside it, a tyre deflection is computed as it is
     C, D = system.output_matrices(["tyre_deflection_fl", "travel_fl"])
     assert road_terms(system, C, D, U, road.dt) == []
+
+
+def test_worker_inputs_through_the_pipe_when_no_shared_directory(monkeypatch, tmp_path):
+    """Without a usable SHARED_DIR the workers get their arrays through the pipe: same result,
+    and no file is left behind either way."""
+    import os
+
+    from suspension_helpers import simulation
+
+    rng = np.random.default_rng(3)
+    system = full_car(kp=rng.uniform(1, 1e5, (60, 4)), ki=rng.uniform(1, 1e4, (60, 4)), kd=10.0)
+    road = full_car_road(horizon=4.0)
+    names = ["z_acc", "tyre_deflection_fl", "zu_fl", "force_rr"]
+    monkeypatch.setattr(simulation, "MIN_WORK", 0)
+    monkeypatch.setattr(simulation, "WORKERS", 2)
+    before = set(os.listdir(simulation.SHARED_DIR)) if os.path.isdir(simulation.SHARED_DIR) else set()
+    shared = simulate_peaks(system, road, names)
+    after = set(os.listdir(simulation.SHARED_DIR)) if os.path.isdir(simulation.SHARED_DIR) else set()
+    assert after <= before
+    monkeypatch.setattr(simulation, "SHARED_DIR", str(tmp_path / "missing"))
+    piped = simulate_peaks(system, road, names)
+    np.testing.assert_array_equal(piped.peak, shared.peak)
+    np.testing.assert_array_equal(piped.rms, shared.rms)
+    full = simulate(system, road, outputs=names)              # all signals, through the pipe too
+    ok = full.stable
+    np.testing.assert_allclose(np.abs(full.signals[ok]).max(axis=2), shared.peak[ok], rtol=1e-12)
