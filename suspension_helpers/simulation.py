@@ -26,6 +26,7 @@ import atexit
 import ctypes
 import os
 import sys
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -545,32 +546,32 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
 
 def _run_parts(function, parts):
     """``function(*part)`` for each part: in the worker processes when there are several,
-    here if a worker has died. Large array arguments reach the workers through one shared
-    RAM file (see ``_share_arrays``), not through the pipe."""
+    here if a worker has died. Large array arguments reach the workers through a shared RAM
+    file (see ``_share_arrays``), not through the pipe."""
     if len(parts) > 1:
         from concurrent.futures.process import BrokenProcessPool
 
         global _POOL
-        path = None
-        try:
-            shared, path = _share_arrays(parts)
-            return list(_pool().map(_call_with_arrays, [function] * len(parts), shared))
-        except BrokenProcessPool:                   # a worker was killed: start afresh later
-            _POOL = None
-        finally:
-            if path is not None:
-                os.unlink(path)
+        with _INPUTS_LOCK:                          # one call at a time uses the input file
+            try:
+                return list(_pool().map(_call_with_arrays, [function] * len(parts),
+                                        _share_arrays(parts)))
+            except BrokenProcessPool:               # a worker was killed: start afresh later
+                _POOL = None
     return [function(*part) for part in parts]
 
 
 SHARE_ABOVE = 16384     # bytes: array arguments at least this large go through SHARED_DIR
+_INPUTS = {"path": None, "buffer": None}            # this process's input file, reused
+_INPUTS_LOCK = threading.Lock()
 
 
 @dataclass(frozen=True)
 class _SharedArray:
-    """Where an array argument lies in the shared file of one ``_run_parts`` call."""
+    """Where an array argument lies in the shared input file."""
 
     path: str
+    size: int           # of the whole file, so that a worker notices a replaced file
     offset: int
     shape: tuple
     dtype: str
@@ -578,43 +579,68 @@ class _SharedArray:
 
 def _share_arrays(parts):
     """Copy the large ndarray arguments of ``parts`` (each once, however many parts pass it)
-    into one new file in SHARED_DIR and replace them by ``_SharedArray`` references: copying
-    0.5 MB a part through the pipe to a worker measured about 2 ms a call here, the file a
-    few tenths. Returns the parts unchanged (and no path) if SHARED_DIR lacks the space."""
+    into this process's input file in SHARED_DIR and replace them by ``_SharedArray``
+    references. Copying 0.5 MB a part through the pipe measured about 2 ms a call here;
+    the file is kept from call to call (its pages stay mapped, in here and in the workers),
+    grown when too small, and removed at exit. Returns the parts unchanged if SHARED_DIR
+    lacks the space."""
     big = {}
     for part in parts:
         for a in part:
             if isinstance(a, np.ndarray) and a.nbytes >= SHARE_ABOVE and id(a) not in big:
                 big[id(a)] = np.ascontiguousarray(a)
     size = sum(-(-a.nbytes // 64) * 64 for a in big.values())
-    if not big or _shared_space() < 2 * size:
-        return parts, None
-    import tempfile
+    if not big:
+        return parts
+    buffer = _INPUTS["buffer"]
+    if buffer is None or buffer.size < size:
+        if _shared_space() < 2 * size:
+            return parts
+        import tempfile
 
-    fd, path = tempfile.mkstemp(prefix="suspension-inputs-", dir=SHARED_DIR)
-    os.close(fd)
-    buffer = np.memmap(path, dtype=np.uint8, mode="w+", shape=(size,))
+        if _INPUTS["path"] is not None:
+            os.unlink(_INPUTS["path"])
+        capacity = max(size, 2 * (0 if buffer is None else buffer.size), 1 << 20)
+        fd, path = tempfile.mkstemp(prefix=f"suspension-inputs-{os.getpid()}-", dir=SHARED_DIR)
+        os.close(fd)
+        if _INPUTS["path"] is None:
+            atexit.register(_remove_input_file)
+        _INPUTS.update(path=path, buffer=np.memmap(path, dtype=np.uint8, mode="w+",
+                                                   shape=(capacity,)))
+        buffer = _INPUTS["buffer"]
     where, offset = {}, 0
     for key, a in big.items():
         buffer[offset:offset + a.nbytes] = a.reshape(-1).view(np.uint8)
-        where[key] = _SharedArray(path, offset, a.shape, a.dtype.str)
+        where[key] = _SharedArray(_INPUTS["path"], buffer.size, offset, a.shape, a.dtype.str)
         offset += -(-a.nbytes // 64) * 64
-    del buffer
     return [tuple(where.get(id(a), a) if isinstance(a, np.ndarray) else a for a in part)
-            for part in parts], path
+            for part in parts]
+
+
+def _remove_input_file():
+    if _INPUTS["path"] is not None:
+        try:
+            os.unlink(_INPUTS["path"])
+        except OSError:
+            pass
+        _INPUTS.update(path=None, buffer=None)
+
+
+_MAPPED = {}            # in a worker: the input file it has mapped, kept between calls
 
 
 def _call_with_arrays(function, part):
     """In a worker: ``function(*part)`` with the ``_SharedArray`` references mapped (read-only)."""
-    files = {}
 
     def resolve(a):
         if not isinstance(a, _SharedArray):
             return a
-        if a.path not in files:
-            files[a.path] = np.memmap(a.path, dtype=np.uint8, mode="r")
+        key = (a.path, a.size)
+        if key not in _MAPPED:
+            _MAPPED.clear()                         # a replaced (grown) file: map the new one
+            _MAPPED[key] = np.memmap(a.path, dtype=np.uint8, mode="r")
         nbytes = int(np.prod(a.shape)) * np.dtype(a.dtype).itemsize
-        return files[a.path][a.offset:a.offset + nbytes].view(a.dtype).reshape(a.shape)
+        return _MAPPED[key][a.offset:a.offset + nbytes].view(a.dtype).reshape(a.shape)
 
     return function(*[resolve(a) for a in part])
 

@@ -810,10 +810,7 @@ def test_road_terms_are_the_tyre_deflections_beside_the_wheel_displacements():
 
 
 def test_worker_inputs_through_the_pipe_when_no_shared_directory(monkeypatch, tmp_path):
-    """Without a usable SHARED_DIR the workers get their arrays through the pipe: same result,
-    and no file is left behind either way."""
-    import os
-
+    """Without a usable SHARED_DIR the workers get their arrays through the pipe: same result."""
     from suspension_helpers import simulation
 
     rng = np.random.default_rng(3)
@@ -822,14 +819,38 @@ def test_worker_inputs_through_the_pipe_when_no_shared_directory(monkeypatch, tm
     names = ["z_acc", "tyre_deflection_fl", "zu_fl", "force_rr"]
     monkeypatch.setattr(simulation, "MIN_WORK", 0)
     monkeypatch.setattr(simulation, "WORKERS", 2)
-    before = set(os.listdir(simulation.SHARED_DIR)) if os.path.isdir(simulation.SHARED_DIR) else set()
     shared = simulate_peaks(system, road, names)
-    after = set(os.listdir(simulation.SHARED_DIR)) if os.path.isdir(simulation.SHARED_DIR) else set()
-    assert after <= before
     monkeypatch.setattr(simulation, "SHARED_DIR", str(tmp_path / "missing"))
+    monkeypatch.setattr(simulation, "_INPUTS", {"path": None, "buffer": None})
     piped = simulate_peaks(system, road, names)
     np.testing.assert_array_equal(piped.peak, shared.peak)
     np.testing.assert_array_equal(piped.rms, shared.rms)
-    full = simulate(system, road, outputs=names)              # all signals, through the pipe too
+    full = simulate(system, road, outputs=names)              # all signals, in this process
     ok = full.stable
     np.testing.assert_allclose(np.abs(full.signals[ok]).max(axis=2), shared.peak[ok], rtol=1e-12)
+
+
+def test_the_shared_input_file_is_removed_when_the_process_ends(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from suspension_helpers import simulation
+
+    script = tmp_path / "uses_workers.py"
+    script.write_text(
+        "import os\n"
+        "import numpy as np\n"
+        "from suspension_helpers import full_car, full_car_road, simulate_peaks, simulation\n"
+        "simulation.MIN_WORK = 0\n"
+        "simulation.WORKERS = 2\n"
+        "s = full_car(kp=np.random.default_rng(0).uniform(1, 1e5, (60, 4)), ki=1.0, kd=1.0)\n"
+        "simulate_peaks(s, full_car_road(horizon=3.0), ['z_acc', 'travel_fl'])\n"
+        "print('file', simulation._INPUTS['path'], os.getpid(), flush=True)\n")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=120, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    _, path, pid = out.stdout.split()
+    if path != "None":                                      # the machine has a SHARED_DIR
+        assert os.path.dirname(path) == simulation.SHARED_DIR and pid in os.path.basename(path)
+        assert not os.path.exists(path)
