@@ -106,16 +106,20 @@ def expm_batched(M: np.ndarray) -> np.ndarray:
     X = M / (2.0 ** s)[:, None, None]
     # sum_{k<=18} X^k / k! by Paterson-Stockmeyer: powers X..X^4, then Horner in X^4
     # (7 matrix products instead of 18)
-    coef = 1.0 / np.cumprod(np.r_[1.0, np.arange(1.0, 19.0)])        # 1/k!, k = 0..18
-    powers = [np.broadcast_to(np.eye(n), M.shape), X, X @ X]
-    powers += [powers[2] @ X, powers[2] @ powers[2]]                  # X^3, X^4
-
-    def chunk(j):                                                   # sum_{i<4} c[4j+i] X^i
-        return sum(coef[4 * j + i] * powers[i] for i in range(4) if 4 * j + i <= 18)
-
-    E = chunk(4)
+    coef = np.zeros(20)
+    coef[:19] = 1.0 / np.cumprod(np.r_[1.0, np.arange(1.0, 19.0)])   # 1/k!, k = 0..18
+    powers = np.empty((4, N, n, n))                                 # X^0 .. X^3
+    powers[0] = np.eye(n)
+    powers[1] = X
+    np.matmul(X, X, out=powers[2])
+    np.matmul(powers[2], X, out=powers[3])
+    X4 = powers[2] @ powers[2]
+    # chunk j = sum_{i<4} c[4j+i] X^i, all five in one product
+    chunks = np.tensordot(coef.reshape(5, 4), powers, axes=1)       # (5, N, n, n)
+    E = chunks[4]
     for j in range(3, -1, -1):
-        E = chunk(j) + E @ powers[4]
+        E = E @ X4
+        E += chunks[j]
     for level in range(1, int(s.max(initial=0)) + 1):
         more = s >= level
         if more.all():
