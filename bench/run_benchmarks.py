@@ -11,8 +11,9 @@
    designs one at a time as a MATLAB ``ga`` + ``lsim`` user does: build the design's model,
    then ``lsim`` it (the median of a subset, scaled).
 
-Timings are medians of several repeats, interleaved with the baseline's so that drifts of the
-machine's speed cancel in the ratio; nothing here asserts a wall-clock time. The baseline
+Timings are taken in rounds, each round timing the baseline and then ours; a ratio is taken per
+round (both within a second or two, so that drifts of the machine's speed cancel), and the
+median over the rounds is printed with its range. Nothing here asserts a wall-clock time. The baseline
 runs in one process; ``simulate_peaks`` shares a full-car population between two worker
 processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set it to 1 to measure
 one process).
@@ -87,68 +88,82 @@ def lsim_design(system, i, road, shared):
     return np.atleast_2d(y.T) if y.ndim == 1 else y.T
 
 
-def simulation_benchmark(model, rng, rounds=5, per_round=4):
+def paired(ours, baseline):
+    """Median and range of the per-round ratios baseline / ours (each round's two timings were
+    taken within a second of each other, so the machine's slow drifts cancel in them)."""
+    ratios = sorted(b / o for o, b in zip(ours, baseline))
+    return statistics.median(ratios), ratios[0], ratios[-1]
+
+
+def simulation_benchmark(model, rng, rounds=9, per_round=3):
     road = sh.quarter_car_road() if model == "quarter" else sh.full_car_road()
     system = random_population(model, 100, rng)
     outputs = cb_outputs(model)
     idx = np.flatnonzero(system.stable())
-    timings = {"simulate": ([], []), "simulate_peaks": ([], [])}   # (first call, repeated)
-    per_design, reference = [], {}
     shared = lsim_inputs(system, road, outputs)
     calls = {"simulate": lambda: sh.simulate(system, road, outputs=outputs),
              "simulate_peaks": lambda: sh.simulate_peaks(system, road, outputs)}
     calls["simulate_peaks"]()                               # start worker processes
+    ours = {name: ([], []) for name in calls}               # per round: first call, back to back
+    baseline, reference = [], {}                            # per round: lsim loop, scaled to 100
     for r in range(rounds):                                 # interleaved, so drifts cancel
-        for name, call in calls.items():
-            timings[name][0].append(median_time(call, 1))   # first call after the baseline
-            timings[name][1].append(median_time(call, 3))   # back to back, as in a GA
-        for i in idx[r * per_round:(r + 1) * per_round]:
+        per_design = []
+        for i in idx[np.arange(r * per_round, (r + 1) * per_round) % idx.size]:
             t0 = time.perf_counter()
             reference[i] = lsim_design(system, i, road, shared)
             per_design.append(time.perf_counter() - t0)
-    loop = statistics.median(per_design) * 100
+        baseline.append(statistics.median(per_design) * 100)
+        for name, call in calls.items():
+            ours[name][0].append(median_time(call, 1))     # first call after the baseline
+            ours[name][1].append(median_time(call, 3))     # back to back, as in a GA
     result = sh.simulate(system, road, outputs=outputs)
     err = max(np.max(np.abs(result.signals[i] - ref)) for i, ref in reference.items())
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
               keepdims=True), 1e-300)) for i, ref in reference.items())
+    loop = statistics.median(baseline)
     print(f"simulation, {model} car: 100 PID designs, {road.t.size} samples, {len(outputs)} outputs")
-    print(f"  lsim loop (median of {len(per_design)} designs x 100): {loop:8.3f} s per population "
-          f"({loop * 10:.2f} ms a design)")
+    print(f"  lsim loop ({rounds} rounds of {per_round} designs, scaled to 100): median "
+          f"{loop:.3f} s per population ({loop * 10:.2f} ms a design; rounds "
+          f"{min(baseline):.3f}-{max(baseline):.3f} s)")
     ratios = {}
     for name, label in (("simulate", "all signals kept"), ("simulate_peaks", "GA path, reduced")):
-        first, repeated = (statistics.median(t) for t in timings[name])
-        ratios[name] = (loop / first, loop / repeated)
-        print(f"  {name} ({label}): first call {first:.4f} s -> {loop / first:6.1f} x, "
-              f"back to back {repeated:.4f} s -> {loop / repeated:6.1f} x faster")
+        first, repeated = (paired(t, baseline) for t in ours[name])
+        ratios[name] = (first[0], repeated[0])
+        print(f"  {name} ({label}): first call {statistics.median(ours[name][0]):.4f} s -> "
+              f"{first[0]:5.1f} x ({first[1]:.0f}-{first[2]:.0f}), back to back "
+              f"{statistics.median(ours[name][1]):.4f} s -> {repeated[0]:5.1f} x "
+              f"({repeated[1]:.0f}-{repeated[2]:.0f}) faster")
     print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
     return ratios
 
 
-def ga_benchmark(model, rng, rounds=3, per_round=7):
+def ga_benchmark(model, rng, rounds=5, per_round=5):
     objective = objectives.QuarterCarCB() if model == "quarter" else objectives.FullCarCB()
     lower, upper = objective.bounds()
     outputs = cb_outputs(model)
-    runs, seconds, per_design = [], [], []
+    runs, seconds, baseline = [], [], []
     n_w = len(objective.system(lower[None, :])[0].corners)
     U = road_inputs(objective.system(lower[None, :])[0], objective.road)[:, :n_w]   # shared
     for _ in range(rounds):                                 # interleaved, so drifts cancel
-        seconds.append(median_time(
-            lambda: runs.append(ga(objective, lower, upper, seed=1, verbose=False)), 1))
+        per_design = []
         for x in lower + rng.uniform(size=(per_round, lower.size)) * (upper - lower):
             t0 = time.perf_counter()
             system = objective.system(x[None, :])[0]            # the design's own model
             C, D = system.output_matrices(outputs)
             lsim_design(system, 0, objective.road, (C, D[:, :, :n_w], U))
             per_design.append(time.perf_counter() - t0)
+        seconds.append(median_time(
+            lambda: runs.append(ga(objective, lower, upper, seed=1, verbose=False)), 1))
+        baseline.append(statistics.median(per_design) * runs[-1].n_evaluations)
     evaluations = runs[-1].n_evaluations
-    seconds = statistics.median(seconds)
-    baseline = statistics.median(per_design) * evaluations
+    ratio, low, high = paired(seconds, baseline)
     print(f"GA-CB, {model} car: population 100 x 50 generations, {evaluations} evaluations")
-    print(f"  model + lsim per design (median of {len(per_design)} x {evaluations}): "
-          f"{baseline:8.2f} s")
-    print(f"  ga() with the vectorised objective:      {seconds:8.2f} s  -> "
-          f"{baseline / seconds:6.1f} x faster (best J {runs[-1].fun:.6g})")
-    return baseline / seconds
+    print(f"  model + lsim per design ({rounds} rounds of {per_round}, x {evaluations}): median "
+          f"{statistics.median(baseline):8.2f} s")
+    print(f"  ga() with the vectorised objective:      {statistics.median(seconds):8.2f} s  -> "
+          f"{ratio:6.1f} x faster ({low:.0f}-{high:.0f} over the rounds; best J "
+          f"{runs[-1].fun:.6g})")
+    return ratio
 
 
 def main():
@@ -162,7 +177,7 @@ def main():
     print()
     for model in ("quarter", "full"):
         ratios[f"ga {model}"] = ga_benchmark(model, rng)
-    print("\nsummary (speed-up over the per-design lsim loop, same run):")
+    print("\nsummary (median over the rounds of the speed-up over the per-design lsim loop):")
     for name, value in ratios.items():
         if isinstance(value, dict):
             text = ", ".join(f"{k} {a:.1f} x first / {b:.1f} x back to back"

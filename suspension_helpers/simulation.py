@@ -8,13 +8,16 @@ all designs at once.
 
 Speed. A plain loop over time would cost one small matrix product per sample. Instead the
 samples are grouped in blocks of ``m``: the states at block starts follow
-``x[(c+1)m] = Ad^m x[cm] + sum_j Ad^(m-1-j) Bd u[cm+j]`` (one Python step per block), and the
-outputs inside every block come from two large matrix products, the free part
-``C Ad^i x[cm]`` and the forced part, a block-Toeplitz matrix of the Markov parameters
-``C Ad^l Bd`` times the inputs, which are shared by all designs; both are one matrix product per
-design. The result is the same recurrence, evaluated in a different order. Large full-car
-populations are shared between two worker processes (the machines have two cores); see
-``_pool``.
+``x[(c+1)m] = Ad^m x[cm] + sum_j Ad^(m-1-j) Bd u[cm+j]`` (taken a group of blocks at a time,
+see ``block_starts``), and the outputs inside every block come from one large matrix product
+per design: the free part ``C Ad^i x[cm]`` and the forced part, a block-Toeplitz matrix of the
+Markov parameters ``C Ad^l Bd`` times the inputs, which are shared by all designs. Before the
+first bump a car at rest stays at rest (nothing is computed), and after the last one the
+response is free (no input columns). The result is the same recurrence, evaluated in a
+different order. ``simulate_peaks`` forms an output that is another one plus a road
+displacement (the tyre deflection beside the wheel displacement) by an addition (see
+``road_terms``). Large full-car populations are shared between two worker processes (the
+machines have two cores; see ``_pool``), which get their arrays through a shared RAM file.
 
 Unstable designs (an eigenvalue of the closed loop with real part >= 0) are detected before
 simulating; their signals are not computed (left at zero) and ``SimulationResult.stable`` is
