@@ -225,6 +225,48 @@ def block_starts(S, to_next, U_blocks, x0, stride: int = 8):
     return starts, group[-1, :, :, 0]
 
 
+INPUT_RANK_TOL = 1e-12      # relative size of the singular values dropped by input_factors
+
+
+def input_factors(U_blocks: np.ndarray):
+    """``W`` (q, r) and ``Z`` (r, nc) with ``W @ Z = U_blocks`` to 1e-12 of its largest entry,
+    where r < q is the numerical rank; None where the blocks have full rank.
+
+    The block inputs of a smooth road are far from full rank: a sampled sinusoid is a
+    combination of two sequences, so every block of a cosine bump's velocity lies in a plane,
+    and the double bump's 32 x 406 full-car block matrix has rank 16 (its 17th singular value
+    is 1e-13 of the first, after 5e-5 for the 16th). The block products then take the 16
+    coefficients ``Z`` instead of the 32 inputs (``C Ad^l Bd`` times ``W`` folded into the block
+    matrices), which is exact up to the dropped singular values; the result is checked and
+    not used if it is any worse.
+    """
+    if U_blocks.size == 0:
+        return None
+    key = (INPUT_RANK_TOL, U_blocks.shape, U_blocks.tobytes())   # the same road each generation
+    if key in _FACTORS:
+        return _FACTORS[key]
+    if len(_FACTORS) >= 8:
+        _FACTORS.clear()
+    _FACTORS[key] = factors = _factor(U_blocks)
+    return factors
+
+
+_FACTORS: dict = {}
+
+
+def _factor(U_blocks):
+    W, sigma, Vt = np.linalg.svd(U_blocks, full_matrices=False)
+    r = int(np.count_nonzero(sigma > INPUT_RANK_TOL * sigma[0])) if sigma[0] > 0 else 0
+    if r >= U_blocks.shape[0]:
+        return None
+    W = W[:, :r]
+    Z = W.T @ U_blocks
+    scale = np.abs(U_blocks).max()
+    if np.abs(W @ Z - U_blocks).max() > INPUT_RANK_TOL * scale:
+        return None
+    return W, Z
+
+
 DESIGNS_PER_BATCH = 2      # outputs of this many designs are handed to the consumer at once
 
 
@@ -287,15 +329,22 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
         toeplitz[:, :, diag, diag, :] = D[:, :, None, :]
         ii, jj = np.tril_indices(mb, -1)
         toeplitz[:, :, ii, jj, :] = markov[:, ii - jj - 1].transpose(0, 2, 1, 3)
-        starts, x_stop = block_starts(S, to_next, U_blocks[:, first:stop],
-                                      x_first, stride)
-        operand = np.empty((n + mb * m, stop - first))      # [block starts; inputs]
-        operand[n:] = U_blocks[:, first:stop]
+        inputs = U_blocks[:, first:stop]
+        factors = input_factors(inputs)
+        if factors is not None:                             # inputs = W @ Z, Z has fewer rows
+            W, inputs = factors
+            reduced = np.empty((N, p, mb, n + W.shape[1]))
+            reduced[..., :n] = block_maps[..., :n]
+            np.matmul(block_maps[..., n:], W, out=reduced[..., n:])
+            block_maps, to_next = reduced, to_next @ W
+        starts, x_stop = block_starts(S, to_next, inputs, x_first, stride)
+        operand = np.empty((n + inputs.shape[0], stop - first))   # [block starts; inputs]
+        operand[n:] = inputs
     else:
         x_stop = x_first
     free = nb - stop
     free_starts = free_response(S, x_stop, free) if free > 0 else None
-    block_maps = block_maps.reshape(N, p * mb, n + mb * m)
+    block_maps = block_maps.reshape(N, p * mb, -1)
 
     pad = nb * mb - T
     for d0 in range(0, N, DESIGNS_PER_BATCH):

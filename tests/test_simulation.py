@@ -352,7 +352,9 @@ def test_quarter_car_constant_force_static_travel():
     assert res["travel_qc"][0, -1] == pytest.approx(F / p.ks, rel=1e-7)
     assert abs(res["tyre_deflection_qc"][0, -1]) < 1e-9
     assert res["zs"][0, -1] == pytest.approx(F / p.ks, rel=1e-7)
-    assert np.all(res["force_qc"][0, 5:] == F) and np.all(res["force_qc"][0, :5] == 0)
+    # the held force passes straight through (to rounding: the block inputs are factored)
+    np.testing.assert_allclose(res["force_qc"][0, 5:], F, rtol=1e-12)
+    np.testing.assert_allclose(res["force_qc"][0, :5], 0.0, atol=1e-12 * F)
     # proportional gain only adds stiffness: travel F / (Ks + Kp)
     res = simulate(quarter_car(p, kp=12225.0, ki=0.0, kd=841.7), road, force=force)
     assert res["travel_qc"][0, -1] == pytest.approx(F / (p.ks + 12225.0), rel=1e-7)
@@ -854,3 +856,44 @@ def test_the_shared_input_file_is_removed_when_the_process_ends(tmp_path):
     if path != "None":                                      # the machine has a SHARED_DIR
         assert os.path.dirname(path) == simulation.SHARED_DIR and pid in os.path.basename(path)
         assert not os.path.exists(path)
+
+
+def test_input_factors_of_the_double_bump_and_of_a_rough_road():
+    """The double bump's block inputs have rank 16 of 32 (two per sinusoid and its edges, four
+    wheels); a random road has full rank and is not factored."""
+    from suspension_helpers.simulation import input_factors
+
+    road = full_car_road()
+    U = np.zeros((5008, 4))
+    U[:5000] = np.diff(road.z, axis=1).T / road.dt
+    blocks = U.reshape(-1, 32).T
+    W, Z = input_factors(blocks)
+    assert W.shape == (32, 16) and Z.shape == (16, blocks.shape[1])
+    assert np.abs(W @ Z - blocks).max() <= 1e-12 * np.abs(blocks).max()
+    rough = np.random.default_rng(0).normal(size=(32, 400))
+    assert input_factors(rough) is None
+    assert input_factors(np.zeros((32, 0))) is None
+
+
+def test_factored_inputs_give_the_same_response(monkeypatch):
+    """With the factoring switched off (no singular value dropped) the signals agree to 1e-10 of
+    their peaks, for PID gains up to the paper's bound."""
+    from suspension_helpers import simulation
+
+    rng = np.random.default_rng(8)
+    system = full_car(kp=rng.uniform(1, 150000, (6, 4)), ki=rng.uniform(1, 150000, (6, 4)),
+                      kd=rng.uniform(1, 150000, (6, 4)))
+    road = full_car_road()
+    names = ["z_acc", "z_jerk", "travel_fl", "tyre_deflection_rr", "force_rl", "theta"]
+    used = []
+    factor = simulation._factor
+    monkeypatch.setattr(simulation, "_factor", lambda U: used.append(f := factor(U)) or f)
+    monkeypatch.setattr(simulation, "_FACTORS", {})
+    factored = simulate(system, road, outputs=names)
+    monkeypatch.setattr(simulation, "INPUT_RANK_TOL", 0.0)
+    plain = simulate(system, road, outputs=names)
+    assert used[0] is not None and used[1] is None        # factored once, then not
+    ok = plain.stable
+    assert ok.any()
+    peak = np.abs(plain.signals[ok]).max(axis=2, keepdims=True)
+    assert np.max(np.abs(factored.signals[ok] - plain.signals[ok]) / peak) < 1e-10
