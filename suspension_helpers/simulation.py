@@ -589,9 +589,10 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, block: int | 
     term_rows = [(row, base) for row, base, _ in terms]
     signals = np.array([signal for _, _, signal in terms]).reshape(len(terms), T)
     U = U[:, used]
-    parts = [(system.A[i], system.B[i][:, :, used], C[i][:, computed],
-              D[i][:, computed][:, :, used], U, road.dt, block, rms_rows, system.mechanical,
-              computed, term_rows, signals)
+    A, B = system.A, system.B[:, :, used]
+    C, D = C[:, computed], D[:, computed][:, :, used]
+    parts = [(A, B, C, D, U, road.dt, block, rms_rows, system.mechanical, computed, term_rows,
+              signals, (i[0], i[-1] + 1))          # each part: the same arrays, its own rows
              for i in np.array_split(np.arange(N), _worker_count(N, work))]
     done = _run_parts(_peaks_part, parts)
     stable = np.concatenate([st for st, _, _ in done])
@@ -696,19 +697,23 @@ def _call_with_arrays(function, part):
             _MAPPED.clear()                         # a replaced (grown) file: map the new one
             _MAPPED[key] = np.memmap(a.path, dtype=np.uint8, mode="r")
         nbytes = int(np.prod(a.shape)) * np.dtype(a.dtype).itemsize
-        return _MAPPED[key][a.offset:a.offset + nbytes].view(a.dtype).reshape(a.shape)
+        data = _MAPPED[key][a.offset:a.offset + nbytes].view(np.ndarray)   # not a memmap
+        return data.view(a.dtype).reshape(a.shape)
 
     return function(*[resolve(a) for a in part])
 
 
 def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical, computed=None, term_rows=(),
-                signals=None):
-    """Stability, peaks and sums of squares for some designs (one worker's share, or all).
+                signals=None, rows=None):
+    """Stability, peaks and sums of squares for designs ``rows`` (start, stop) of the arrays
+    (one worker's share; default: all).
 
     C, D hold the rows ``computed`` of the outputs (default: all); the others are
     ``term_rows`` (row, base) with ``signals`` (see ``road_terms``). Unstable designs are not
     simulated: their peak and sum of squares are +inf.
     """
+    if rows is not None:
+        A, B, C, D = (a[rows[0]:rows[1]] for a in (A, B, C, D))
     computed = list(range(C.shape[1])) if computed is None else list(computed)
     terms = [(row, base, signals[k]) for k, (row, base) in enumerate(term_rows)]
     p = len(computed) + len(terms)
