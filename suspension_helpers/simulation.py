@@ -144,11 +144,13 @@ def discretise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.
 
 
 def choose_block(n_outputs: int, n_inputs: int) -> int:
-    """Block length: the forced part costs ~ p*m*block per sample, the Python steps ~ 1/block.
+    """Block length: the forced part costs ~ p * (rank of the block inputs) a sample, the
+    Python steps ~ 1/block.
 
-    Tuned on this project's 2-core machine (16 for the quarter car, 8 for the full car).
+    Tuned on this project's 2-core machine with the double bump (16 for the quarter car, 12
+    for the full car, whose 48-row block inputs still have rank 16; at 16 they have 24).
     """
-    return 16 if n_outputs * max(n_inputs, 1) <= 32 else 8
+    return 16 if n_outputs * max(n_inputs, 1) <= 32 else 12
 
 
 def linear_recurrence(S: np.ndarray, F: np.ndarray, x0: np.ndarray) -> np.ndarray:
@@ -223,6 +225,31 @@ def block_starts(S, to_next, U_blocks, x0, stride: int = 8):
         np.matmul(S, starts[i - 1], out=starts[i])
         starts[i] += forcing[i - 1]
     return starts, group[-1, :, :, 0]
+
+
+def toeplitz_times(lags: np.ndarray, W: np.ndarray | None) -> np.ndarray:
+    """The forced part of the block matrices, times ``W`` when the inputs are factored.
+
+    ``lags`` (N, mb, p, m) holds the Markov parameters H_0 = D, H_l = C Ad^(l-1) Bd. The forced
+    output at sample i of a block is ``sum_{j<=i} H_(i-j) u[j]``: a block-Toeplitz matrix
+    (N, p, mb, mb*m), columns ordered (j, input). With ``W`` (mb*m, r) it returns that matrix
+    times ``W``, (N, p, mb, r), from one product per design (``W`` shifted by every lag),
+    without forming the Toeplitz matrix.
+    """
+    N, mb, p, m = lags.shape
+    if W is None:
+        out = np.zeros((N, p, mb, mb, m))
+        for l in range(mb):                                 # H_l on the l-th subdiagonal
+            i = np.arange(l, mb)
+            out[:, :, i, i - l, :] = lags[:, l, None].transpose(0, 2, 1, 3)
+        return out.reshape(N, p, mb, mb * m)
+    r = W.shape[1]
+    W3 = W.reshape(mb, m, r)
+    shifted = np.zeros((mb, m, mb, r))                      # [l, c, i] = W3[i - l, c], i >= l
+    for l in range(mb):
+        shifted[l, :, l:, :] = W3[: mb - l].transpose(1, 0, 2)
+    H = np.ascontiguousarray(lags.transpose(0, 2, 1, 3)).reshape(N, p, mb * m)   # (l, c)
+    return (H @ shifted.reshape(mb * m, mb * r)).reshape(N, p, mb, r)
 
 
 INPUT_RANK_TOL = 1e-12      # relative size of the singular values dropped by input_factors
@@ -309,11 +336,11 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     # one matrix per design maps [block-start state; block inputs] to the block's outputs,
     # rows ordered (output, i): the free part C Ad^i, then the forced part
     # D u[i] + sum_{j<i} C Ad^(i-1-j) Bd u[j] (a block-Toeplitz matrix of Markov parameters)
-    block_maps = np.zeros((N, p, mb, n + mb * m))
-    free_map = block_maps[:, :, :, :n].transpose(0, 2, 1, 3)   # (N, mb, p, n) view: C Ad^i
+    free_map = np.empty((N, mb, p, n))                      # C Ad^i
     free_map[:, 0] = C
     for i in range(1, mb):
         np.matmul(free_map[:, i - 1], Ad, out=free_map[:, i])
+    free_map = free_map.transpose(0, 2, 1, 3)               # (N, p, mb, n)
     x_first = np.asarray(x0, dtype=float) if first == 0 else np.zeros((N, n))
     forced = min(stop, nb) - first                          # blocks computed with inputs
     if stop > first:
@@ -323,25 +350,22 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
             np.matmul(Ad, powers_b[:, i - 1], out=powers_b[:, i])
         # state at the next block start: sum_j Ad^(mb-1-j) Bd u[j]
         to_next = powers_b[:, ::-1].transpose(0, 2, 1, 3).reshape(N, n, mb * m)
-        markov = C[:, None] @ powers_b[:, : mb - 1]         # (N, mb-1, p, m)
-        toeplitz = block_maps[:, :, :, n:].reshape(N, p, mb, mb, m)   # a view
-        diag = np.arange(mb)
-        toeplitz[:, :, diag, diag, :] = D[:, :, None, :]
-        ii, jj = np.tril_indices(mb, -1)
-        toeplitz[:, :, ii, jj, :] = markov[:, ii - jj - 1].transpose(0, 2, 1, 3)
+        lags = np.empty((N, mb, p, m))                      # D, then C Ad^(l-1) Bd
+        lags[:, 0] = D
+        np.matmul(C[:, None], powers_b[:, : mb - 1], out=lags[:, 1:])
         inputs = U_blocks[:, first:stop]
         factors = input_factors(inputs)
         if factors is not None:                             # inputs = W @ Z, Z has fewer rows
             W, inputs = factors
-            reduced = np.empty((N, p, mb, n + W.shape[1]))
-            reduced[..., :n] = block_maps[..., :n]
-            np.matmul(block_maps[..., n:], W, out=reduced[..., n:])
-            block_maps, to_next = reduced, to_next @ W
+            forced_map, to_next = toeplitz_times(lags, W), to_next @ W
+        else:
+            forced_map = toeplitz_times(lags, None)
+        block_maps = np.concatenate([free_map, forced_map], axis=3)
         starts, x_stop = block_starts(S, to_next, inputs, x_first, stride)
         operand = np.empty((n + inputs.shape[0], stop - first))   # [block starts; inputs]
         operand[n:] = inputs
     else:
-        x_stop = x_first
+        block_maps, x_stop = np.ascontiguousarray(free_map), x_first
     free = nb - stop
     free_starts = free_response(S, x_stop, free) if free > 0 else None
     block_maps = block_maps.reshape(N, p * mb, -1)
