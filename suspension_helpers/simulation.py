@@ -149,6 +149,7 @@ def choose_block(n_outputs: int, n_inputs: int) -> int:
 
     Tuned on this project's 2-core machine with the double bump (16 for the quarter car, 12
     for the full car, whose 48-row block inputs still have rank 16; at 16 they have 24).
+    ``propagate`` falls back to 8 for the full car when the inputs do not factor.
     """
     return 16 if n_outputs * max(n_inputs, 1) <= 32 else 12
 
@@ -252,20 +253,23 @@ def toeplitz_times(lags: np.ndarray, W: np.ndarray | None) -> np.ndarray:
     return (H @ shifted.reshape(mb * m, mb * r)).reshape(N, p, mb, r)
 
 
-INPUT_RANK_TOL = 1e-12      # relative size of the singular values dropped by input_factors
+INPUT_RANK_TOL = 1e-11      # relative size of what input_factors may drop (see there)
 
 
 def input_factors(U_blocks: np.ndarray):
-    """``W`` (q, r) and ``Z`` (r, nc) with ``W @ Z = U_blocks`` to 1e-12 of its largest entry,
-    where r < q is the numerical rank; None where the blocks have full rank.
+    """``W`` (q, r) and ``Z`` (r, nc) with ``W @ Z = U_blocks`` to 1e-11 of its largest entry,
+    where r is the numerical rank; None where r is more than half of q (full rank, or not
+    worth it).
 
     The block inputs of a smooth road are far from full rank: a sampled sinusoid is a
     combination of two sequences, so every block of a cosine bump's velocity lies in a plane,
-    and the double bump's 32 x 406 full-car block matrix has rank 16 (its 17th singular value
-    is 1e-13 of the first, after 5e-5 for the 16th). The block products then take the 16
-    coefficients ``Z`` instead of the 32 inputs (``C Ad^l Bd`` times ``W`` folded into the block
-    matrices), which is exact up to the dropped singular values; the result is checked and
-    not used if it is any worse.
+    and the double bump's 32 x 406 full-car block matrix has rank 16 (its 16th singular value
+    is 6e-5 of the first, the 17th 1e-13). The block products then take the 16 coefficients
+    ``Z`` instead of the 32 inputs (``C Ad^l Bd`` times ``W`` folded into the block matrices).
+    The part dropped is below 1e-11 of the largest input (checked; the factors are not used
+    otherwise), against the inputs' own rounding noise of about 1e-12 (each velocity is a
+    difference of two road heights over dt); the responses agree with the unfactored ones to
+    1e-10 of their peaks (tested).
     """
     if U_blocks.size == 0:
         return None
@@ -284,7 +288,7 @@ _FACTORS: dict = {}
 def _factor(U_blocks):
     W, sigma, Vt = np.linalg.svd(U_blocks, full_matrices=False)
     r = int(np.count_nonzero(sigma > INPUT_RANK_TOL * sigma[0])) if sigma[0] > 0 else 0
-    if r >= U_blocks.shape[0]:
+    if r > U_blocks.shape[0] // 2:                          # not worth it
         return None
     W = W[:, :r]
     Z = W.T @ U_blocks
@@ -295,6 +299,25 @@ def _factor(U_blocks):
 
 
 DESIGNS_PER_BATCH = 2      # outputs of this many designs are handed to the consumer at once
+
+
+def _block_inputs(U, mb, stride, at_rest):
+    """Inputs in blocks, column c holding block c's (``mb * m`` rows; ``stride`` zero columns
+    appended), and the span [first, stop) of blocks to compute with inputs: from the first
+    nonzero input (from 0 unless the car starts at rest) to the last, in whole groups."""
+    T, m = U.shape
+    nb = -(-T // mb)
+    Up = np.zeros((nb * mb, m))
+    Up[:T] = U
+    U_blocks = np.zeros((mb * m, nb + stride))
+    U_blocks[:, :nb] = Up.reshape(nb, mb * m).T
+    nonzero = np.flatnonzero(np.any(U_blocks != 0, axis=0))
+    if nonzero.size:
+        first = nonzero[0] if at_rest else 0
+        stop = first + -(-(nonzero[-1] + 1 - first) // stride) * stride
+    else:
+        first = stop = nb if at_rest else 0
+    return nb, U_blocks, first, stop
 
 
 def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: int = 8):
@@ -316,19 +339,12 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     N, n, _ = Ad.shape
     T, m = U.shape
     p = C.shape[1]
-    mb = block or choose_block(p, m)
-    nb = -(-T // mb)
-    Up = np.zeros((nb * mb, m))
-    Up[:T] = U
-    U_blocks = np.zeros((mb * m, nb + stride))              # column c: inputs of block c
-    U_blocks[:, :nb] = Up.reshape(nb, mb * m).T
-    nonzero = np.flatnonzero(np.any(U_blocks != 0, axis=0))
     at_rest = not np.any(x0)
-    if nonzero.size:
-        first = nonzero[0] if at_rest else 0
-        stop = first + -(-(nonzero[-1] + 1 - first) // stride) * stride   # whole groups
-    else:
-        first = stop = nb if at_rest else 0
+    mb = block or choose_block(p, m)
+    nb, U_blocks, first, stop = _block_inputs(U, mb, stride, at_rest)
+    if block is None and mb > 8 and stop > first and input_factors(U_blocks[:, first:stop]) is None:
+        mb = 8                                              # unfactored: shorter blocks are faster
+        nb, U_blocks, first, stop = _block_inputs(U, mb, stride, at_rest)
     if first == nb:                                         # at rest, no input: all zero
         return
 

@@ -875,7 +875,8 @@ def test_input_factors_of_the_double_bump_and_of_a_rough_road():
     assert input_factors(np.zeros((32, 0))) is None
 
 
-def test_factored_inputs_give_the_same_response(monkeypatch):
+@pytest.mark.parametrize("delay", [0.25, 0.3])
+def test_factored_inputs_give_the_same_response(monkeypatch, delay):
     """With the factoring switched off (no singular value dropped) the signals agree to 1e-10 of
     their peaks, for PID gains up to the paper's bound."""
     from suspension_helpers import simulation
@@ -883,7 +884,7 @@ def test_factored_inputs_give_the_same_response(monkeypatch):
     rng = np.random.default_rng(8)
     system = full_car(kp=rng.uniform(1, 150000, (6, 4)), ki=rng.uniform(1, 150000, (6, 4)),
                       kd=rng.uniform(1, 150000, (6, 4)))
-    road = full_car_road()
+    road = full_car_road(left_right_delay=delay)
     names = ["z_acc", "z_jerk", "travel_fl", "tyre_deflection_rr", "force_rl", "theta"]
     used = []
     factor = simulation._factor
@@ -897,3 +898,21 @@ def test_factored_inputs_give_the_same_response(monkeypatch):
     assert ok.any()
     peak = np.abs(plain.signals[ok]).max(axis=2, keepdims=True)
     assert np.max(np.abs(factored.signals[ok] - plain.signals[ok]) / peak) < 1e-10
+
+
+def test_inputs_that_do_not_factor_use_the_short_block():
+    """A rough (random) actuator force makes the block inputs full rank: the full car then falls
+    back to blocks of 8 samples (bit for bit the explicit block=8 call), and still agrees with
+    a call that forces blocks of 12 to 1e-10 of each peak."""
+    rng = np.random.default_rng(2)
+    system = full_car(kp=rng.uniform(1, 1e5, (3, 4)), ki=rng.uniform(1, 1e4, (3, 4)), kd=100.0)
+    road = full_car_road(horizon=4.0)
+    force = rng.normal(0.0, 200.0, (4, road.t.size))
+    names = ["z_acc", "z_jerk", "travel_fl", "force_rr"]
+    default = simulate(system, road, outputs=names, force=force)
+    eight = simulate(system, road, outputs=names, force=force, block=8)
+    twelve = simulate(system, road, outputs=names, force=force, block=12)
+    np.testing.assert_array_equal(default.signals, eight.signals)
+    ok = default.stable
+    peak = np.abs(eight.signals[ok]).max(axis=2, keepdims=True)
+    assert np.max(np.abs(twelve.signals[ok] - eight.signals[ok]) / peak) < 1e-10
