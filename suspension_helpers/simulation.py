@@ -352,13 +352,9 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     # one matrix per design maps [block-start state; block inputs] to the block's outputs,
     # rows ordered (output, i): the free part C Ad^i, then the forced part
     # D u[i] + sum_{j<i} C Ad^(i-1-j) Bd u[j] (a block-Toeplitz matrix of Markov parameters)
-    free_map = np.empty((N, mb, p, n))                      # C Ad^i
-    free_map[:, 0] = C
-    for i in range(1, mb):
-        np.matmul(free_map[:, i - 1], Ad, out=free_map[:, i])
-    free_map = free_map.transpose(0, 2, 1, 3)               # (N, p, mb, n)
     x_first = np.asarray(x0, dtype=float) if first == 0 else np.zeros((N, n))
     forced = min(stop, nb) - first                          # blocks computed with inputs
+    width = n
     if stop > first:
         powers_b = np.empty((N, mb, n, m))                  # Ad^l Bd, l = 0..mb-1
         powers_b[:, 0] = Bd
@@ -371,17 +367,23 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
         np.matmul(C[:, None], powers_b[:, : mb - 1], out=lags[:, 1:])
         inputs = U_blocks[:, first:stop]
         factors = input_factors(inputs)
+        W = None
         if factors is not None:                             # inputs = W @ Z, Z has fewer rows
             W, inputs = factors
-            forced_map, to_next = toeplitz_times(lags, W), to_next @ W
-        else:
-            forced_map = toeplitz_times(lags, None)
-        block_maps = np.concatenate([free_map, forced_map], axis=3)
+            to_next = to_next @ W
+        width = n + inputs.shape[0]
+    block_maps = np.empty((N, p, mb, width))
+    free_map = block_maps[..., :n].transpose(0, 2, 1, 3)    # (N, mb, p, n) view: C Ad^i
+    free_map[:, 0] = C
+    for i in range(1, mb):
+        np.matmul(free_map[:, i - 1], Ad, out=free_map[:, i])
+    if stop > first:
+        block_maps[..., n:] = toeplitz_times(lags, W)
         starts, x_stop = block_starts(S, to_next, inputs, x_first, stride)
         operand = np.empty((n + inputs.shape[0], stop - first))   # [block starts; inputs]
         operand[n:] = inputs
     else:
-        block_maps, x_stop = np.ascontiguousarray(free_map), x_first
+        x_stop = x_first
     free = nb - stop
     free_starts = free_response(S, x_stop, free) if free > 0 else None
     block_maps = block_maps.reshape(N, p * mb, -1)
