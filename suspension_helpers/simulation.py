@@ -424,10 +424,25 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
     rows = np.array([row for row, _, _ in road_terms], dtype=int)
     bases = np.array([position[base] for _, base, _ in road_terms], dtype=int)
     signals = np.array([signal for _, _, signal in road_terms])
-    # each RMS row read from the computed outputs (True) or the formed ones, and where
-    rms_from = [(j, row in position, position[row] if row in position
-                 else list(rows).index(row)) for j, row in enumerate(rms_rows)]
+    # the RMS rows among the computed outputs and among the formed ones: (columns of sumsq,
+    # rows of Y or of the formed outputs)
+    rms_computed = [(j, position[row]) for j, row in enumerate(rms_rows) if row in position]
+    rms_formed = [(j, list(rows).index(row)) for j, row in enumerate(rms_rows)
+                  if row not in position]
+    rms_computed, rms_formed = ([np.array(x, dtype=int).reshape(-1, 2).T for x in
+                                 (rms_computed, rms_formed)])
     arranged = {}
+
+    def add_squares(here, y, columns):                      # sumsq[here, j] += sum_t y[:, k]^2
+        j, k = columns
+        if k.size == 0:
+            return
+        if k.size <= 2:                                     # a row or two: no copy
+            for jj, kk in zip(j, k):
+                sumsq[here, jj] += np.einsum("gt,gt->g", y[:, kk], y[:, kk])
+            return
+        picked = y if k.size == y.shape[1] and np.array_equal(k, np.arange(k.size)) else y[:, k]
+        sumsq[here, j] += np.einsum("gqt,gqt->gq", picked, picked)
 
     def consumer(d0, c0, Y):
         G, q, mb, count = Y.shape
@@ -449,9 +464,9 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
         peak[here, computed] = np.maximum(peak[here, computed], found[:, :q])
         if rows.size:
             peak[here, rows] = np.maximum(peak[here, rows], found[:, q:])
-        for j, is_computed, k in rms_from:
-            y = flat[:, k] if is_computed else formed[:, k]
-            sumsq[here, j] += np.einsum("gt,gt->g", y, y)
+        add_squares(here, flat, rms_computed)
+        if rows.size:
+            add_squares(here, formed, rms_formed)
     return consumer
 
 
