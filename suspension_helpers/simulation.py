@@ -154,22 +154,6 @@ def choose_block(n_outputs: int, n_inputs: int) -> int:
     return 16 if n_outputs * max(n_inputs, 1) <= 32 else 12
 
 
-def linear_recurrence(S: np.ndarray, F: np.ndarray, x0: np.ndarray) -> np.ndarray:
-    """``x[0..nb]`` of ``x[c+1] = S x[c] + F[c]``, ``x[0] = x0``: S (N, n, n), F (nb, N, n).
-
-    Returns (nb + 1, N, n). One small batched product per step; ``propagate`` calls this once
-    per block of samples, not per sample.
-    """
-    nb, N, n = F.shape
-    X = np.empty((nb + 1, N, n, 1))
-    X[0, :, :, 0] = x0
-    F = F[..., None]
-    for c in range(nb):
-        np.matmul(S, X[c], out=X[c + 1])
-        X[c + 1] += F[c]
-    return X[..., 0]
-
-
 def free_response(S: np.ndarray, x0: np.ndarray, count: int) -> np.ndarray:
     """``x[c] = S^c x0`` for c = 0..count-1 (no input): S (N, n, n), x0 (N, n) -> (N, n, count).
 

@@ -916,3 +916,30 @@ def test_inputs_that_do_not_factor_use_the_short_block():
     ok = default.stable
     peak = np.abs(eight.signals[ok]).max(axis=2, keepdims=True)
     assert np.max(np.abs(twelve.signals[ok] - eight.signals[ok]) / peak) < 1e-10
+
+
+@pytest.mark.parametrize("stride", [1, 3, 8])
+def test_block_starts_and_free_response_equal_the_plain_recurrence(stride):
+    """Both regroupings of x[c+1] = S x[c] + G u[c] against a step-by-step loop."""
+    from suspension_helpers.simulation import block_starts, free_response
+
+    rng = np.random.default_rng(4)
+    N, n, q, nc = 3, 5, 4, 6 * stride
+    S = rng.normal(size=(N, n, n))
+    S /= 1.05 * np.abs(np.linalg.eigvals(S)).max(axis=1)[:, None, None]
+    G = rng.normal(size=(N, n, q))
+    U = rng.normal(size=(q, nc))
+    x0 = rng.normal(size=(N, n))
+    want = [x0]
+    for c in range(nc):
+        want.append(np.einsum("dij,dj->di", S, want[-1]) + np.einsum("diq,q->di", G, U[:, c]))
+    want = np.array(want)                                   # (nc + 1, N, n)
+    starts, last = block_starts(S, G, U, x0, stride)
+    got = starts.transpose(3, 0, 1, 2).reshape(nc, N, n)    # [g, i] -> block g*stride + i
+    np.testing.assert_allclose(got, want[:-1], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(last, want[-1], rtol=1e-12, atol=1e-12)
+    free = [x0]
+    for _ in range(10):
+        free.append(np.einsum("dij,dj->di", S, free[-1]))
+    np.testing.assert_allclose(free_response(S, x0, 11), np.array(free).transpose(1, 2, 0),
+                               rtol=1e-12, atol=1e-12)
