@@ -428,12 +428,17 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
         picked = y if k.size == y.shape[1] and np.array_equal(k, np.arange(k.size)) else y[:, k]
         sumsq[here, j] += np.einsum("gqt,gqt->gq", picked, picked)
 
+    order = np.concatenate([computed, rows])                # the columns of peak, as found
+
     def consumer(d0, c0, Y):
         G, q, mb, count = Y.shape
         here = slice(d0, d0 + G)
         flat = Y.reshape(G, q, -1)                          # sample (c0 + c) mb + i at i count + c
         found = np.empty((G, len(computed) + len(rows)))
-        np.maximum(flat.max(axis=2), -flat.min(axis=2), out=found[:, :q])
+        low = flat.min(axis=2)
+        np.negative(low, out=low)
+        np.maximum(flat.max(axis=2), low, out=found[:, :q])
+        formed = None
         if rows.size:
             key = (c0, mb, count)
             if key not in arranged:
@@ -444,12 +449,12 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
                 ).reshape(rows.size, -1)
             formed = flat[:, bases]
             formed += arranged[key]
-            np.maximum(formed.max(axis=2), -formed.min(axis=2), out=found[:, q:])
-        peak[here, computed] = np.maximum(peak[here, computed], found[:, :q])
-        if rows.size:
-            peak[here, rows] = np.maximum(peak[here, rows], found[:, q:])
+            low = formed.min(axis=2)
+            np.negative(low, out=low)
+            np.maximum(formed.max(axis=2), low, out=found[:, q:])
+        peak[here, order] = np.maximum(peak[here, order], found)
         add_squares(here, flat, rms_computed)
-        if rows.size:
+        if formed is not None:
             add_squares(here, formed, rms_formed)
     return consumer
 
