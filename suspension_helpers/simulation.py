@@ -313,7 +313,8 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     that starts at rest stays at rest (outputs exactly zero, not computed); from there, in
     groups of ``stride`` blocks (see ``block_starts``), the full block method until the last
     nonzero input; after it the response is free (no input columns in the product, and the
-    block starts by doubling, see ``free_response``).
+    block starts by doubling, see ``free_response``). Block inputs of low rank are taken in
+    factored form (see ``input_factors``, ``toeplitz_times``).
 
     ``consumer(d0, c0, Y)`` receives the outputs of designs ``d0 .. d0 + len(Y) - 1`` for
     ``Y.shape[3]`` consecutive blocks from block ``c0``, as an array (designs, p, block,
