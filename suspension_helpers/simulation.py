@@ -582,7 +582,8 @@ def _simulate_in_workers(system, C, D, U, used, dt, block, parts, shape):
     returned array keeps its memory mapped until it is garbage-collected."""
     import tempfile
 
-    fd, path = tempfile.mkstemp(prefix="suspension-signals-", dir=SHARED_DIR)
+    _remove_stale_files()
+    fd, path = tempfile.mkstemp(prefix=f"suspension-signals-{_owner()}-", dir=SHARED_DIR)
     os.close(fd)
     try:
         shared = np.memmap(path, dtype=np.float64, mode="w+", shape=shape)
@@ -702,10 +703,11 @@ def _share_arrays(parts):
             return parts
         import tempfile
 
+        _remove_stale_files()
         if _INPUTS["path"] is not None:
             os.unlink(_INPUTS["path"])
         capacity = max(size, 2 * (0 if buffer is None else buffer.size), 1 << 20)
-        fd, path = tempfile.mkstemp(prefix=f"suspension-inputs-{os.getpid()}-", dir=SHARED_DIR)
+        fd, path = tempfile.mkstemp(prefix=f"suspension-inputs-{_owner()}-", dir=SHARED_DIR)
         os.close(fd)
         if _INPUTS["path"] is None:
             atexit.register(_remove_input_file)
@@ -719,6 +721,41 @@ def _share_arrays(parts):
         offset += -(-a.nbytes // 64) * 64
     return [tuple(where.get(id(a), a) if isinstance(a, np.ndarray) else a for a in part)
             for part in parts]
+
+
+def _owner() -> str:
+    """``pid-namespace`` of this process, carried in the names of its shared files."""
+    try:
+        namespace = os.stat("/proc/self/ns/pid").st_ino
+    except OSError:
+        namespace = 0
+    return f"{os.getpid()}-{namespace}"
+
+
+def _remove_stale_files():
+    """Remove this package's files in SHARED_DIR whose process has ended without removing them
+    (killed, or a Jupyter kernel shut down without running its exit handlers). The file
+    names carry the pid and pid namespace of the process that made them; only files of this
+    namespace whose pid no longer exists are removed."""
+    try:
+        names = os.listdir(SHARED_DIR)
+    except OSError:
+        return
+    me, namespace = _owner().split("-")
+    for name in names:
+        parts = name.split("-")
+        if (len(parts) < 5 or parts[0] != "suspension" or parts[3] != namespace
+                or not parts[2].isdigit() or parts[2] == me):
+            continue
+        try:
+            os.kill(int(parts[2]), 0)               # raises if there is no such process
+        except ProcessLookupError:
+            try:
+                os.unlink(os.path.join(SHARED_DIR, name))
+            except OSError:
+                pass
+        except OSError:                             # alive, someone else's
+            pass
 
 
 def _remove_input_file():

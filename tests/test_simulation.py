@@ -943,3 +943,32 @@ def test_block_starts_and_free_response_equal_the_plain_recurrence(stride):
         free.append(np.einsum("dij,dj->di", S, free[-1]))
     np.testing.assert_allclose(free_response(S, x0, 11), np.array(free).transpose(1, 2, 0),
                                rtol=1e-12, atol=1e-12)
+
+
+def test_stale_shared_files_of_ended_processes_are_removed(monkeypatch, tmp_path):
+    """A kernel killed mid-session leaves its input file; the next file made removes it, but
+    not the files of live processes (this one, or another namespace's)."""
+    import subprocess
+    import sys
+
+    from suspension_helpers import simulation
+
+    monkeypatch.setattr(simulation, "SHARED_DIR", str(tmp_path))
+    monkeypatch.setattr(simulation, "_INPUTS", {"path": None, "buffer": None})
+    ended = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                           capture_output=True, text=True).stdout.strip()
+    me, namespace = simulation._owner().split("-")
+    stale = tmp_path / f"suspension-inputs-{ended}-{namespace}-abc"
+    mine = tmp_path / f"suspension-inputs-{me}-{namespace}-def"
+    elsewhere = tmp_path / f"suspension-inputs-{ended}-{int(namespace) + 1}-ghi"
+    for f in (stale, mine, elsewhere):
+        f.write_bytes(b"x")
+    monkeypatch.setattr(simulation, "MIN_WORK", 0)
+    monkeypatch.setattr(simulation, "WORKERS", 2)
+    rng = np.random.default_rng(1)
+    system = full_car(kp=rng.uniform(1, 1e5, (60, 4)), ki=1.0, kd=10.0)
+    simulate_peaks(system, full_car_road(horizon=3.0), ["z_acc", "travel_fl"])
+    assert not stale.exists() and mine.exists() and elsewhere.exists()
+    made = simulation._INPUTS["path"]
+    assert made is not None and made.startswith(str(tmp_path)) and me in made
+    simulation._remove_input_file()
