@@ -327,9 +327,11 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     at_rest = not np.any(x0)
     mb = block or choose_block(p, m)
     nb, U_blocks, first, stop = _block_inputs(U, mb, stride, at_rest)
-    if block is None and mb > 8 and stop > first and input_factors(U_blocks[:, first:stop]) is None:
+    factors = input_factors(U_blocks[:, first:stop]) if stop > first else None
+    if block is None and mb > 8 and stop > first and factors is None:
         mb = 8                                              # unfactored: shorter blocks are faster
         nb, U_blocks, first, stop = _block_inputs(U, mb, stride, at_rest)
+        factors = input_factors(U_blocks[:, first:stop])
     if first == nb:                                         # at rest, no input: all zero
         return
 
@@ -350,9 +352,7 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
         lags = np.empty((N, mb, p, m))                      # D, then C Ad^(l-1) Bd
         lags[:, 0] = D
         np.matmul(C[:, None], powers_b[:, : mb - 1], out=lags[:, 1:])
-        inputs = U_blocks[:, first:stop]
-        factors = input_factors(inputs)
-        W = None
+        inputs, W = U_blocks[:, first:stop], None
         if factors is not None:                             # inputs = W @ Z, Z has fewer rows
             W, inputs = factors
             to_next = to_next @ W
@@ -431,14 +431,17 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
 
     order = np.concatenate([computed, rows])                # the columns of peak, as found
 
+    def largest_magnitude(y, out):                          # out = max_t |y|, per design and row
+        low = y.min(axis=2)
+        np.negative(low, out=low)
+        np.maximum(y.max(axis=2), low, out=out)
+
     def consumer(d0, c0, Y):
         G, q, mb, count = Y.shape
         here = slice(d0, d0 + G)
         flat = Y.reshape(G, q, -1)                          # sample (c0 + c) mb + i at i count + c
         found = np.empty((G, len(computed) + len(rows)))
-        low = flat.min(axis=2)
-        np.negative(low, out=low)
-        np.maximum(flat.max(axis=2), low, out=found[:, :q])
+        largest_magnitude(flat, found[:, :q])
         formed = None
         if rows.size:
             key = (c0, mb, count)
@@ -450,9 +453,7 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
                 ).reshape(rows.size, -1)
             formed = flat[:, bases]
             formed += arranged[key]
-            low = formed.min(axis=2)
-            np.negative(low, out=low)
-            np.maximum(formed.max(axis=2), low, out=found[:, q:])
+            largest_magnitude(formed, found[:, q:])
         peak[here, order] = np.maximum(peak[here, order], found)
         add_squares(here, flat, rms_computed)
         if formed is not None:
@@ -540,8 +541,7 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None,
     N, p, T = system.n_designs, len(names), road.t.size
     idx = np.flatnonzero(stable)
     used = np.flatnonzero(np.any(U != 0, axis=0))           # drop inputs that stay zero
-    parts = [rows for rows in np.array_split(idx, _worker_count(idx.size, idx.size * T * p
-                                                                  * system.n_states))]
+    parts = np.array_split(idx, _worker_count(idx.size, idx.size * T * p * system.n_states))
     if len(parts) > 1 and _shared_space() >= 2 * N * p * T * 8:
         signals = _simulate_in_workers(system, C, D, U, used, road.dt, block, parts, (N, p, T))
     else:
@@ -704,13 +704,10 @@ def _share_arrays(parts):
         import tempfile
 
         _remove_stale_files()
-        if _INPUTS["path"] is not None:
-            os.unlink(_INPUTS["path"])
+        _remove_input_file()                                # the old, too small one
         capacity = max(size, 2 * (0 if buffer is None else buffer.size), 1 << 20)
         fd, path = tempfile.mkstemp(prefix=f"suspension-inputs-{_owner()}-", dir=SHARED_DIR)
         os.close(fd)
-        if _INPUTS["path"] is None:
-            atexit.register(_remove_input_file)
         _INPUTS.update(path=path, buffer=np.memmap(path, dtype=np.uint8, mode="w+",
                                                    shape=(capacity,)))
         buffer = _INPUTS["buffer"]
@@ -765,6 +762,9 @@ def _remove_input_file():
         except OSError:
             pass
         _INPUTS.update(path=None, buffer=None)
+
+
+atexit.register(_remove_input_file)
 
 
 _MAPPED = {}            # in a worker: the input file it has mapped, kept between calls
