@@ -48,6 +48,14 @@ def _pair(ax, t, passive, active, labels):
         ax.plot(t, active, **{**ACTIVE, "label": labels[1]})
 
 
+def _finish(fig, axes, title):
+    """Time axis label on the bottom row, and the figure's title if any."""
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    if title:
+        fig.suptitle(title)
+
+
 def quarter_car_figure(passive, active=None, labels=("passive", "active"), title=""):
     """Figure 6/7 layout: (a) road, (b) travel, (c) sprung and (d) unsprung displacement.
 
@@ -67,10 +75,7 @@ def quarter_car_figure(passive, active=None, labels=("passive", "active"), title
         ax.set_title(head)
         ax.set_ylabel(ylabel)
         ax.legend(loc="upper right")
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
-    if title:
-        fig.suptitle(title)
+    _finish(fig, axes, title)
     return fig
 
 
@@ -98,10 +103,7 @@ def full_car_figures(passive, active=None, labels=("passive", "active"), title="
         ax.set_title(head)
         ax.set_ylabel(ylabel)
         ax.legend(loc="upper right")
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
-    if title:
-        body.suptitle(title)
+    _finish(body, axes, title)
 
     wheels, axes = plt.subplots(4, 2, figsize=(8, 8.5), sharex=True)
     for row, c in enumerate(("fl", "fr", "rl", "rr")):
@@ -112,10 +114,7 @@ def full_car_figures(passive, active=None, labels=("passive", "active"), title="
             ax.set_title(f"{head}, {CORNER_LABELS[c]}")
             ax.set_ylabel(ylabel)
             ax.legend(loc="upper right")
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
-    if title:
-        wheels.suptitle(title)
+    _finish(wheels, axes, title)
     return body, wheels
 
 
