@@ -143,6 +143,42 @@ def discretise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.
     return E[:, :n, :n], E[:, :n, n:]
 
 
+CERTIFY_SQUARINGS = 32     # up to Ad^(2^32): decay rates down to ~1e-7 /s at dt = 2 ms
+
+
+def certified_stable(Ad: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
+    """True where a norm bound proves the discrete closed loop stable; False: not proved.
+
+    ``Ad`` (N, n, n) = exp(A dt). With the road states left out (their rows of A are zero,
+    so Ad is block-triangular and its mechanical block is exp(A_mm dt)), the mechanical block
+    is squared repeatedly; once some power M^(2^j) has infinity norm below 1/2, every
+    eigenvalue of M has modulus at most (1/2)^(1/2^j) < 1, i.e. every eigenvalue of A_mm has a
+    negative real part. About 15 batched 18 x 18 products instead of the eigenvalues (half
+    the time for a population here). Designs it cannot prove -- unstable ones, read-out
+    integrators (Ki = 0, an exact unit eigenvalue), decay slower than about 1e-7 /s, or
+    powers that grow past 1e8 -- return False and are decided by their eigenvalues
+    (:func:`suspension_helpers.models.is_stable`), so the answer never depends on this test,
+    only the time does (tested against the eigenvalues).
+    """
+    N = Ad.shape[0]
+    proved = np.zeros(N, dtype=bool)
+    idx = np.flatnonzero(mechanical)
+    M = Ad[:, idx[:, None], idx[None, :]]
+    live = np.arange(N)
+    for j in range(CERTIFY_SQUARINGS + 1):
+        if j >= 10 or j == CERTIFY_SQUARINGS:               # from Ad^1024 (2 s) on: a power
+            # that passes earlier passes then too (norms are submultiplicative)
+            norm = np.abs(M).sum(axis=2).max(axis=1)
+            proved[live[norm < 0.5]] = True
+            keep = (norm >= 0.5) & (norm < 1e8)             # 1e8: growing, leave it to eig
+            live, M = live[keep], M[keep]
+            if live.size == 0:
+                break
+        if j < CERTIFY_SQUARINGS:
+            M = M @ M
+    return proved
+
+
 def choose_block(n_outputs: int, n_inputs: int) -> int:
     """Block length: the forced part costs ~ p * (rank of the block inputs) a sample, the
     Python steps ~ 1/block.
@@ -422,12 +458,11 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
         j, k = columns
         if k.size == 0:
             return
-        if k.size <= 2:                                     # a row or two: no copy
-            for jj, kk in zip(j, k):
-                sumsq[here, jj] += np.einsum("gt,gt->g", y[:, kk], y[:, kk])
+        if k.size == y.shape[1] and np.array_equal(k, np.arange(k.size)):
+            sumsq[here, j] += np.vecdot(y, y)               # all rows (vecdot: 2x einsum here)
             return
-        picked = y if k.size == y.shape[1] and np.array_equal(k, np.arange(k.size)) else y[:, k]
-        sumsq[here, j] += np.einsum("gqt,gqt->gq", picked, picked)
+        for jj, kk in zip(j, k):                            # some rows: no copy
+            sumsq[here, jj] += np.vecdot(y[:, kk], y[:, kk])
 
     order = np.concatenate([computed, rows])                # the columns of peak, as found
 
@@ -451,8 +486,9 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
                 arranged[key] = np.ascontiguousarray(
                     padded[:, c0 * mb:].reshape(rows.size, count, mb).transpose(0, 2, 1)
                 ).reshape(rows.size, -1)
-            formed = flat[:, bases]
-            formed += arranged[key]
+            formed = np.empty((G, rows.size, flat.shape[2]))
+            for j, base in enumerate(bases):                # one pass a row, no gathered copy
+                np.add(flat[:, base], arranged[key][j], out=formed[:, j])
             largest_magnitude(formed, found[:, q:])
         peak[here, order] = np.maximum(peak[here, order], found)
         add_squares(here, flat, rms_computed)
@@ -801,12 +837,18 @@ def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical, computed=None, t
     computed = list(range(C.shape[1])) if computed is None else list(computed)
     terms = [(row, base, signals[k]) for k, (row, base) in enumerate(term_rows)]
     p = len(computed) + len(terms)
-    stable = is_stable(A, mechanical)
+    Ad, Bd = discretise(A, B, dt)
+    stable = np.zeros(A.shape[0], dtype=bool)
+    if not np.any(A[:, ~mechanical, :]):                    # road rows zero: Ad block-triangular
+        stable = certified_stable(Ad, mechanical)
+    if not stable.all():                                    # the rest by their eigenvalues
+        stable[~stable] = is_stable(A[~stable], mechanical)
     pk = np.full((A.shape[0], p), np.inf)
     ss = np.full((A.shape[0], len(rms_rows)), np.inf)
     idx = np.flatnonzero(stable)
     if idx.size:
-        Ad, Bd = discretise(A[idx], B[idx], dt)
+        if idx.size < A.shape[0]:
+            Ad, Bd = Ad[idx], Bd[idx]
         pk_s = np.zeros((idx.size, p))
         ss_s = np.zeros((idx.size, len(rms_rows)))
         propagate(Ad, Bd, C[idx], D[idx], U, np.zeros((idx.size, A.shape[1])),
