@@ -340,7 +340,8 @@ def _block_inputs(U, mb, stride, at_rest):
     return nb, U_blocks, first, stop
 
 
-def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: int = 8):
+def propagate(Ad, Bd, C, D, U, x0, consumer=None, block: int | None = None, stride: int = 8,
+              out=None, rows=None):
     """Outputs ``y[k] = C x[k] + D u[k]`` of ``x[k+1] = Ad x[k] + Bd u[k]``, k = 0..T-1.
 
     Ad (N, n, n), Bd (N, n, m), C (N, p, n), D (N, p, m), U (T, m) shared by all designs,
@@ -356,6 +357,8 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     ``Y.shape[3]`` consecutive blocks from block ``c0``, as an array (designs, p, block,
     blocks): sample ``(c0 + c) * block + i`` of output ``k`` is ``Y[:, k, i, c]``. Blocks not
     passed to it have zero outputs; samples from T on (padding of the last block) are zero.
+    Instead of a consumer, ``out`` (zero-initialised, indexed by ``rows``) takes the outputs:
+    design d's are written into ``out[rows[d]]`` (p, T) by the block products themselves.
     """
     N, n, _ = Ad.shape
     T, m = U.shape
@@ -409,6 +412,15 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
     free_starts = free_response(S, x_stop, free) if free > 0 else None
     block_maps = block_maps.reshape(N, p * mb, -1)
 
+    if out is not None:
+        for d in range(N):
+            signals = out[rows[d]]
+            if forced > 0:
+                operand[:n].reshape(n, -1, stride)[...] = starts[:, d].transpose(1, 2, 0)
+                _write_blocks(signals, block_maps[d], operand[:, :forced], first, mb)
+            if free > 0:
+                _write_blocks(signals, block_maps[d, :, :n], free_starts[d], stop, mb)
+        return
     pad = nb * mb - T
     for d0 in range(0, N, DESIGNS_PER_BATCH):
         designs = range(d0, min(d0 + DESIGNS_PER_BATCH, N))
@@ -425,14 +437,24 @@ def propagate(Ad, Bd, C, D, U, x0, consumer, block: int | None = None, stride: i
         consumer(d0, first, Y)
 
 
-def _store_into(out: np.ndarray, T: int, rows):
-    """Consumer writing design d's outputs into ``out[rows[d]]`` (p, T), zero-initialised."""
-    def consumer(d0, c0, Y):
-        G, p, mb, count = Y.shape
-        k0 = c0 * mb
-        k1 = min(k0 + mb * count, T)
-        out[rows[d0:d0 + G], :, k0:k1] = Y.transpose(0, 1, 3, 2).reshape(G, p, -1)[..., :k1 - k0]
-    return consumer
+def _write_blocks(signals: np.ndarray, block_map: np.ndarray, operand: np.ndarray, c0: int,
+                  mb: int):
+    """``signals[:, t]`` (p, T) for the samples t of blocks c0, c0 + 1, ... (one a column of
+    ``operand``), the outputs being ``block_map @ operand`` with rows (output, i).
+
+    Each output's samples of whole blocks are one (blocks, mb) matrix in ``signals``, so one
+    batched product (one matrix product per output) writes them in place: no (output, i,
+    block) array to transpose and copy (that copy took longer than the products).
+    """
+    p, T = signals.shape
+    whole = max(0, min(operand.shape[1], T // mb - c0))      # blocks that end by T
+    k0, k1 = c0 * mb, (c0 + whole) * mb
+    if whole:                                               # (p, whole, mb) views of both
+        np.matmul(operand[:, :whole].T, block_map.reshape(p, mb, -1).transpose(0, 2, 1),
+                  out=signals[:, k0:k1].reshape(p, whole, mb))
+    if whole < operand.shape[1] and k1 < T:                 # the last block, cut at T
+        last = (block_map @ operand[:, whole]).reshape(p, mb)
+        signals[:, k1:T] = last[:, :T - k1]
 
 
 def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_terms):
@@ -594,8 +616,8 @@ def _signals_part(A, B, C, D, U, dt, block, out, rows):
     if isinstance(out, tuple):
         out = np.memmap(out[0], dtype=np.float64, mode="r+", shape=out[1])
     Ad, Bd = discretise(A, B, dt)
-    propagate(Ad, Bd, C, D, U, np.zeros((A.shape[0], A.shape[1])),
-              _store_into(out, U.shape[0], rows), block)
+    propagate(Ad, Bd, C, D, U, np.zeros((A.shape[0], A.shape[1])), block=block, out=out,
+              rows=rows)
 
 
 SHARED_DIR = "/dev/shm"      # a RAM file system: worker processes write signals straight into it
