@@ -357,8 +357,9 @@ def propagate(Ad, Bd, C, D, U, x0, consumer=None, block: int | None = None, stri
     ``Y.shape[3]`` consecutive blocks from block ``c0``, as an array (designs, p, block,
     blocks): sample ``(c0 + c) * block + i`` of output ``k`` is ``Y[:, k, i, c]``. Blocks not
     passed to it have zero outputs; samples from T on (padding of the last block) are zero.
-    Instead of a consumer, ``out`` (zero-initialised, indexed by ``rows``) takes the outputs:
-    design d's are written into ``out[rows[d]]`` (p, T) by the block products themselves.
+    Instead of a consumer, ``out`` (indexed by ``rows``) takes the outputs: design d's are
+    written into ``out[rows[d]]`` (p, T) by the block products themselves, every sample (the
+    zeros too).
     """
     N, n, _ = Ad.shape
     T, m = U.shape
@@ -372,6 +373,9 @@ def propagate(Ad, Bd, C, D, U, x0, consumer=None, block: int | None = None, stri
         nb, U_blocks, first, stop = _block_inputs(U, mb, stride, at_rest)
         factors = input_factors(U_blocks[:, first:stop])
     if first == nb:                                         # at rest, no input: all zero
+        if out is not None:
+            for d in range(N):
+                out[rows[d]] = 0.0
         return
 
     S = np.linalg.matrix_power(Ad, mb) if mb > 1 else Ad   # Ad^mb, block start to block start
@@ -415,6 +419,7 @@ def propagate(Ad, Bd, C, D, U, x0, consumer=None, block: int | None = None, stri
     if out is not None:
         for d in range(N):
             signals = out[rows[d]]
+            signals[:, :first * mb] = 0.0                   # at rest before the first input
             if forced > 0:
                 operand[:n].reshape(n, -1, stride)[...] = starts[:, d].transpose(1, 2, 0)
                 _write_blocks(signals, block_maps[d], operand[:, :forced], first, mb)
@@ -614,10 +619,26 @@ def _signals_part(A, B, C, D, U, dt, block, out, rows):
     """Signals of some stable designs into ``out[rows]`` (an array, or a shared file's
     ``(path, shape)`` when called in a worker process)."""
     if isinstance(out, tuple):
-        out = np.memmap(out[0], dtype=np.float64, mode="r+", shape=out[1])
+        out = _mapped_output(*out)
     Ad, Bd = discretise(A, B, dt)
     propagate(Ad, Bd, C, D, U, np.zeros((A.shape[0], A.shape[1])), block=block, out=out,
               rows=rows)
+
+
+_MAPPED_OUTPUTS = {}    # in a worker: path -> its mapping of an output file, kept between calls
+
+
+def _mapped_output(path, shape):
+    """In a worker: the output file ``path`` as an array of ``shape``. The mapping is kept,
+    because a new one would fault in every page again (about 1.4 us a 4 kB page here, 25 ms
+    for a full-car population); mappings of files that were removed are dropped."""
+    for old in [q for q in _MAPPED_OUTPUTS if q != path and not os.path.exists(q)]:
+        del _MAPPED_OUTPUTS[old]
+    size = os.path.getsize(path)
+    if path not in _MAPPED_OUTPUTS or _MAPPED_OUTPUTS[path].size != size:
+        _MAPPED_OUTPUTS[path] = np.memmap(path, dtype=np.uint8, mode="r+", shape=(size,))
+    count = int(np.prod(shape))
+    return _MAPPED_OUTPUTS[path][:count * 8].view(np.ndarray).view(np.float64).reshape(shape)
 
 
 SHARED_DIR = "/dev/shm"      # a RAM file system: worker processes write signals straight into it
@@ -635,22 +656,98 @@ def _shared_space() -> int:
 
 
 def _simulate_in_workers(system, C, D, U, used, dt, block, parts, shape):
-    """The signals of a large population, computed by the worker processes directly into one
-    shared, RAM-backed file (no copy through a pipe). The file is removed at once; the
-    returned array keeps its memory mapped until it is garbage-collected."""
-    import tempfile
+    """The signals of a large population, computed by the worker processes directly into a
+    shared, RAM-backed output file (no copy through a pipe; see ``_OutputFile``)."""
+    with _OUTPUTS_LOCK:
+        output = _output_file(int(np.prod(shape)) * 8)
+        signals = output.take(shape)
+    _run_parts(_signals_part, [
+        (system.A[rows], system.B[rows][:, :, used], C[rows], D[rows][:, :, used],
+         U[:, used], dt, block, (output.path, shape), rows) for rows in parts])
+    done = np.zeros(shape[0], dtype=bool)
+    done[np.concatenate(parts)] = True
+    signals[~done] = 0.0                                    # unstable designs: not simulated
+    return signals
 
-    _remove_stale_files()
-    fd, path = tempfile.mkstemp(prefix=f"suspension-signals-{_owner()}-", dir=SHARED_DIR)
-    os.close(fd)
-    try:
-        shared = np.memmap(path, dtype=np.float64, mode="w+", shape=shape)
-        _run_parts(_signals_part, [
-            (system.A[rows], system.B[rows][:, :, used], C[rows], D[rows][:, :, used],
-             U[:, used], dt, block, (path, shape), rows) for rows in parts])
-    finally:
-        os.unlink(path)
-    return shared.view(np.ndarray)
+
+class _OutputFile:
+    """A file in SHARED_DIR that worker processes write signals into, kept mapped here and in
+    the workers, and reused for the next result once the last array viewing the previous one
+    is gone (the weak reference ``user`` dies with it).
+
+    Why: every 4 kB page of a shared file costs a fault (about 1.4 us here) the first time a
+    process touches it through a mapping, so writing a fresh 72 MB full-car result took
+    longer than computing it. Arrays a caller keeps are never written again: a result still
+    alive keeps its file in use, and the next call takes another file.
+    """
+
+    def __init__(self, nbytes: int):
+        import mmap
+        import tempfile
+
+        _remove_stale_files()
+        fd, self.path = tempfile.mkstemp(prefix=f"suspension-signals-{_owner()}-",
+                                         dir=SHARED_DIR)
+        try:
+            os.ftruncate(fd, nbytes)
+            self.mapping = mmap.mmap(fd, nbytes)
+        finally:
+            os.close(fd)
+        self.nbytes = nbytes
+        self.user = None
+
+    def in_use(self) -> bool:
+        return self.user is not None and self.user() is not None
+
+    def take(self, shape) -> np.ndarray:
+        """An array of ``shape`` on this file (to be filled completely), marked in use."""
+        import weakref
+
+        holder = (ctypes.c_char * (int(np.prod(shape)) * 8)).from_buffer(self.mapping)
+        self.user = weakref.ref(holder)
+        return np.frombuffer(holder, dtype=np.float64).reshape(shape)
+
+    def remove(self):
+        """Unmap (only when not in use) and remove the file."""
+        try:
+            os.unlink(self.path)
+        except OSError:
+            pass
+        if not self.in_use():
+            self.mapping.close()
+
+
+_OUTPUT_FILES: list = []
+KEEP_FREE_OUTPUTS = 2       # output files kept for reuse when no result uses them
+_OUTPUTS_LOCK = threading.Lock()
+
+
+def _output_file(nbytes: int) -> _OutputFile:
+    """A free output file of at least ``nbytes`` (the smallest such), or a new one. Files
+    in use stay listed; free ones beyond KEEP_FREE_OUTPUTS are removed. The caller holds
+    _OUTPUTS_LOCK until it has taken the file."""
+    free = [f for f in _OUTPUT_FILES if not f.in_use()]
+    fitting = [f for f in free if f.nbytes >= nbytes]
+    chosen = min(fitting, key=lambda f: f.nbytes) if fitting else _OutputFile(nbytes)
+    if not fitting:
+        _OUTPUT_FILES.append(chosen)
+    spare = [f for f in free if f is not chosen]
+    for f in spare[:max(0, len(spare) - (KEEP_FREE_OUTPUTS - 1))]:
+        f.remove()
+        _OUTPUT_FILES.remove(f)
+    return chosen
+
+
+def _remove_output_files():
+    for f in _OUTPUT_FILES:
+        try:
+            os.unlink(f.path)
+        except OSError:
+            pass
+    _OUTPUT_FILES.clear()
+
+
+atexit.register(_remove_output_files)
 
 
 @dataclass

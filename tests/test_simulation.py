@@ -787,6 +787,66 @@ def test_a_killed_worker_process_does_not_break_later_calls(monkeypatch):
     np.testing.assert_allclose(third.peak, first.peak, rtol=1e-12)
 
 
+def test_signals_from_the_workers_are_never_overwritten_while_in_use(monkeypatch):
+    """All signals of a population computed by the two workers into a shared output file equal
+    those computed here; a result (or any view of it) still alive keeps its file, so later
+    calls write elsewhere; once it is gone, its file is reused; unstable designs' rows are zero
+    in a reused file too."""
+    import gc
+
+    from suspension_helpers import simulation
+
+    rng = np.random.default_rng(21)
+    road = full_car_road(horizon=3.0)
+    names = ["z_acc", "travel_fl", "tyre_deflection_rr", "force_rl"]
+
+    def population(n, unstable=()):
+        kp = rng.uniform(1, 150000, (n, 4))
+        ki = rng.uniform(1, 150000, (n, 4))
+        kd = rng.uniform(1, 150000, (n, 4))
+        ksr = np.full(n, 30000.0)
+        for i in unstable:                                  # rear corners at the unstable
+            ksr[i], kp[i, 2:], ki[i, 2:], kd[i, 2:] = 15000.0, 1.0, 150000.0, 1.0   # corner
+        return full_car(ksr=ksr, csr=np.full(n, 400.0), kp=kp, ki=ki, kd=kd)
+
+    monkeypatch.setattr(simulation, "MIN_WORK", 0)
+    monkeypatch.setattr(simulation, "MIN_DESIGNS_PER_WORKER", 2)
+    monkeypatch.setattr(simulation, "_OUTPUT_FILES", [])
+    first_system, second_system = population(6), population(6, unstable=(1, 4))
+    monkeypatch.setattr(simulation, "WORKERS", 1)
+    want_first = simulate(first_system, road, outputs=names).signals
+    want_second = simulate(second_system, road, outputs=names)
+    monkeypatch.setattr(simulation, "WORKERS", 2)
+    first = simulate(first_system, road, outputs=names)
+    np.testing.assert_allclose(first.signals, want_first, rtol=0, atol=1e-12 * np.abs(
+        want_first).max())
+    second = simulate(second_system, road, outputs=names)   # first alive: a second file
+    assert len(simulation._OUTPUT_FILES) == 2
+    np.testing.assert_array_equal(first.signals, np.asarray(first.signals).copy())
+    np.testing.assert_allclose(first.signals, want_first, rtol=0, atol=1e-12 * np.abs(
+        want_first).max())
+    assert not second.stable[1] and not second.stable[4] and second.stable.sum() == 4
+    keep = first.signals[3]                                 # a view keeps the file in use
+    del first
+    gc.collect()
+    third = simulate(second_system, road, outputs=names)
+    assert len(simulation._OUTPUT_FILES) == 3
+    np.testing.assert_allclose(keep, want_first[3], rtol=0, atol=1e-12 * np.abs(want_first).max())
+    del keep
+    gc.collect()
+    fourth = simulate(second_system, road, outputs=names)   # the first file, reused
+    assert len(simulation._OUTPUT_FILES) == 3
+    for result in (second, third, fourth):
+        np.testing.assert_allclose(result.signals, want_second.signals, rtol=0,
+                                   atol=1e-12 * np.abs(want_second.signals).max())
+        assert not np.any(result.signals[[1, 4]])           # unstable: zero, also when reused
+    del second, third, fourth
+    gc.collect()
+    simulate(second_system, road, outputs=names)            # at most two free files are kept
+    assert len(simulation._OUTPUT_FILES) <= 3
+    simulation._remove_output_files()
+
+
 def test_road_terms_are_the_tyre_deflections_beside_the_wheel_displacements():
     """An output that is another output minus the road under a wheel is found from the matrices;
     its offset is minus the road profile itself (independent: the road's own samples)."""
@@ -832,7 +892,7 @@ def test_worker_inputs_through_the_pipe_when_no_shared_directory(monkeypatch, tm
     np.testing.assert_allclose(np.abs(full.signals[ok]).max(axis=2), shared.peak[ok], rtol=1e-12)
 
 
-def test_the_shared_input_file_is_removed_when_the_process_ends(tmp_path):
+def test_the_shared_files_are_removed_when_the_process_ends(tmp_path):
     import os
     import subprocess
     import sys
@@ -843,19 +903,25 @@ def test_the_shared_input_file_is_removed_when_the_process_ends(tmp_path):
     script.write_text(
         "import os\n"
         "import numpy as np\n"
-        "from suspension_helpers import full_car, full_car_road, simulate_peaks, simulation\n"
+        "from suspension_helpers import full_car, full_car_road, simulate, simulate_peaks\n"
+        "from suspension_helpers import simulation\n"
         "simulation.MIN_WORK = 0\n"
         "simulation.WORKERS = 2\n"
         "s = full_car(kp=np.random.default_rng(0).uniform(1, 1e5, (60, 4)), ki=1.0, kd=1.0)\n"
         "simulate_peaks(s, full_car_road(horizon=3.0), ['z_acc', 'travel_fl'])\n"
-        "print('file', simulation._INPUTS['path'], os.getpid(), flush=True)\n")
+        "kept = simulate(s, full_car_road(horizon=3.0), outputs=['z_acc'])\n"
+        "outputs = [f.path for f in simulation._OUTPUT_FILES]\n"
+        "print('file', simulation._INPUTS['path'], os.getpid(), *outputs, flush=True)\n")
     out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
                          timeout=120, cwd=tmp_path)
     assert out.returncode == 0, out.stderr
-    _, path, pid = out.stdout.split()
+    _, path, pid, *outputs = out.stdout.split()
     if path != "None":                                      # the machine has a SHARED_DIR
-        assert os.path.dirname(path) == simulation.SHARED_DIR and pid in os.path.basename(path)
-        assert not os.path.exists(path)
+        assert len(outputs) == 1                            # the signals went through a file
+        for made in [path] + outputs:
+            assert os.path.dirname(made) == simulation.SHARED_DIR
+            assert pid in os.path.basename(made)
+            assert not os.path.exists(made)
 
 
 def test_input_factors_of_the_double_bump_and_of_a_rough_road():
