@@ -600,29 +600,31 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None,
     names = list(system.outputs) if outputs is None else list(outputs)
     C, D = system.output_matrices(names)                    # checks the names
     U = road_inputs(system, road, force)
-    stable = system.stable()
     N, p, T = system.n_designs, len(names), road.t.size
-    idx = np.flatnonzero(stable)
     used = np.flatnonzero(np.any(U != 0, axis=0))           # drop inputs that stay zero
-    parts = np.array_split(idx, _worker_count(idx.size, idx.size * T * p * system.n_states))
+    parts = np.array_split(np.arange(N), _worker_count(N, N * T * p * system.n_states))
     if len(parts) > 1 and _shared_space() >= 2 * N * p * T * 8:
-        signals = _simulate_in_workers(system, C, D, U, used, road.dt, block, parts, (N, p, T))
+        signals, stable = _simulate_in_workers(system, C, D, U, used, road.dt, block, parts,
+                                               (N, p, T))
     else:
-        signals = np.zeros((N, p, T))
-        if idx.size:
-            _signals_part(system.A[idx], system.B[idx][:, :, used], C[idx],
-                          D[idx][:, :, used], U[:, used], road.dt, block, signals, idx)
+        signals = np.empty((N, p, T))
+        stable = _signals_part(system.A, system.B[:, :, used], C, D[:, :, used], U[:, used],
+                               road.dt, block, system.mechanical, signals, np.arange(N))
     return SimulationResult(road.t, names, signals, stable, road, system)
 
 
-def _signals_part(A, B, C, D, U, dt, block, out, rows):
-    """Signals of some stable designs into ``out[rows]`` (an array, or a shared file's
-    ``(path, shape)`` when called in a worker process)."""
+def _signals_part(A, B, C, D, U, dt, block, mechanical, out, rows):
+    """Stability of some designs, and their signals into ``out[rows]`` (an array, or a
+    shared file's ``(path, shape)`` when called in a worker process); the rows of unstable
+    designs are zero."""
     if isinstance(out, tuple):
         out = _mapped_output(*out)
-    Ad, Bd = discretise(A, B, dt)
-    propagate(Ad, Bd, C, D, U, np.zeros((A.shape[0], A.shape[1])), block=block, out=out,
-              rows=rows)
+    stable, Ad, Bd = _discretise_stable(A, B, dt, mechanical)
+    out[rows[~stable]] = 0.0
+    if stable.any():
+        propagate(Ad, Bd, C[stable], D[stable], U, np.zeros((Ad.shape[0], A.shape[1])),
+                  block=block, out=out, rows=rows[stable])
+    return stable
 
 
 _MAPPED_OUTPUTS = {}    # in a worker: path -> its mapping of an output file, kept between calls
@@ -661,13 +663,11 @@ def _simulate_in_workers(system, C, D, U, used, dt, block, parts, shape):
     with _OUTPUTS_LOCK:
         output = _output_file(int(np.prod(shape)) * 8)
         signals = output.take(shape)
-    _run_parts(_signals_part, [
+    stable = _run_parts(_signals_part, [
         (system.A[rows], system.B[rows][:, :, used], C[rows], D[rows][:, :, used],
-         U[:, used], dt, block, (output.path, shape), rows) for rows in parts])
-    done = np.zeros(shape[0], dtype=bool)
-    done[np.concatenate(parts)] = True
-    signals[~done] = 0.0                                    # unstable designs: not simulated
-    return signals
+         U[:, used], dt, block, system.mechanical, (output.path, shape), rows)
+        for rows in parts])
+    return signals, np.concatenate(stable)
 
 
 class _OutputFile:
@@ -942,6 +942,20 @@ def _call_with_arrays(function, part):
     return function(*[resolve(a) for a in part])
 
 
+def _discretise_stable(A, B, dt, mechanical):
+    """Per design: stable (see ``certified_stable``, the eigenvalues for the rest), and
+    (Ad, Bd) of the stable ones."""
+    Ad, Bd = discretise(A, B, dt)
+    stable = np.zeros(A.shape[0], dtype=bool)
+    if not np.any(A[:, ~mechanical, :]):                    # road rows zero: Ad block-triangular
+        stable = certified_stable(Ad, mechanical)
+    if not stable.all():                                    # the rest by their eigenvalues
+        stable[~stable] = is_stable(A[~stable], mechanical)
+    if not stable.all():
+        Ad, Bd = Ad[stable], Bd[stable]
+    return stable, Ad, Bd
+
+
 def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical, computed=None, term_rows=(),
                 signals=None, rows=None):
     """Stability, peaks and sums of squares for designs ``rows`` (start, stop) of the arrays
@@ -956,18 +970,11 @@ def _peaks_part(A, B, C, D, U, dt, block, rms_rows, mechanical, computed=None, t
     computed = list(range(C.shape[1])) if computed is None else list(computed)
     terms = [(row, base, signals[k]) for k, (row, base) in enumerate(term_rows)]
     p = len(computed) + len(terms)
-    Ad, Bd = discretise(A, B, dt)
-    stable = np.zeros(A.shape[0], dtype=bool)
-    if not np.any(A[:, ~mechanical, :]):                    # road rows zero: Ad block-triangular
-        stable = certified_stable(Ad, mechanical)
-    if not stable.all():                                    # the rest by their eigenvalues
-        stable[~stable] = is_stable(A[~stable], mechanical)
+    stable, Ad, Bd = _discretise_stable(A, B, dt, mechanical)
     pk = np.full((A.shape[0], p), np.inf)
     ss = np.full((A.shape[0], len(rms_rows)), np.inf)
     idx = np.flatnonzero(stable)
     if idx.size:
-        if idx.size < A.shape[0]:
-            Ad, Bd = Ad[idx], Bd[idx]
         pk_s = np.zeros((idx.size, p))
         ss_s = np.zeros((idx.size, len(rms_rows)))
         propagate(Ad, Bd, C[idx], D[idx], U, np.zeros((idx.size, A.shape[1])),

@@ -574,6 +574,54 @@ def test_stability_flags_agree_with_hand_eigenvalues():
     assert np.array_equal(system.stable(), want)
 
 
+def test_stability_proved_by_norms_agrees_with_the_eigenvalues():
+    """The simulations decide stability by a norm bound on powers of Ad, the eigenvalues only
+    where it proves nothing: the answer equals the eigenvalues' (system.stable()) for random
+    designs within the paper's bounds, stable and unstable, on both models; the bound itself
+    never passes an unstable design, a read-out integrator (Ki = 0) or a decay too slow to
+    show within 2^32 samples, and passes a stable matrix with a large transient growth."""
+    from suspension_helpers.simulation import _discretise_stable, certified_stable, discretise
+
+    rng = np.random.default_rng(17)
+    n = 200
+    qc = quarter_car(ks=rng.uniform(15000, 80000, n), cs=rng.uniform(400, 5500, n),
+                     kp=rng.uniform(1, 150000, n), ki=rng.uniform(1, 150000, n),
+                     kd=rng.uniform(1, 150000, n))
+    fc = full_car(ksf=rng.uniform(15000, 80000, n), ksr=rng.uniform(15000, 80000, n),
+                  csf=rng.uniform(400, 5500, n), csr=rng.uniform(400, 5500, n),
+                  kp=rng.uniform(1, 150000, (n, 4)), ki=rng.uniform(1, 150000, (n, 4)),
+                  kd=rng.uniform(1, 150000, (n, 4)))
+    weak = slice(0, 20)                                     # near the bounds' unstable corner
+    qc = quarter_car(ks=np.r_[np.full(20, 15000.0), qc.designs["ks"][20:]],
+                     cs=np.r_[np.full(20, 400.0), qc.designs["cs"][20:]],
+                     kp=np.r_[rng.uniform(1, 50, 20), qc.designs["kp"][20:]],
+                     ki=np.r_[np.full(20, 150000.0), qc.designs["ki"][20:]],
+                     kd=np.r_[rng.uniform(1, 50, 20), qc.designs["kd"][20:]])
+    kp, ki, kd = (fc.designs[k].copy() for k in ("kp", "ki", "kd"))
+    kp[weak, 2:], ki[weak, 2:], kd[weak, 2:] = rng.uniform(1, 50, (20, 2)), 150000.0, 1.0
+    fc = full_car(ksf=fc.designs["ksf"], ksr=np.r_[np.full(20, 15000.0), fc.designs["ksr"][20:]],
+                  csf=fc.designs["csf"], csr=np.r_[np.full(20, 400.0), fc.designs["csr"][20:]],
+                  kp=kp, ki=ki, kd=kd)
+    ki0 = full_car(kp=[[1e4] * 4], ki=[[0.0, 10.0, 10.0, 10.0]], kd=100.0)
+    for system, fraction in ((qc, 0.9), (fc, 0.9), (ki0, 0.0)):
+        want = system.stable()
+        m = system.B.shape[2]
+        stable, Ad, _ = _discretise_stable(system.A, system.B, 0.002, system.mechanical)
+        np.testing.assert_array_equal(stable, want)
+        assert Ad.shape[0] == want.sum()
+        proved = certified_stable(discretise(system.A, system.B[:, :, :m], 0.002)[0],
+                                  system.mechanical)
+        assert not np.any(proved & ~want)
+        assert proved[want].mean() >= fraction              # eigenvalues rarely needed
+    assert (~qc.stable()).sum() >= 10 and (~fc.stable()).sum() >= 10
+    assert not certified_stable(discretise(ki0.A, ki0.B, 0.002)[0], ki0.mechanical)[0]
+    everything = np.ones(2, dtype=bool)
+    synthetic = np.array([[[0.9, 1e6], [0.0, 0.9]],              # stable, growth 1e6 first
+                          [[1.0 - 1e-12, 0.0], [0.0, 0.5]]])     # decays over 1e12 samples
+    np.testing.assert_array_equal(certified_stable(synthetic, everything), [True, False])
+    assert not certified_stable(np.array([[[1.001, 0.0], [0.0, 0.5]]]), everything[:1])[0]
+
+
 def test_integrator_without_feedback_does_not_count_as_unstable():
     """Ki = 0: the integral state is a read-out (exact zero eigenvalue), the car is stable."""
     p = QuarterCarParameters.from_table()
@@ -826,6 +874,7 @@ def test_signals_from_the_workers_are_never_overwritten_while_in_use(monkeypatch
     np.testing.assert_allclose(first.signals, want_first, rtol=0, atol=1e-12 * np.abs(
         want_first).max())
     assert not second.stable[1] and not second.stable[4] and second.stable.sum() == 4
+    np.testing.assert_array_equal(second.stable, second_system.stable())
     keep = first.signals[3]                                 # a view keeps the file in use
     del first
     gc.collect()
