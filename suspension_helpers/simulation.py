@@ -546,7 +546,7 @@ def road_terms(system: LinearSystem, C: np.ndarray, D: np.ndarray, U: np.ndarray
     candidate = (np.all(diff0[:, :, mechanical] == 0, axis=2)
                  & (np.count_nonzero(diff0[:, :, road], axis=2) == 1)
                  & np.all(D[0][:, None, :] == D[0][None, :, :], axis=2))
-    found, bases = [], set()
+    found, bases, states = [], set(), None
     for k, l in zip(*np.nonzero(candidate)):
         if k in bases or l in {row for row, _, _ in found} or k in {row for row, _, _ in found}:
             continue
@@ -556,9 +556,10 @@ def road_terms(system: LinearSystem, C: np.ndarray, D: np.ndarray, U: np.ndarray
                 or np.any(diff[:, road] != w):
             continue
         j = np.flatnonzero(w)[0]
-        state = np.zeros(U.shape[0])
-        state[1:] = np.cumsum(dt * (U[:-1] @ B[0, road[j]]))
-        found.append((int(k), int(l), w[j] * state))
+        if states is None:                                  # every road state, (road, T)
+            states = np.zeros((road.size, U.shape[0]))
+            np.cumsum(dt * (B[0, road] @ U[:-1].T), axis=1, out=states[:, 1:])
+        found.append((int(k), int(l), w[j] * states[j]))
         bases.add(int(l))
     return found
 
