@@ -13,10 +13,14 @@
 
 Timings are taken in rounds, each round timing the baseline and then ours; a ratio is taken per
 round (both within a second or two, so that drifts of the machine's speed cancel), and the
-median over the rounds is printed with its range. Nothing here asserts a wall-clock time. The baseline
-runs in one process; ``simulate_peaks`` shares a full-car population between two worker
-processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set it to 1 to measure
-one process).
+median over the rounds is printed with its range. Nothing here asserts a wall-clock time. The
+baseline runs in one process; ``simulate`` and ``simulate_peaks`` share a full-car population
+between two worker processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set
+it to 1 to measure one process). ``simulate`` is timed three ways: right after the baseline
+("first call"), repeated ("back to back"; each result dropped, as a loop that keeps only what it
+computes from the signals, so a large population's shared output file is reused), and with
+every earlier result kept alive ("new file": its signals go to a new shared file, whose page
+faults cost about 0.35 ms a MB here).
 
 This process runs with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1`` unless set otherwise):
 measured on the project's 2-core machine, ``lsim`` is faster so (full car: 11.9 against 18.7 ms
@@ -38,7 +42,7 @@ import numpy as np  # noqa: E402
 import scipy.signal  # noqa: E402
 
 import suspension_helpers as sh  # noqa: E402
-from suspension_helpers import objectives  # noqa: E402
+from suspension_helpers import objectives, simulation  # noqa: E402
 from suspension_helpers.ga import ga  # noqa: E402
 from suspension_helpers.simulation import road_inputs  # noqa: E402
 
@@ -105,6 +109,7 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
              "simulate_peaks": lambda: sh.simulate_peaks(system, road, outputs)}
     calls["simulate_peaks"]()                               # start worker processes
     ours = {name: ([], []) for name in calls}               # per round: first call, back to back
+    new_file = []                                           # simulate into a new output file
     baseline, reference = [], {}                            # per round: lsim loop, scaled to 100
     for r in range(rounds):                                 # interleaved, so drifts cancel
         per_design = []
@@ -116,6 +121,8 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
         for name, call in calls.items():
             ours[name][0].append(median_time(call, 1))     # first call after the baseline
             ours[name][1].append(median_time(call, 3))     # back to back, as in a GA
+        drop_free_output_files()                            # as if every result were kept
+        new_file.append(median_time(calls["simulate"], 1))
     result = sh.simulate(system, road, outputs=outputs)
     err = max(np.max(np.abs(result.signals[i] - ref)) for i, ref in reference.items())
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
@@ -133,8 +140,21 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
               f"{first[0]:5.1f} x ({first[1]:.0f}-{first[2]:.0f}), back to back "
               f"{statistics.median(ours[name][1]):.4f} s -> {repeated[0]:5.1f} x "
               f"({repeated[1]:.0f}-{repeated[2]:.0f}) faster")
+    fresh = paired(new_file, baseline)
+    ratios["simulate"] += (fresh[0],)
+    print(f"  simulate, every earlier result kept alive (a large population's signals then go to "
+          f"a new output file): {statistics.median(new_file):.4f} s -> {fresh[0]:5.1f} x "
+          f"({fresh[1]:.0f}-{fresh[2]:.0f}) faster")
     print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
     return ratios
+
+
+def drop_free_output_files():
+    """Remove the output files no result uses, so that the next ``simulate`` of a large
+    population takes a new one (and pays its page faults, as when every result is kept)."""
+    for f in [f for f in simulation._OUTPUT_FILES if not f.in_use()]:
+        f.remove()
+        simulation._OUTPUT_FILES.remove(f)
 
 
 def ga_benchmark(model, rng, rounds=5, per_round=5):
@@ -168,7 +188,6 @@ def ga_benchmark(model, rng, rounds=5, per_round=5):
 
 def main():
     rng = np.random.default_rng(12345)
-    from suspension_helpers import simulation
     print(__doc__.split("\n\n")[0])
     print(f"worker processes for large populations: {simulation.WORKERS}\n")
     ratios = {}
@@ -180,8 +199,9 @@ def main():
     print("\nsummary (median over the rounds of the speed-up over the per-design lsim loop):")
     for name, value in ratios.items():
         if isinstance(value, dict):
-            text = ", ".join(f"{k} {a:.1f} x first / {b:.1f} x back to back"
-                             for k, (a, b) in value.items())
+            text = ", ".join(f"{k} {v[0]:.1f} x first / {v[1]:.1f} x back to back"
+                             + (f" / {v[2]:.1f} x new file" if len(v) > 2 else "")
+                             for k, v in value.items())
         else:
             text = f"{value:.1f} x"
         print(f"  {name:20s} {text}")

@@ -846,7 +846,7 @@ def test_signals_from_the_workers_are_never_overwritten_while_in_use(monkeypatch
 
     rng = np.random.default_rng(21)
     road = full_car_road(horizon=3.0)
-    names = ["z_acc", "travel_fl", "tyre_deflection_rr", "force_rl"]
+    names = ["z_acc", "travel_fl", "tyre_deflection_rr", "force_rl", "zu_rr"]
 
     def population(n, unstable=()):
         kp = rng.uniform(1, 150000, (n, 4))
