@@ -17,11 +17,13 @@ response is free (no input columns). The result is the same recurrence, evaluate
 different order. ``simulate_peaks`` forms an output that is another one plus a road
 displacement (the tyre deflection beside the wheel displacement) by an addition (see
 ``road_terms``). Large full-car populations are shared between two worker processes (the
-machines have two cores; see ``_pool``), which get their arrays through a shared RAM file.
+machines have two cores; see ``_pool``), which get their arrays through a shared RAM file and
+write all signals straight into another (see ``_OutputFile``).
 
 Unstable designs (an eigenvalue of the closed loop with real part >= 0) are detected before
-simulating; their signals are not computed (left at zero) and ``SimulationResult.stable`` is
-False for them, so no overflow or NaN ever appears.
+simulating (a norm bound on powers of Ad proves most designs stable, the eigenvalues decide
+the rest; see ``certified_stable``); their signals are not computed (left at zero) and
+``SimulationResult.stable`` is False for them, so no overflow or NaN ever appears.
 """
 from __future__ import annotations
 
