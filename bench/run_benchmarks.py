@@ -18,9 +18,9 @@ baseline runs in one process; ``simulate`` and ``simulate_peaks`` share a full-c
 between two worker processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set
 it to 1 to measure one process). ``simulate`` is timed three ways: right after the baseline
 ("first call"), repeated ("back to back"; each result dropped, as a loop that keeps only what it
-computes from the signals, so a large population's shared output file is reused), and with
-every earlier result kept alive ("new file": its signals go to a new shared file, whose page
-faults cost about 0.35 ms a MB here).
+computes from the signals, so a large population's shared output file is reused), and, for the
+full car, with every earlier result kept alive ("new file": its signals go to a new shared
+file, whose page faults cost about 0.35 ms a MB here).
 
 This process runs with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1`` unless set otherwise):
 measured on the project's 2-core machine, ``lsim`` is faster so (full car: 11.9 against 18.7 ms
@@ -121,8 +121,9 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
         for name, call in calls.items():
             ours[name][0].append(median_time(call, 1))     # first call after the baseline
             ours[name][1].append(median_time(call, 3))     # back to back, as in a GA
-        drop_free_output_files()                            # as if every result were kept
-        new_file.append(median_time(calls["simulate"], 1))
+        if model == "full":                                 # (the quarter car: one process,
+            drop_free_output_files()                        # no output file)
+            new_file.append(median_time(calls["simulate"], 1))   # as if every result were kept
     result = sh.simulate(system, road, outputs=outputs)
     err = max(np.max(np.abs(result.signals[i] - ref)) for i, ref in reference.items())
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
@@ -140,11 +141,12 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
               f"{first[0]:5.1f} x ({first[1]:.0f}-{first[2]:.0f}), back to back "
               f"{statistics.median(ours[name][1]):.4f} s -> {repeated[0]:5.1f} x "
               f"({repeated[1]:.0f}-{repeated[2]:.0f}) faster")
-    fresh = paired(new_file, baseline)
-    ratios["simulate"] += (fresh[0],)
-    print(f"  simulate, every earlier result kept alive (a large population's signals then go to "
-          f"a new output file): {statistics.median(new_file):.4f} s -> {fresh[0]:5.1f} x "
-          f"({fresh[1]:.0f}-{fresh[2]:.0f}) faster")
+    if new_file:
+        fresh = paired(new_file, baseline)
+        ratios["simulate"] += (fresh[0],)
+        print(f"  simulate, every earlier result kept alive (its signals then go to a new shared "
+              f"output file): {statistics.median(new_file):.4f} s -> {fresh[0]:5.1f} x "
+              f"({fresh[1]:.0f}-{fresh[2]:.0f}) faster")
     print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
     return ratios
 

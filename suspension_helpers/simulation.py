@@ -168,11 +168,16 @@ def certified_stable(Ad: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
     M = Ad[:, idx[:, None], idx[None, :]]
     live = np.arange(N)
     for j in range(CERTIFY_SQUARINGS + 1):
-        if j >= 10 or j == CERTIFY_SQUARINGS:               # from Ad^1024 (2 s) on: a power
-            # that passes earlier passes then too (norms are submultiplicative)
+        # checked every 4th power (a norm below 1e8 then stays below 1e128 four squarings
+        # on: no overflow) and from Ad^1024 (2 s) on every power; a power that passes earlier
+        # passes then too (norms are submultiplicative)
+        if j % 4 == 0 or j >= 10 or j == CERTIFY_SQUARINGS:
             norm = np.abs(M).sum(axis=2).max(axis=1)
-            proved[live[norm < 0.5]] = True
-            keep = (norm >= 0.5) & (norm < 1e8)             # 1e8: growing, leave it to eig
+            if j >= 10 or j == CERTIFY_SQUARINGS:
+                proved[live[norm < 0.5]] = True
+                keep = (norm >= 0.5) & (norm < 1e8)         # 1e8: growing, leave it to eig
+            else:
+                keep = norm < 1e8                           # (NaN: not kept either)
             live, M = live[keep], M[keep]
             if live.size == 0:
                 break
@@ -636,14 +641,22 @@ _MAPPED_OUTPUTS = {}    # in a worker: path -> its mapping of an output file, ke
 def _mapped_output(path, shape):
     """In a worker: the output file ``path`` as an array of ``shape``. The mapping is kept,
     because a new one would fault in every page again (about 1.4 us a 4 kB page here, 25 ms
-    for a full-car population); mappings of files that were removed are dropped."""
+    for a full-car population); mappings of files that were removed (or replaced: the inode
+    is checked) are dropped at the next call. In the process that made the file (a part run
+    here because a worker died) its own mapping is used."""
+    for f in _OUTPUT_FILES:
+        if f.path == path:
+            return f.array(shape)
+    stat = os.stat(path)
+    key = (stat.st_ino, stat.st_size)
     for old in [q for q in _MAPPED_OUTPUTS if q != path and not os.path.exists(q)]:
         del _MAPPED_OUTPUTS[old]
-    size = os.path.getsize(path)
-    if path not in _MAPPED_OUTPUTS or _MAPPED_OUTPUTS[path].size != size:
-        _MAPPED_OUTPUTS[path] = np.memmap(path, dtype=np.uint8, mode="r+", shape=(size,))
+    if path not in _MAPPED_OUTPUTS or _MAPPED_OUTPUTS[path][0] != key:
+        _MAPPED_OUTPUTS[path] = (key, np.memmap(path, dtype=np.uint8, mode="r+",
+                                                shape=(stat.st_size,)))
     count = int(np.prod(shape))
-    return _MAPPED_OUTPUTS[path][:count * 8].view(np.ndarray).view(np.float64).reshape(shape)
+    mapped = _MAPPED_OUTPUTS[path][1]
+    return mapped[:count * 8].view(np.ndarray).view(np.float64).reshape(shape)
 
 
 SHARED_DIR = "/dev/shm"      # a RAM file system: worker processes write signals straight into it
@@ -694,6 +707,9 @@ class _OutputFile:
         try:
             os.ftruncate(fd, nbytes)
             self.mapping = mmap.mmap(fd, nbytes)
+        except BaseException:
+            os.unlink(self.path)
+            raise
         finally:
             os.close(fd)
         self.nbytes = nbytes
@@ -708,16 +724,27 @@ class _OutputFile:
 
         holder = (ctypes.c_char * (int(np.prod(shape)) * 8)).from_buffer(self.mapping)
         self.user = weakref.ref(holder)
+        weakref.finalize(holder, _trim_free_outputs)        # when the result is gone
         return np.frombuffer(holder, dtype=np.float64).reshape(shape)
 
+    def array(self, shape) -> np.ndarray:
+        """The file's start as an array of ``shape``, for writing into it here (a worker's
+        part run in this process when a worker has died), not marked in use."""
+        return np.frombuffer(self.mapping, dtype=np.float64,
+                             count=int(np.prod(shape))).reshape(shape)
+
     def remove(self):
-        """Unmap (only when not in use) and remove the file."""
+        """Remove the file, and unmap it unless an array still views it (then the mapping goes
+        with the last such array; also while its finalizer runs, before its view is released)."""
         try:
             os.unlink(self.path)
         except OSError:
             pass
         if not self.in_use():
-            self.mapping.close()
+            try:
+                self.mapping.close()
+            except BufferError:
+                pass
 
 
 _OUTPUT_FILES: list = []
@@ -735,10 +762,25 @@ def _output_file(nbytes: int) -> _OutputFile:
     if not fitting:
         _OUTPUT_FILES.append(chosen)
     spare = [f for f in free if f is not chosen]
-    for f in spare[:max(0, len(spare) - (KEEP_FREE_OUTPUTS - 1))]:
+    _remove_free(spare, KEEP_FREE_OUTPUTS - 1)
+    return chosen
+
+
+def _remove_free(free, keep):
+    for f in free[:max(0, len(free) - keep)]:
         f.remove()
         _OUTPUT_FILES.remove(f)
-    return chosen
+
+
+def _trim_free_outputs():
+    """Called when a result's array is gone: remove free output files beyond
+    KEEP_FREE_OUTPUTS at once (not only at the next call). Skipped if the list is being
+    changed right now (this may run inside that change, from the garbage collector)."""
+    if _OUTPUTS_LOCK.acquire(blocking=False):
+        try:
+            _remove_free([f for f in _OUTPUT_FILES if not f.in_use()], KEEP_FREE_OUTPUTS)
+        finally:
+            _OUTPUTS_LOCK.release()
 
 
 def _remove_output_files():
@@ -750,7 +792,21 @@ def _remove_output_files():
     _OUTPUT_FILES.clear()
 
 
+def _forget_shared_files_after_fork():
+    """In a forked child: the shared files, and the worker pool, are the parent's. Forget
+    them, so that the child neither writes into files the parent's results use nor removes
+    them at its exit; the child makes its own when it needs them."""
+    global _POOL
+    _OUTPUT_FILES.clear()
+    _INPUTS.update(path=None, buffer=None)
+    _MAPPED.clear()
+    _MAPPED_OUTPUTS.clear()
+    _POOL = None
+
+
 atexit.register(_remove_output_files)
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_shared_files_after_fork)
 
 
 @dataclass
@@ -947,11 +1003,14 @@ def _call_with_arrays(function, part):
 
 def _discretise_stable(A, B, dt, mechanical):
     """Per design: stable (see ``certified_stable``, the eigenvalues for the rest), and
-    (Ad, Bd) of the stable ones."""
-    Ad, Bd = discretise(A, B, dt)
-    stable = np.zeros(A.shape[0], dtype=bool)
-    if not np.any(A[:, ~mechanical, :]):                    # road rows zero: Ad block-triangular
-        stable = certified_stable(Ad, mechanical)
+    (Ad, Bd) of the stable ones. A strongly unstable design's Ad may overflow: it is never
+    proved stable (an infinite or NaN norm fails the test) and is dropped, so that is not
+    warned about."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        Ad, Bd = discretise(A, B, dt)
+        stable = np.zeros(A.shape[0], dtype=bool)
+        if not np.any(A[:, ~mechanical, :]):                # road rows zero: block-triangular
+            stable = certified_stable(Ad, mechanical)
     if not stable.all():                                    # the rest by their eigenvalues
         stable[~stable] = is_stable(A[~stable], mechanical)
     if not stable.all():

@@ -605,12 +605,10 @@ def test_stability_proved_by_norms_agrees_with_the_eigenvalues():
     ki0 = full_car(kp=[[1e4] * 4], ki=[[0.0, 10.0, 10.0, 10.0]], kd=100.0)
     for system, fraction in ((qc, 0.9), (fc, 0.9), (ki0, 0.0)):
         want = system.stable()
-        m = system.B.shape[2]
         stable, Ad, _ = _discretise_stable(system.A, system.B, 0.002, system.mechanical)
         np.testing.assert_array_equal(stable, want)
         assert Ad.shape[0] == want.sum()
-        proved = certified_stable(discretise(system.A, system.B[:, :, :m], 0.002)[0],
-                                  system.mechanical)
+        proved = certified_stable(discretise(system.A, system.B, 0.002)[0], system.mechanical)
         assert not np.any(proved & ~want)
         assert proved[want].mean() >= fraction              # eigenvalues rarely needed
     assert (~qc.stable()).sum() >= 10 and (~fc.stable()).sum() >= 10
@@ -620,6 +618,21 @@ def test_stability_proved_by_norms_agrees_with_the_eigenvalues():
                           [[1.0 - 1e-12, 0.0], [0.0, 0.5]]])     # decays over 1e12 samples
     np.testing.assert_array_equal(certified_stable(synthetic, everything), [True, False])
     assert not certified_stable(np.array([[[1.001, 0.0], [0.0, 0.5]]]), everything[:1])[0]
+
+
+def test_strongly_unstable_designs_give_no_overflow():
+    """A closed loop growing by e^(400 t) or faster (its Ad overflows when squared) is reported
+    unstable, with no warning and no floating-point error even when they are made errors."""
+    system = quarter_car(ks=[30000.0] * 4)
+    system.A[0, 1, 1], system.A[1, 1, 1], system.A[2, 1, 1] = 400.0, 4000.0, 1e5
+    road = quarter_car_road(horizon=2.0)
+    with np.errstate(all="raise"):
+        res = simulate(system, road, outputs=["zs_acc", "travel_qc"])
+        summary = simulate_peaks(system, road, ["zs_acc", "travel_qc"])
+    np.testing.assert_array_equal(res.stable, [False, False, False, True])
+    np.testing.assert_array_equal(summary.stable, res.stable)
+    assert np.all(np.isfinite(res.signals)) and not np.any(res.signals[:3])
+    assert np.all(np.isinf(summary.peak[:3])) and np.all(np.isfinite(summary.peak[3]))
 
 
 def test_integrator_without_feedback_does_not_count_as_unstable():
@@ -838,8 +851,9 @@ def test_a_killed_worker_process_does_not_break_later_calls(monkeypatch):
 def test_signals_from_the_workers_are_never_overwritten_while_in_use(monkeypatch):
     """All signals of a population computed by the two workers into a shared output file equal
     those computed here; a result (or any view of it) still alive keeps its file, so later
-    calls write elsewhere; once it is gone, its file is reused; unstable designs' rows are zero
-    in a reused file too."""
+    calls write elsewhere; once it is gone, its file is reused; unstable designs' rows, and the
+    samples before a later road's first bump, are zero in a reused file too; free files
+    beyond two are removed as soon as their results are gone."""
     import gc
 
     from suspension_helpers import simulation
@@ -857,6 +871,9 @@ def test_signals_from_the_workers_are_never_overwritten_while_in_use(monkeypatch
             ksr[i], kp[i, 2:], ki[i, 2:], kd[i, 2:] = 15000.0, 1.0, 150000.0, 1.0   # corner
         return full_car(ksr=ksr, csr=np.full(n, 400.0), kp=kp, ki=ki, kd=kd)
 
+    def close(got, want):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
     monkeypatch.setattr(simulation, "MIN_WORK", 0)
     monkeypatch.setattr(simulation, "MIN_DESIGNS_PER_WORKER", 2)
     monkeypatch.setattr(simulation, "_OUTPUT_FILES", [])
@@ -865,35 +882,40 @@ def test_signals_from_the_workers_are_never_overwritten_while_in_use(monkeypatch
     want_first = simulate(first_system, road, outputs=names).signals
     want_second = simulate(second_system, road, outputs=names)
     monkeypatch.setattr(simulation, "WORKERS", 2)
-    first = simulate(first_system, road, outputs=names)
-    np.testing.assert_allclose(first.signals, want_first, rtol=0, atol=1e-12 * np.abs(
-        want_first).max())
-    second = simulate(second_system, road, outputs=names)   # first alive: a second file
-    assert len(simulation._OUTPUT_FILES) == 2
-    np.testing.assert_array_equal(first.signals, np.asarray(first.signals).copy())
-    np.testing.assert_allclose(first.signals, want_first, rtol=0, atol=1e-12 * np.abs(
-        want_first).max())
-    assert not second.stable[1] and not second.stable[4] and second.stable.sum() == 4
-    np.testing.assert_array_equal(second.stable, second_system.stable())
-    keep = first.signals[3]                                 # a view keeps the file in use
-    del first
-    gc.collect()
-    third = simulate(second_system, road, outputs=names)
-    assert len(simulation._OUTPUT_FILES) == 3
-    np.testing.assert_allclose(keep, want_first[3], rtol=0, atol=1e-12 * np.abs(want_first).max())
-    del keep
-    gc.collect()
-    fourth = simulate(second_system, road, outputs=names)   # the first file, reused
-    assert len(simulation._OUTPUT_FILES) == 3
-    for result in (second, third, fourth):
-        np.testing.assert_allclose(result.signals, want_second.signals, rtol=0,
-                                   atol=1e-12 * np.abs(want_second.signals).max())
-        assert not np.any(result.signals[[1, 4]])           # unstable: zero, also when reused
-    del second, third, fourth
-    gc.collect()
-    simulate(second_system, road, outputs=names)            # at most two free files are kept
-    assert len(simulation._OUTPUT_FILES) <= 3
-    simulation._remove_output_files()
+    try:
+        first = simulate(first_system, road, outputs=names)
+        close(first.signals, want_first)
+        second = simulate(second_system, road, outputs=names)   # first alive: a second file
+        assert len(simulation._OUTPUT_FILES) == 2
+        close(first.signals, want_first)
+        assert not second.stable[1] and not second.stable[4] and second.stable.sum() == 4
+        np.testing.assert_array_equal(second.stable, second_system.stable())
+        keep = first.signals[3]                                 # a view keeps the file in use
+        del first
+        gc.collect()
+        third = simulate(second_system, road, outputs=names)
+        assert len(simulation._OUTPUT_FILES) == 3
+        close(keep, want_first[3])
+        del keep
+        gc.collect()
+        fourth = simulate(second_system, road, outputs=names)   # the first file, reused
+        assert len(simulation._OUTPUT_FILES) == 3
+        for result in (second, third, fourth):
+            close(result.signals, want_second.signals)
+            assert not np.any(result.signals[[1, 4]])           # unstable: zero when reused
+        del second, third, fourth, result
+        gc.collect()
+        assert len(simulation._OUTPUT_FILES) == 2               # two free files are kept
+        late = full_car_road(horizon=3.0, start=2.5)            # first bump at 1 s, not 0.5 s
+        reused = simulate(first_system, late, outputs=names)
+        assert len(simulation._OUTPUT_FILES) == 2
+        before = late.t < 2.5 / late.settings.speed
+        stale = np.abs(want_first[:, :, before]).max()       # what the file held there
+        assert stale > 1e-3 and np.abs(reused.signals[:, :, before]).max() < 1e-12 * stale
+        monkeypatch.setattr(simulation, "WORKERS", 1)
+        close(reused.signals, simulate(first_system, late, outputs=names).signals)
+    finally:
+        simulation._remove_output_files()
 
 
 def test_road_terms_are_the_tyre_deflections_beside_the_wheel_displacements():
