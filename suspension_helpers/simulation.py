@@ -484,15 +484,16 @@ def _reduce_into(peak: np.ndarray, sumsq: np.ndarray, rms_rows, computed, road_t
     rms_computed = [(j, position[row]) for j, row in enumerate(rms_rows) if row in position]
     rms_formed = [(j, list(rows).index(row)) for j, row in enumerate(rms_rows)
                   if row not in position]
-    rms_computed, rms_formed = ([np.array(x, dtype=int).reshape(-1, 2).T for x in
-                                 (rms_computed, rms_formed)])
+    def plan(columns, count):                               # (j, k, k is every row in order)
+        j, k = np.array(columns, dtype=int).reshape(-1, 2).T
+        return j, k, k.size == count and np.array_equal(k, np.arange(count))
+
+    rms_computed, rms_formed = plan(rms_computed, computed.size), plan(rms_formed, rows.size)
     arranged = {}
 
     def add_squares(here, y, columns):                      # sumsq[here, j] += sum_t y[:, k]^2
-        j, k = columns
-        if k.size == 0:
-            return
-        if k.size == y.shape[1] and np.array_equal(k, np.arange(k.size)):
+        j, k, every_row = columns
+        if every_row:
             sumsq[here, j] += np.vecdot(y, y)               # all rows (vecdot: 2x einsum here)
             return
         for jj, kk in zip(j, k):                            # some rows: no copy
