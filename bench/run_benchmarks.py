@@ -154,9 +154,8 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
 def drop_free_output_files():
     """Remove the output files no result uses, so that the next ``simulate`` of a large
     population takes a new one (and pays its page faults, as when every result is kept)."""
-    for f in [f for f in simulation._OUTPUT_FILES if not f.in_use()]:
-        f.remove()
-        simulation._OUTPUT_FILES.remove(f)
+    with simulation._OUTPUTS_LOCK:
+        simulation._remove_free([f for f in simulation._OUTPUT_FILES if not f.in_use()], 0)
 
 
 def ga_benchmark(model, rng, rounds=5, per_round=5):

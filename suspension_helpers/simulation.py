@@ -171,9 +171,10 @@ def certified_stable(Ad: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
         # checked every 4th power (a norm below 1e8 then stays below 1e128 four squarings
         # on: no overflow) and from Ad^1024 (2 s) on every power; a power that passes earlier
         # passes then too (norms are submultiplicative)
-        if j % 4 == 0 or j >= 10 or j == CERTIFY_SQUARINGS:
+        proving = j >= 10 or j == CERTIFY_SQUARINGS
+        if proving or j % 4 == 0:
             norm = np.abs(M).sum(axis=2).max(axis=1)
-            if j >= 10 or j == CERTIFY_SQUARINGS:
+            if proving:
                 proved[live[norm < 0.5]] = True
                 keep = (norm >= 0.5) & (norm < 1e8)         # 1e8: growing, leave it to eig
             else:
@@ -381,8 +382,7 @@ def propagate(Ad, Bd, C, D, U, x0, consumer=None, block: int | None = None, stri
         factors = input_factors(U_blocks[:, first:stop])
     if first == nb:                                         # at rest, no input: all zero
         if out is not None:
-            for d in range(N):
-                out[rows[d]] = 0.0
+            out[rows] = 0.0
         return
 
     S = np.linalg.matrix_power(Ad, mb) if mb > 1 else Ad   # Ad^mb, block start to block start
@@ -423,13 +423,16 @@ def propagate(Ad, Bd, C, D, U, x0, consumer=None, block: int | None = None, stri
     free_starts = free_response(S, x_stop, free) if free > 0 else None
     block_maps = block_maps.reshape(N, p * mb, -1)
 
+    def forced_operand(d):                                  # [design d's block starts; inputs]
+        operand[:n].reshape(n, -1, stride)[...] = starts[:, d].transpose(1, 2, 0)
+        return operand[:, :forced]
+
     if out is not None:
         for d in range(N):
             signals = out[rows[d]]
             signals[:, :first * mb] = 0.0                   # at rest before the first input
             if forced > 0:
-                operand[:n].reshape(n, -1, stride)[...] = starts[:, d].transpose(1, 2, 0)
-                _write_blocks(signals, block_maps[d], operand[:, :forced], first, mb)
+                _write_blocks(signals, block_maps[d], forced_operand(d), first, mb)
             if free > 0:
                 _write_blocks(signals, block_maps[d, :, :n], free_starts[d], stop, mb)
         return
@@ -439,8 +442,7 @@ def propagate(Ad, Bd, C, D, U, x0, consumer=None, block: int | None = None, stri
         Y = np.empty((len(designs), p * mb, nb - first))     # blocks first .. nb-1
         for j, d in enumerate(designs):
             if forced > 0:
-                operand[:n].reshape(n, -1, stride)[...] = starts[:, d].transpose(1, 2, 0)
-                np.matmul(block_maps[d], operand[:, :forced], out=Y[j, :, :forced])
+                np.matmul(block_maps[d], forced_operand(d), out=Y[j, :, :forced])
             if free > 0:
                 np.matmul(block_maps[d, :, :n], free_starts[d], out=Y[j, :, forced:])
         Y = Y.reshape(len(designs), p, mb, nb - first)

@@ -804,13 +804,24 @@ def test_two_worker_processes_give_the_same_peaks_as_one(monkeypatch):
                                rtol=1e-12)
 
 
-def test_worker_processes_do_not_rerun_the_callers_script(tmp_path):
-    """spawn re-imports a __main__ with a file; the pool hides it, so unguarded code runs once."""
+def run_script(tmp_path, name, source):
+    """Run ``source`` as the script ``tmp_path / name`` in a fresh Python; its stdout (it must
+    exit cleanly)."""
     import subprocess
     import sys
 
-    script = tmp_path / "unguarded.py"
-    script.write_text(
+    script = tmp_path / name
+    script.write_text(source)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=120, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_worker_processes_do_not_rerun_the_callers_script(tmp_path):
+    """spawn re-imports a __main__ with a file; the pool hides it, so unguarded code runs once."""
+    stdout = run_script(
+        tmp_path, "unguarded.py",
         "import numpy as np\n"
         "from suspension_helpers import full_car, full_car_road, simulate_peaks, simulation\n"
         "simulation.MIN_WORK = 0\n"
@@ -820,11 +831,8 @@ def test_worker_processes_do_not_rerun_the_callers_script(tmp_path):
         "s = full_car(kp=rng.uniform(1, 1e5, (60, 4)), ki=1.0, kd=1.0)\n"
         "r = simulate_peaks(s, full_car_road(horizon=3.0), ['z_acc'])\n"
         "print('peaks', r.peak.shape, flush=True)\n")
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                         timeout=120, cwd=tmp_path)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.count("top level ran") == 1
-    assert "peaks (60, 1)" in out.stdout
+    assert stdout.count("top level ran") == 1
+    assert "peaks (60, 1)" in stdout
 
 
 def test_a_killed_worker_process_does_not_break_later_calls(monkeypatch):
@@ -965,13 +973,11 @@ def test_worker_inputs_through_the_pipe_when_no_shared_directory(monkeypatch, tm
 
 def test_the_shared_files_are_removed_when_the_process_ends(tmp_path):
     import os
-    import subprocess
-    import sys
 
     from suspension_helpers import simulation
 
-    script = tmp_path / "uses_workers.py"
-    script.write_text(
+    stdout = run_script(
+        tmp_path, "uses_workers.py",
         "import os\n"
         "import numpy as np\n"
         "from suspension_helpers import full_car, full_car_road, simulate, simulate_peaks\n"
@@ -983,10 +989,7 @@ def test_the_shared_files_are_removed_when_the_process_ends(tmp_path):
         "kept = simulate(s, full_car_road(horizon=3.0), outputs=['z_acc'])\n"
         "outputs = [f.path for f in simulation._OUTPUT_FILES]\n"
         "print('file', simulation._INPUTS['path'], os.getpid(), *outputs, flush=True)\n")
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                         timeout=120, cwd=tmp_path)
-    assert out.returncode == 0, out.stderr
-    _, path, pid, *outputs = out.stdout.split()
+    _, path, pid, *outputs = stdout.split()
     if path != "None":                                      # the machine has a SHARED_DIR
         assert len(outputs) == 1                            # the signals went through a file
         for made in [path] + outputs:
