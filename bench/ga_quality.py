@@ -24,8 +24,8 @@ def problems(wheel):
     qc = objectives.QuarterCarCB(wheel_constraint=wheel)
     fc = objectives.FullCarCB(wheel_constraint=wheel)
     return {
-        "quarter car": (qc, objectives.design_vector(qc, pub["quarter_car"]["ga_cb"])),
-        "full car": (fc, objectives.design_vector(fc, pub["full_car"]["ga_cb"])),
+        "quarter car": (qc, qc.design_vector(pub["quarter_car"]["ga_cb"])),
+        "full car": (fc, fc.design_vector(pub["full_car"]["ga_cb"])),
     }
 
 

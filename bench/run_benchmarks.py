@@ -13,20 +13,13 @@
 
 Timings are taken in rounds, each round timing the baseline and then ours; a ratio is taken per
 round (both within a second or two, so that drifts of the machine's speed cancel), and the
-median over the rounds is printed with its range. Nothing here asserts a wall-clock time. The
-baseline runs in one process; ``simulate`` and ``simulate_peaks`` share a full-car population
-between two worker processes (``SUSPENSION_WORKERS``, default: up to 2, the machine's cores; set
-it to 1 to measure one process). ``simulate`` is timed three ways: right after the baseline
-("first call"), repeated ("back to back"; each result dropped, as a loop that keeps only what it
-computes from the signals, so a large population's shared output file is reused), and, for the
-full car, with every earlier result kept alive ("new file": its signals go to a new shared
-file, whose page faults cost about 0.35 ms a MB here).
+median over the rounds is printed with its range. Nothing here asserts a wall-clock time.
+Everything runs in this one process.
 
 This process runs with single-threaded BLAS (``OPENBLAS_NUM_THREADS=1`` unless set otherwise):
-measured on the project's 2-core machine, ``lsim`` is faster so (full car: 11.9 against 18.7 ms
-a design with OpenBLAS's default two threads, whose start-up and spinning cost more than they
-give on matrices this small), so the baseline is the faster of the two. It also keeps idle
-OpenBLAS threads of this process from spinning on the cores the worker processes need.
+``lsim`` is faster so on the project's 2-core machine (OpenBLAS's threads cost more than they
+give on matrices this small), so the baseline is the faster of the two; the simulation limits
+BLAS to one thread within each call anyway.
 """
 from __future__ import annotations
 
@@ -42,7 +35,7 @@ import numpy as np  # noqa: E402
 import scipy.signal  # noqa: E402
 
 import suspension_helpers as sh  # noqa: E402
-from suspension_helpers import objectives, simulation  # noqa: E402
+from suspension_helpers import objectives  # noqa: E402
 from suspension_helpers.ga import ga  # noqa: E402
 from suspension_helpers.simulation import road_inputs  # noqa: E402
 
@@ -105,11 +98,10 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
     outputs = cb_outputs(model)
     idx = np.flatnonzero(system.stable())
     shared = lsim_inputs(system, road, outputs)
-    calls = {"simulate": lambda: sh.simulate(system, road, outputs=outputs),
-             "simulate_peaks": lambda: sh.simulate_peaks(system, road, outputs)}
-    calls["simulate_peaks"]()                               # start worker processes
-    ours = {name: ([], []) for name in calls}               # per round: first call, back to back
-    new_file = []                                           # simulate into a new output file
+    calls = {"simulate": lambda: sh.simulate(system, road, outputs=outputs),   # as the GA-CB
+             "simulate_peaks": lambda: sh.simulate_peaks(system, road, outputs,  # objective
+                                                         rms_outputs=outputs[:1])}
+    ours = {name: [] for name in calls}
     baseline, reference = [], {}                            # per round: lsim loop, scaled to 100
     for r in range(rounds):                                 # interleaved, so drifts cancel
         per_design = []
@@ -119,11 +111,7 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
             per_design.append(time.perf_counter() - t0)
         baseline.append(statistics.median(per_design) * 100)
         for name, call in calls.items():
-            ours[name][0].append(median_time(call, 1))     # first call after the baseline
-            ours[name][1].append(median_time(call, 3))     # back to back, as in a GA
-        if model == "full":                                 # (the quarter car: one process,
-            drop_free_output_files()                        # no output file)
-            new_file.append(median_time(calls["simulate"], 1))   # as if every result were kept
+            ours[name].append(median_time(call, 3))
     result = sh.simulate(system, road, outputs=outputs)
     err = max(np.max(np.abs(result.signals[i] - ref)) for i, ref in reference.items())
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
@@ -135,27 +123,12 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
           f"{min(baseline):.3f}-{max(baseline):.3f} s)")
     ratios = {}
     for name, label in (("simulate", "all signals kept"), ("simulate_peaks", "GA path, reduced")):
-        first, repeated = (paired(t, baseline) for t in ours[name])
-        ratios[name] = (first[0], repeated[0])
-        print(f"  {name} ({label}): first call {statistics.median(ours[name][0]):.4f} s -> "
-              f"{first[0]:5.1f} x ({first[1]:.0f}-{first[2]:.0f}), back to back "
-              f"{statistics.median(ours[name][1]):.4f} s -> {repeated[0]:5.1f} x "
-              f"({repeated[1]:.0f}-{repeated[2]:.0f}) faster")
-    if new_file:
-        fresh = paired(new_file, baseline)
-        ratios["simulate"] += (fresh[0],)
-        print(f"  simulate, every earlier result kept alive (its signals then go to a new shared "
-              f"output file): {statistics.median(new_file):.4f} s -> {fresh[0]:5.1f} x "
-              f"({fresh[1]:.0f}-{fresh[2]:.0f}) faster")
+        ratio, low, high = paired(ours[name], baseline)
+        ratios[name] = ratio
+        print(f"  {name} ({label}): {statistics.median(ours[name]):.4f} s -> {ratio:5.1f} x "
+              f"faster ({low:.0f}-{high:.0f} over the rounds)")
     print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
     return ratios
-
-
-def drop_free_output_files():
-    """Remove the output files no result uses, so that the next ``simulate`` of a large
-    population takes a new one (and pays its page faults, as when every result is kept)."""
-    with simulation._OUTPUTS_LOCK:
-        simulation._remove_free([f for f in simulation._OUTPUT_FILES if not f.in_use()], 0)
 
 
 def ga_benchmark(model, rng, rounds=5, per_round=5):
@@ -163,13 +136,13 @@ def ga_benchmark(model, rng, rounds=5, per_round=5):
     lower, upper = objective.bounds()
     outputs = cb_outputs(model)
     runs, seconds, baseline = [], [], []
-    n_w = len(objective.system(lower[None, :])[0].corners)
-    U = road_inputs(objective.system(lower[None, :])[0], objective.road)[:, :n_w]   # shared
+    n_w = len(objective.system(lower[None, :]).corners)
+    U = road_inputs(objective.system(lower[None, :]), objective.road)[:, :n_w]   # shared
     for _ in range(rounds):                                 # interleaved, so drifts cancel
         per_design = []
         for x in lower + rng.uniform(size=(per_round, lower.size)) * (upper - lower):
             t0 = time.perf_counter()
-            system = objective.system(x[None, :])[0]            # the design's own model
+            system = objective.system(x[None, :])                # the design's own model
             C, D = system.output_matrices(outputs)
             lsim_design(system, 0, objective.road, (C, D[:, :, :n_w], U))
             per_design.append(time.perf_counter() - t0)
@@ -189,8 +162,7 @@ def ga_benchmark(model, rng, rounds=5, per_round=5):
 
 def main():
     rng = np.random.default_rng(12345)
-    print(__doc__.split("\n\n")[0])
-    print(f"worker processes for large populations: {simulation.WORKERS}\n")
+    print(__doc__.split("\n\n")[0] + "\n")
     ratios = {}
     for model in ("quarter", "full"):
         ratios[f"simulation {model}"] = simulation_benchmark(model, rng)
@@ -200,9 +172,7 @@ def main():
     print("\nsummary (median over the rounds of the speed-up over the per-design lsim loop):")
     for name, value in ratios.items():
         if isinstance(value, dict):
-            text = ", ".join(f"{k} {v[0]:.1f} x first / {v[1]:.1f} x back to back"
-                             + (f" / {v[2]:.1f} x new file" if len(v) > 2 else "")
-                             for k, v in value.items())
+            text = ", ".join(f"{k} {v:.1f} x" for k, v in value.items())
         else:
             text = f"{value:.1f} x"
         print(f"  {name:20s} {text}")

@@ -29,6 +29,7 @@ match MATLAB in distribution, not number-for-number.
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from dataclasses import dataclass, field
 from typing import Callable
@@ -36,6 +37,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = [
+    "GAOptions",
     "GAResult",
     "ga",
     "offspring_counts",
@@ -198,15 +200,58 @@ def _is_real(v) -> bool:
             and not np.isnan(v))
 
 
-def _validate_options(lower, upper, *, population_size, max_generations,
-                      elite_count, crossover_fraction, mutation_scale,
-                      mutation_shrink, function_tolerance,
-                      max_stall_generations, log_genes, seed, progress,
-                      initial_population):
-    """Check every option (MATLAB ``ga``'s input validation, in spirit).
+@dataclass(frozen=True)
+class GAOptions:
+    """The options of :func:`ga` (MATLAB names in the docstring there), validated on
+    construction: every error names the option, its value and the allowed range.
+    Defaults are the paper's Table 1 (population 100, 50 generations, 5 elite, crossover
+    fraction 0.8) and MATLAB's (Gaussian scale and shrink 1, tolerance 1e-6, stall 50)."""
 
-    Returns ``(lower, upper, log_mask, initial_population)`` as float/bool
-    arrays.  Raises ``ValueError`` naming the parameter and allowed range.
+    population_size: int = 100
+    max_generations: int = 50
+    elite_count: int = 5
+    crossover_fraction: float = 0.8
+    mutation_scale: float = 1.0
+    mutation_shrink: float = 1.0
+    function_tolerance: float = 1e-6
+    max_stall_generations: int = 50
+    seed: int | None = None
+
+    def __post_init__(self):
+        def integer(name, low, high):
+            value = getattr(self, name)
+            if not _is_int(value) or not low <= value <= high:
+                raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+
+        def real(name, low, high):
+            value = getattr(self, name)
+            if not _is_real(value) or not low <= value <= high:
+                raise ValueError(f"{name} must be a number in [{low:g}, {high:g}], "
+                                 f"got {value!r}")
+
+        integer("population_size", 2, MAX_POPULATION)
+        integer("max_generations", 1, MAX_GENERATIONS)
+        integer("elite_count", 0, self.population_size - 1)
+        real("crossover_fraction", 0.0, 1.0)
+        real("mutation_scale", 0.0, 10.0)
+        real("mutation_shrink", 0.0, 1.0)
+        real("function_tolerance", 0.0, 1.0)
+        integer("max_stall_generations", 1, MAX_GENERATIONS)
+        if not (self.seed is None or (_is_int(self.seed) and 0 <= self.seed < 2 ** 32)):
+            raise ValueError(f"seed must be None or an integer in [0, 2**32 - 1], "
+                             f"got {self.seed!r}")
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+MAX_POPULATION = 10000      # beyond these a run would take hours: more likely a typo
+MAX_GENERATIONS = 10000
+
+
+def _validate_bounds(lower, upper, log_genes):
+    """Check the bounds and the log-gene mask; return ``(lower, upper, log_mask)`` as
+    float/bool arrays.  Raises ``ValueError`` naming the parameter and allowed range.
     """
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
@@ -228,43 +273,6 @@ def _validate_options(lower, upper, *, population_size, max_generations,
         raise ValueError(f"lower must be < upper elementwise; at index {i} "
                          f"lower={lower[i]!r}, upper={upper[i]!r}")
 
-    if not _is_int(population_size) or population_size < 2:
-        raise ValueError(f"population_size must be an integer >= 2, "
-                         f"got {population_size!r}")
-    if not _is_int(max_generations) or max_generations < 1:
-        raise ValueError(f"max_generations must be an integer >= 1, "
-                         f"got {max_generations!r}")
-    if (not _is_int(elite_count) or elite_count < 0
-            or elite_count > population_size - 1):
-        raise ValueError(f"elite_count must be an integer in "
-                         f"[0, population_size-1] = [0, {population_size - 1}], "
-                         f"got {elite_count!r}")
-    if not _is_real(crossover_fraction) or not 0.0 <= crossover_fraction <= 1.0:
-        raise ValueError(f"crossover_fraction must be in [0, 1], "
-                         f"got {crossover_fraction!r}")
-    if (not _is_real(mutation_scale) or not np.isfinite(mutation_scale)
-            or mutation_scale < 0):
-        raise ValueError(f"mutation_scale must be a finite number >= 0, "
-                         f"got {mutation_scale!r}")
-    if not _is_real(mutation_shrink) or not 0.0 <= mutation_shrink <= 1.0:
-        raise ValueError(f"mutation_shrink must be in [0, 1], "
-                         f"got {mutation_shrink!r}")
-    if not _is_real(function_tolerance) or function_tolerance < 0:
-        raise ValueError(f"function_tolerance must be a number >= 0, "
-                         f"got {function_tolerance!r}")
-    if not _is_int(max_stall_generations) or max_stall_generations < 1:
-        raise ValueError(f"max_stall_generations must be an integer >= 1, "
-                         f"got {max_stall_generations!r}")
-    if not (seed is None or _is_int(seed)
-            or isinstance(seed, np.random.Generator)):
-        raise ValueError(f"seed must be None, a non-negative integer or a "
-                         f"numpy Generator, got {seed!r}")
-    if _is_int(seed) and seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    if progress is not None and not callable(progress):
-        raise ValueError(f"progress must be None or a callable "
-                         f"(generation, best, mean), got {progress!r}")
-
     nvars = lower.size
     if isinstance(log_genes, (bool, np.bool_)):
         log_mask = np.full(nvars, bool(log_genes))
@@ -281,28 +289,32 @@ def _validate_options(lower, upper, *, population_size, max_generations,
         i = int(bad[0])
         raise ValueError(f"log_genes: variable {i} is logarithmic and needs "
                          f"lower > 0, got lower[{i}]={lower[i]!r}")
+    return lower, upper, log_mask
 
-    if initial_population is not None:
-        init = np.asarray(initial_population, dtype=float)
-        if init.ndim == 1:
-            init = init.reshape(1, -1)
-        if init.ndim != 2 or init.shape[1] != nvars or init.shape[0] < 1:
-            raise ValueError(f"initial_population must have shape (k, {nvars}) "
-                             f"with 1 <= k <= population_size, got "
-                             f"{np.shape(initial_population)}")
-        if init.shape[0] > population_size:
-            raise ValueError(f"initial_population has {init.shape[0]} rows, "
-                             f"more than population_size={population_size}")
-        if not np.all(np.isfinite(init)):
-            raise ValueError("initial_population must be finite")
-        outside = np.argwhere((init < lower) | (init > upper))
-        if outside.size:
-            r, c = (int(v) for v in outside[0])
-            raise ValueError(f"initial_population row {r}, variable {c} = "
-                             f"{init[r, c]!r} is outside [lower, upper] = "
-                             f"[{lower[c]!r}, {upper[c]!r}]")
-        initial_population = init
-    return lower, upper, log_mask, initial_population
+
+def _validate_initial_population(init, lower, upper, population_size):
+    """``init`` as a (k, nvars) array within the bounds, or None; ValueError otherwise."""
+    if init is None:
+        return None
+    nvars = lower.size
+    init = np.asarray(init, dtype=float)
+    if init.ndim == 1:
+        init = init.reshape(1, -1)
+    if init.ndim != 2 or init.shape[1] != nvars or init.shape[0] < 1:
+        raise ValueError(f"initial_population must have shape (k, {nvars}) "
+                         f"with 1 <= k <= population_size, got {init.shape}")
+    if init.shape[0] > population_size:
+        raise ValueError(f"initial_population has {init.shape[0]} rows, "
+                         f"more than population_size={population_size}")
+    if not np.all(np.isfinite(init)):
+        raise ValueError("initial_population must be finite")
+    outside = np.argwhere((init < lower) | (init > upper))
+    if outside.size:
+        r, c = (int(v) for v in outside[0])
+        raise ValueError(f"initial_population row {r}, variable {c} = "
+                         f"{init[r, c]!r} is outside [lower, upper] = "
+                         f"[{lower[c]!r}, {upper[c]!r}]")
+    return init
 
 
 # --------------------------------------------------------------------------
@@ -386,13 +398,18 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
         score was ever obtained, ``fun`` is ``nan`` and ``x`` is the first
         row of the final population.
     """
-    lower, upper, log_mask, init = _validate_options(
-        lower, upper, population_size=population_size,
-        max_generations=max_generations, elite_count=elite_count,
-        crossover_fraction=crossover_fraction, mutation_scale=mutation_scale,
-        mutation_shrink=mutation_shrink, function_tolerance=function_tolerance,
-        max_stall_generations=max_stall_generations, log_genes=log_genes,
-        seed=seed, progress=progress, initial_population=initial_population)
+    GAOptions(                        # validates every option, naming it and its range
+        population_size=population_size, max_generations=max_generations,
+        elite_count=elite_count, crossover_fraction=crossover_fraction,
+        mutation_scale=mutation_scale, mutation_shrink=mutation_shrink,
+        function_tolerance=function_tolerance,
+        max_stall_generations=max_stall_generations,
+        seed=None if isinstance(seed, np.random.Generator) else seed)
+    lower, upper, log_mask = _validate_bounds(lower, upper, log_genes)
+    init = _validate_initial_population(initial_population, lower, upper, population_size)
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be None or a callable "
+                         f"(generation, best, mean), got {progress!r}")
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     nvars = lower.size

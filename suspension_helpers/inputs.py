@@ -1,126 +1,92 @@
-"""Checking a notebook's papermill parameters early, with messages that name the parameter.
+"""A notebook's papermill parameters, checked before any work by the objects they build.
 
 Each notebook's ``parameters`` cell holds literals only; the next cell calls
-:func:`check_parameters` on them, which raises ``ValueError("parameter 'road_speed' must be ...")``
-before any work is done, and builds the objects the notebook needs (vehicle parameters, road).
+:func:`check_parameters` on them. It checks nothing itself: it builds the objects the
+notebook needs and lets each validate its own values (vehicle parameters, road settings, GA
+options, the objectives' alpha and wheel constraint), translating a message's name to the
+notebook's parameter name (``'speed'`` -> ``'road_speed'``). So ``-p road_speed 1e6`` fails
+in that cell with ``parameter 'road_speed' must be a number in [0.1, 70] m/s; got 1000000.0``.
 """
 from __future__ import annotations
 
-import math
-import numbers
+import re
+from dataclasses import dataclass, field
 
-from .objectives import WHEEL_CONSTRAINTS
-from .parameters import REAR_SPRING_CHOICES, FullCarParameters, QuarterCarParameters
-from .roads import RoadSettings, full_car_road, quarter_car_road
+from .ga import GAOptions
+from .objectives import check_alpha, check_wheel_constraint
+from .parameters import FullCarParameters, QuarterCarParameters, rear_spring_choice
+from .roads import RoadInput, RoadSettings, full_car_road, quarter_car_road
 
+# notebook parameter -> the name its object uses
 ROAD_PARAMETERS = {"road_height": "height", "road_length": "length", "road_speed": "speed",
                    "road_spacing": "spacing", "road_start": "start",
                    "left_right_delay": "left_right_delay", "horizon": "horizon", "dt": "dt",
                    "road_shape": "shape"}
+GA_PARAMETERS = {"seed": "seed", "population_size": "population_size",
+                 "generations": "max_generations", "elite_count": "elite_count",
+                 "crossover_fraction": "crossover_fraction"}
 
 
-def _integer(name, value, low, high):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"parameter '{name}' must be an integer in [{low}, {high}]; "
-                         f"got {value!r}")
-    if not low <= value <= high:
-        raise ValueError(f"parameter '{name}' must be an integer in [{low}, {high}]; "
-                         f"got {value!r}")
-    return int(value)
+@dataclass
+class NotebookInputs:
+    """What a notebook's parameters build: vehicle, road, GA options (None if the notebook
+    runs no GA), and the parameter values themselves (``values``, for results.json)."""
+
+    params: QuarterCarParameters | FullCarParameters
+    road: RoadInput
+    ga: GAOptions | None
+    log_genes: bool = False
+    values: dict = field(default_factory=dict)
 
 
-def _number(name, value, low, high, low_open=False):
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    if ok:
-        value = float(value)
-        ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        left = "(" if low_open else "["
-        raise ValueError(f"parameter '{name}' must be a number in {left}{low}, {high}]; "
-                         f"got {value!r}")
-    return value
+def _renamed(err: ValueError, names: dict) -> ValueError:
+    """The same error with each object's parameter name replaced by the notebook's."""
+    text = str(err).replace("road parameter", "parameter")
+    for notebook_name, name in names.items():
+        text = text.replace(f"'{name}'", f"'{notebook_name}'")
+        text = re.sub(rf"^{name} must", f"parameter '{notebook_name}' must", text)
+    return ValueError(text)
 
 
-def check_parameters(values: dict, model: str) -> dict:
-    """Validate a notebook's parameters; return them with built objects added.
-
-    Adds ``params`` (vehicle parameters with the ``vehicle`` overrides), ``road_settings``
-    and ``road`` (the sampled road for the model). Unknown keys are passed through.
-    """
+def check_parameters(values: dict, model: str) -> NotebookInputs:
+    """Build (and so validate) what a notebook's parameters describe, before any work."""
     if model not in ("quarter", "full"):
         raise ValueError(f"model must be 'quarter' or 'full'; got {model!r}")
-    out = dict(values)
-    if "seed" in values:
-        out["seed"] = _integer("seed", values["seed"], 0, 2 ** 32 - 1)
-    if "population_size" in values:
-        out["population_size"] = _integer("population_size", values["population_size"], 2, 10000)
-    if "generations" in values:
-        out["generations"] = _integer("generations", values["generations"], 1, 10000)
-    if "elite_count" in values:
-        top = out.get("population_size", 10000) - 1
-        out["elite_count"] = _integer("elite_count", values["elite_count"], 0, top)
-    if "crossover_fraction" in values:
-        out["crossover_fraction"] = _number("crossover_fraction", values["crossover_fraction"],
-                                            0, 1)
-    if "alpha" in values:
-        out["alpha"] = _number("alpha", values["alpha"], 0, 1e12)
-    if "log_genes" in values and not isinstance(values["log_genes"], bool):
-        raise ValueError(f"parameter 'log_genes' must be True or False; "
-                         f"got {values['log_genes']!r}")
-    if "wheel_constraint" in values and values["wheel_constraint"] not in WHEEL_CONSTRAINTS:
-        raise ValueError(f"parameter 'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
-                         f"got {values['wheel_constraint']!r}")
-    for name in ("lower_bounds", "upper_bounds"):
-        if name in values:
-            bounds = values[name]
-            if not isinstance(bounds, (list, tuple)) or not all(
-                    isinstance(b, numbers.Real) and math.isfinite(b) and b > 0 for b in bounds):
-                raise ValueError(f"parameter '{name}' must be a list of finite numbers > 0; "
-                                 f"got {bounds!r}")
-    if "lower_bounds" in values and "upper_bounds" in values:
-        lo, hi = values["lower_bounds"], values["upper_bounds"]
-        if len(lo) != len(hi):
-            raise ValueError(f"parameters 'lower_bounds' and 'upper_bounds' must have the same "
-                             f"length; got {len(lo)} and {len(hi)}")
-        for i, (a, b) in enumerate(zip(lo, hi)):
-            if not a < b:
-                raise ValueError(f"parameter 'lower_bounds'[{i}] = {a} must be below "
-                                 f"'upper_bounds'[{i}] = {b}")
-    if "lqr_weights" in values:
-        weights = values["lqr_weights"]
-        if not isinstance(weights, dict):
-            raise ValueError(f"parameter 'lqr_weights' must be a dict of output name -> weight "
-                             f">= 0; got {weights!r}")
-        for key, q in weights.items():
-            _number(f"lqr_weights[{key!r}]", q, 0, 1e12)
-    if "output_dir" in values and not isinstance(values["output_dir"], str):
+    if not isinstance(values.get("output_dir", ""), str):
         raise ValueError(f"parameter 'output_dir' must be a string; got {values['output_dir']!r}")
-
-    vehicle = values.get("vehicle", {}) or {}
+    vehicle = values.get("vehicle", {})
     if not isinstance(vehicle, dict):
-        raise ValueError(f"parameter 'vehicle' must be a dict of Table 2 overrides; got {vehicle!r}")
+        raise ValueError(f"parameter 'vehicle' must be a dict of Table 2 overrides; "
+                         f"got {vehicle!r}")
     if model == "quarter":
         params = QuarterCarParameters.from_table(**vehicle)
     else:
-        rear = values.get("rear_spring", "3800")
-        rear = str(int(rear)) if isinstance(rear, numbers.Real) and not isinstance(rear, bool) else rear
-        if rear not in REAR_SPRING_CHOICES:
-            raise ValueError(f"parameter 'rear_spring' must be one of {sorted(REAR_SPRING_CHOICES)}"
-                             f"; got {values.get('rear_spring')!r}")
-        params = FullCarParameters.from_table(rear_spring=rear, **vehicle)
-    road_kw = {}
-    for name, field in ROAD_PARAMETERS.items():
-        if name in values:
-            road_kw[field] = values[name]
+        params = FullCarParameters.from_table(
+            rear_spring=rear_spring_choice(values.get("rear_spring", "3800")), **vehicle)
+
+    road_kw = {ROAD_PARAMETERS[k]: v for k, v in values.items() if k in ROAD_PARAMETERS}
     try:
         settings = RoadSettings(**road_kw)
+        road = (quarter_car_road(settings) if model == "quarter"
+                else full_car_road(settings, wheelbase=params.wheelbase))
     except ValueError as err:
-        text = str(err)
-        for name, field in ROAD_PARAMETERS.items():
-            text = text.replace(f"road parameter '{field}'", f"parameter '{name}'")
-        raise ValueError(text) from None
-    out["params"] = params
-    out["road_settings"] = settings
-    out["road"] = (quarter_car_road(settings) if model == "quarter"
-                   else full_car_road(settings, wheelbase=params.wheelbase))
-    return out
+        raise _renamed(err, ROAD_PARAMETERS) from None
+
+    options = None
+    if any(k in values for k in GA_PARAMETERS):
+        try:
+            options = GAOptions(**{GA_PARAMETERS[k]: v for k, v in values.items()
+                                   if k in GA_PARAMETERS})
+        except ValueError as err:
+            raise _renamed(err, GA_PARAMETERS) from None
+    log_genes = values.get("log_genes", False)
+    if not isinstance(log_genes, bool):
+        raise ValueError(f"parameter 'log_genes' must be True or False; got {log_genes!r}")
+    if "alpha" in values:
+        check_alpha(values["alpha"])
+    if "wheel_constraint" in values:
+        check_wheel_constraint(values["wheel_constraint"])
+    if "rear_spring" in values:
+        values = {**values, "rear_spring": rear_spring_choice(values["rear_spring"])}
+    return NotebookInputs(params, road, options, log_genes,
+                          {k: v for k, v in values.items() if k != "output_dir"})

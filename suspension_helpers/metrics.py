@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .parameters import FullCarParameters, QuarterCarParameters
+from .simulation import simulate
 
 SETTLING_BAND = 0.02
 
@@ -174,3 +175,16 @@ def response_metrics(result) -> "pandas.DataFrame":
     frame = pd.DataFrame(cols)
     frame.insert(0, "stable", result.stable)
     return frame
+
+
+def compare_designs(objective, designs: dict) -> "pandas.DataFrame":
+    """:func:`response_metrics` of named designs on the objective's road, one row each.
+
+    ``designs`` maps a label to a design as a dict of the objective's variables; variables a
+    design does not name take the vehicle's value (springs, dampers) or 0 (gains), so ``{}``
+    is the passive car of Table 2.
+    """
+    X = np.array([objective.design_vector(d) for d in designs.values()])
+    table = response_metrics(simulate(objective.system(X), objective.road))
+    table.index = list(designs)
+    return table

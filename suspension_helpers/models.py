@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .parameters import FullCarParameters, QuarterCarParameters
+from .parameters import FullCarParameters, QuarterCarParameters, check_values
 
 QUARTER_CAR_CORNERS = ("qc",)
 FULL_CAR_CORNERS = ("fl", "fr", "rl", "rr")
@@ -67,7 +67,7 @@ class LinearSystem:
         return stability_eigenvalues(self.A, self.mechanical)
 
     def stable(self) -> np.ndarray:
-        """True where every eigenvalue of the closed loop has a negative real part."""
+        """Per design: the stability rule of the package (:func:`is_stable`)."""
         return is_stable(self.A, self.mechanical)
 
     def output_matrices(self, names) -> tuple[np.ndarray, np.ndarray]:
@@ -126,14 +126,27 @@ def stability_eigenvalues(A: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
     return np.linalg.eigvals(A)
 
 
+MIN_DECAY_RATE = 1e-6    # 1/s: slowest decay that counts as stable (time constant 11.6 days)
+
+
 def is_stable(A: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
-    """True per design where every eigenvalue that decides stability has real part < 0."""
+    """The one stability rule, used by the models, the objectives, the simulation and the
+    notebooks: every eigenvalue that decides stability (:func:`stability_eigenvalues`) has
+    real part below ``-MIN_DECAY_RATE``.
+
+    The floor separates a slow but real decay from one that is zero within rounding: the
+    slowest mode inside Table 1's bounds, an integral gain of 1 against 230,000 N/m of
+    stiffness, decays at about 4e-6 /s, while the eigenvalues' rounding error is below 1e-10 /s
+    for every design within the parameter ranges (``parameters.RANGES``).
+    """
     eig = stability_eigenvalues(A, mechanical)
-    return np.all(np.isfinite(eig), axis=1) & (eig.real.max(axis=1) < 0)
+    return np.all(np.isfinite(eig), axis=1) & (eig.real.max(axis=1) < -MIN_DECAY_RATE)
 
 
-def _as_design_array(name: str, value, n: int | None, positive: bool, corners: int = 0):
-    """Broadcast a design variable to shape (N,) or (N, corners); validate its values."""
+def _as_design_array(name: str, value, corners: int = 0):
+    """Broadcast a design variable to shape (N,) or (N, corners); check it against its range."""
+    if isinstance(value, (bool, np.bool_)) or np.asarray(value).dtype.kind not in "iuf":
+        raise ValueError(f"'{name}' must be a number or an array of numbers; got {value!r}")
     arr = np.asarray(value, dtype=float)
     if corners:
         if arr.ndim == 0:
@@ -151,12 +164,7 @@ def _as_design_array(name: str, value, n: int | None, positive: bool, corners: i
             raise ValueError(f"'{name}' must be a scalar or a 1-D array of designs; "
                              f"got shape {arr.shape}")
         arr = np.atleast_1d(arr)
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"'{name}' must be finite; got {value!r}")
-    bad = arr <= 0 if positive else arr < 0
-    if np.any(bad):
-        rule = "> 0" if positive else ">= 0"
-        raise ValueError(f"'{name}' must be {rule}; got {arr[bad].ravel()[:3].tolist()}")
+    check_values(name, arr)
     return arr
 
 
@@ -286,12 +294,12 @@ def quarter_car(params: QuarterCarParameters | None = None, *, ks=None, cs=None,
     p = params if params is not None else QuarterCarParameters.from_table()
     active = any(g is not None for g in (kp, ki, kd))
     arrays = {
-        "ks": _as_design_array("ks", p.ks if ks is None else ks, None, True),
-        "cs": _as_design_array("cs", p.cs if cs is None else cs, None, False),
+        "ks": _as_design_array("ks", p.ks if ks is None else ks),
+        "cs": _as_design_array("cs", p.cs if cs is None else cs),
     }
     if active:
         for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
-            arrays[name] = _as_design_array(name, 0.0 if g is None else g, None, False)
+            arrays[name] = _as_design_array(name, 0.0 if g is None else g)
     n, arrays = _broadcast_designs(arrays)
     zeros = np.zeros((n, 1))
     gains = {g: arrays[g][:, None] if active else zeros for g in ("kp", "ki", "kd")}
@@ -326,15 +334,14 @@ def full_car(params: FullCarParameters | None = None, *, ksf=None, ksr=None, csf
     p = params if params is not None else FullCarParameters.from_table()
     active = any(g is not None for g in (kp, ki, kd))
     arrays = {
-        "ksf": _as_design_array("ksf", p.ksf if ksf is None else ksf, None, True),
-        "ksr": _as_design_array("ksr", p.ksr if ksr is None else ksr, None, True),
-        "csf": _as_design_array("csf", p.csf if csf is None else csf, None, False),
-        "csr": _as_design_array("csr", p.csr if csr is None else csr, None, False),
+        "ksf": _as_design_array("ksf", p.ksf if ksf is None else ksf),
+        "ksr": _as_design_array("ksr", p.ksr if ksr is None else ksr),
+        "csf": _as_design_array("csf", p.csf if csf is None else csf),
+        "csr": _as_design_array("csr", p.csr if csr is None else csr),
     }
     if active:
         for name, g in (("kp", kp), ("ki", ki), ("kd", kd)):
-            arrays[name] = _as_design_array(name, 0.0 if g is None else g, None, False,
-                                            corners=4)
+            arrays[name] = _as_design_array(name, 0.0 if g is None else g, corners=4)
     n, arrays = _broadcast_designs(arrays)
     ks = np.stack([arrays["ksf"], arrays["ksf"], arrays["ksr"], arrays["ksr"]], axis=1)
     cs = np.stack([arrays["csf"], arrays["csf"], arrays["csr"], arrays["csr"]], axis=1)

@@ -163,18 +163,48 @@ def run_metadata() -> dict[str, Any]:
     return meta
 
 
-def write_results(output_dir, notebook: str, results: Mapping[str, Any]) -> Path:
+def ga_summary(objective, run) -> dict[str, Any]:
+    """What results.json records of one GA run: the optimum by variable name, its cost, and
+    the run's history and stop reason."""
+    return {
+        "optimised": objective.as_dict(run.x),
+        "cost": run.fun,
+        "n_evaluations": run.n_evaluations,
+        "stop_reason": run.stop_reason,
+        "best_per_generation": run.best_per_generation,
+        "mean_per_generation": run.mean_per_generation,
+    }
+
+
+def write_results(output_dir, notebook: str, results: Mapping[str, Any], runs=None,
+                  inputs=None) -> Path:
     """Write ``output_dir/results.json`` for *notebook* and return its path.
 
     *results* must contain ``"headline"``: a mapping ``label -> value`` with
     the few numbers shown on the study's index page. Everything else in
-    *results* is stored as well. ``"notebook"`` and ``"run"`` (versions and a
+    *results* is stored as well. ``runs`` (``{stage: (objective, GAResult)}``) adds
+    ``"optimised"``, ``"cost"`` and ``"ga"`` per stage (see :func:`ga_summary`; a single
+    stage is stored without the stage level); ``inputs`` (the notebook's
+    ``NotebookInputs``) adds ``"parameters"``. ``"notebook"`` and ``"run"`` (versions and a
     UTC timestamp) are added here.
     """
     if "headline" not in results or not isinstance(results["headline"], Mapping):
         raise ValueError('results must contain "headline": {label: value, ...}')
     content: dict[str, Any] = {"notebook": notebook}
-    content.update(to_jsonable({k: v for k, v in results.items() if k not in ("notebook", "run")}))
+    if inputs is not None:
+        content["parameters"] = inputs.values
+    if runs:
+        summaries = {stage: ga_summary(objective, run) for stage, (objective, run) in runs.items()}
+        if len(summaries) == 1:
+            (summary,) = summaries.values()
+            content["optimised"], content["cost"] = summary.pop("optimised"), summary.pop("cost")
+            content["ga"] = summary
+        else:
+            content["optimised"] = {k: v.pop("optimised") for k, v in summaries.items()}
+            content["cost"] = {k: v.pop("cost") for k, v in summaries.items()}
+            content["ga"] = summaries
+    content.update({k: v for k, v in results.items() if k not in ("notebook", "run")})
+    content = to_jsonable(content)
     content["run"] = run_metadata()
     _check_finite(content["headline"], "headline")
     out = Path(output_dir)

@@ -36,9 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .ga import GAOptions, GAResult, ga
 from .metrics import full_car_frequencies, quarter_car_frequencies
 from .models import FULL_CAR_CORNERS, full_car, quarter_car
-from .parameters import FullCarParameters, QuarterCarParameters
+from .parameters import RANGES, FullCarParameters, QuarterCarParameters, range_text
 from .roads import RoadInput, full_car_road, quarter_car_road
 from .simulation import simulate_peaks
 
@@ -97,26 +98,23 @@ WHEEL_CONSTRAINTS = ("printed", "road", "off")
 FULL_CAR_GAIN_NAMES = [f"{g}_{c}" for c in FULL_CAR_CORNERS for g in ("kp", "ki", "kd")]
 
 
-def _check_alpha(alpha):
+def check_alpha(alpha) -> float:
+    """The penalty weight alpha as float: a number in [0, 1e12]."""
     ok = isinstance(alpha, (int, float, np.floating, np.integer)) and not isinstance(alpha, bool)
-    if not (ok and np.isfinite(alpha) and alpha >= 0):
-        raise ValueError(f"'alpha' must be a finite number >= 0; got {alpha!r}")
+    if not (ok and np.isfinite(alpha) and 0 <= alpha <= 1e12):
+        raise ValueError(f"parameter 'alpha' must be a number in [0, 1e12]; got {alpha!r}")
+    return float(alpha)
+
+
+def check_wheel_constraint(wheel_constraint) -> str:
+    if wheel_constraint not in WHEEL_CONSTRAINTS:
+        raise ValueError(f"parameter 'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
+                         f"got {wheel_constraint!r}")
+    return wheel_constraint
 
 
 def _window(f, low, high):
     return np.maximum(0.0, low - f) + np.maximum(0.0, f - high)
-
-
-def _check_population(X, n_vars, names):
-    X = np.asarray(X, dtype=float)
-    if X.ndim == 1:
-        X = X[None, :]
-    if X.ndim != 2 or X.shape[1] != n_vars:
-        raise ValueError(f"designs must have shape (N, {n_vars}) for variables {names}; "
-                         f"got {np.shape(X)}")
-    if not np.all(np.isfinite(X)):
-        raise ValueError("designs must be finite")
-    return X
 
 
 @dataclass
@@ -144,14 +142,77 @@ class Evaluation:
         return pd.DataFrame(rows).set_index("constraint")
 
 
+def kind(variable: str) -> str:
+    """The kind of a design variable, the key of its range and bounds: ksf -> ks, kd_rl -> kd."""
+    return variable[:2]
+
+
 class _Objective:
-    """Shared plumbing: named variables, bounds, call on a population."""
+    """Shared plumbing: named variables, bounds, the design vector <-> model conversion and
+    the call on a population. Subclasses set ``variables``, ``params``, ``road`` and
+    ``model`` (``quarter_car`` or ``full_car``) and define :meth:`model_keywords`."""
 
     variables: tuple[str, ...] = ()
 
+    def _set_bounds(self, bounds):
+        """Table 1's bounds per kind of variable (BOUNDS), overridden by ``bounds``: a mapping
+        from a variable name (``"kp_fl"``) or a kind (``"kp"``, every such variable) to
+        ``[low, high]`` within the variable's physical range."""
+        bounds = {} if bounds is None else bounds
+        if not isinstance(bounds, dict):
+            raise ValueError(f"parameter 'bounds' must be a dict of variable -> [low, high]; "
+                             f"got {bounds!r}")
+        kinds = {kind(v) for v in self.variables}
+        unknown = [k for k in bounds if k not in self.variables and k not in kinds]
+        if unknown:
+            raise ValueError(f"parameter 'bounds' names unknown variable(s) {unknown}; "
+                             f"variables: {list(self.variables)}")
+        lower, upper = [], []
+        for v in self.variables:
+            pair = bounds.get(v, bounds.get(kind(v), BOUNDS[kind(v)]))
+            low, high, _ = RANGES[kind(v)]
+            ok = (isinstance(pair, (list, tuple)) and len(pair) == 2
+                  and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in pair))
+            if not (ok and low <= pair[0] < pair[1] <= high):
+                raise ValueError(f"parameter 'bounds' for {v!r} must be [low, high] with "
+                                 f"low < high, both in {range_text(kind(v))}; got {pair!r}")
+            lower.append(float(pair[0]))
+            upper.append(float(pair[1]))
+        self._bounds = (np.array(lower), np.array(upper))
+
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        kinds = [v[:2] for v in self.variables]             # ksf -> ks, kd_rl -> kd
-        return (np.array([BOUNDS[k][0] for k in kinds]), np.array([BOUNDS[k][1] for k in kinds]))
+        """(lower, upper) of the GA, one entry per variable."""
+        return self._bounds[0].copy(), self._bounds[1].copy()
+
+    def check(self, X) -> np.ndarray:
+        """``X`` as an (N, n_variables) float array, every entry within its physical range."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 1:
+            X = X[None, :]
+        if X.ndim != 2 or X.shape[1] != len(self.variables):
+            raise ValueError(f"designs must have shape (N, {len(self.variables)}) for "
+                             f"variables {list(self.variables)}; got {np.shape(X)}")
+        for k, v in enumerate(self.variables):
+            low, high, _ = RANGES[kind(v)]
+            bad = ~(np.isfinite(X[:, k]) & (X[:, k] >= low) & (X[:, k] <= high))
+            if bad.any():
+                raise ValueError(f"design variable {v!r} must be in {range_text(kind(v))}; "
+                                 f"got {X[bad, k][:3].tolist()}")
+        return X
+
+    def system(self, X):
+        """The model of every design of ``X``, one LinearSystem of N designs."""
+        return self.model(self.params, **self.model_keywords(X))
+
+    def design_vector(self, design: dict) -> np.ndarray:
+        """The variable vector of a named design; variables it does not name take the
+        vehicle's value (springs, dampers) or 0 (gains)."""
+        unknown = sorted(set(design) - set(self.variables))
+        if unknown:
+            raise ValueError(f"design names unknown variable(s) {unknown}; "
+                             f"variables: {list(self.variables)}")
+        values = [design.get(v, getattr(self.params, v, 0.0)) for v in self.variables]
+        return self.check(np.array(values, dtype=float))[0]
 
     def __call__(self, X) -> np.ndarray:
         return self.evaluate(X).J
@@ -159,48 +220,100 @@ class _Objective:
     def as_dict(self, x) -> dict[str, float]:
         return dict(zip(self.variables, np.asarray(x, dtype=float).tolist()))
 
+    def optimise(self, options: GAOptions, log_gains: bool = False) -> GAResult:
+        """One GA run (MATLAB ``ga`` semantics, :func:`suspension_helpers.ga.ga`) on this
+        objective within its bounds; ``log_gains`` evolves the PID gains as log10."""
+        lower, upper = self.bounds()
+        log = [log_gains and kind(v) in ("kp", "ki", "kd") for v in self.variables]
+        return ga(self, lower, upper, log_genes=np.array(log), verbose=False,
+                  **options.as_dict())
 
-class QuarterCarCB(_Objective):
+
+def _check_variables(variables, allowed) -> tuple[str, ...]:
+    variables = tuple(variables)
+    duplicates = sorted({v for v in variables if variables.count(v) > 1})
+    unknown = [v for v in variables if v not in allowed]
+    if not variables or unknown or duplicates:
+        raise ValueError(f"variables must be distinct names from {allowed}; got {variables}"
+                         + (f" (repeated: {duplicates})" if duplicates else ""))
+    return variables
+
+
+class _QuarterCar(_Objective):
+    """Design vector <-> ``quarter_car`` keywords: variables among (ks, cs, kp, ki, kd)."""
+
+    model = staticmethod(quarter_car)
+    allowed = ("ks", "cs", "kp", "ki", "kd")
+
+    def model_keywords(self, X) -> dict:
+        """Keywords of ``quarter_car`` for the designs ``X``; absent gains are 0 when any
+        gain is a variable (the suspension is then active), absent springs from the vehicle."""
+        X = self.check(X)
+        kw = {v: X[:, k] for k, v in enumerate(self.variables)}
+        if any(kind(v) in ("kp", "ki", "kd") for v in self.variables):
+            for g in ("kp", "ki", "kd"):
+                kw.setdefault(g, np.zeros(X.shape[0]))
+        return kw
+
+
+class _FullCar(_Objective):
+    """Design vector <-> ``full_car`` keywords: variables among (ksf, ksr, csf, csr) and the
+    twelve gains ``kp_fl, ki_fl, kd_fl, kp_fr, ...`` (Table 4's order)."""
+
+    model = staticmethod(full_car)
+    allowed = ("ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES)
+
+    def model_keywords(self, X) -> dict:
+        """Keywords of ``full_car`` for the designs ``X``: springs and dampers (N,), gains
+        (N, 4) per corner, absent gains 0 when any gain is a variable."""
+        X = self.check(X)
+        kw = {v: X[:, k] for k, v in enumerate(self.variables) if v in ("ksf", "ksr", "csf", "csr")}
+        if any(v in FULL_CAR_GAIN_NAMES for v in self.variables):
+            for g in ("kp", "ki", "kd"):
+                kw[g] = np.zeros((X.shape[0], 4))
+                for ci, c in enumerate(FULL_CAR_CORNERS):
+                    if f"{g}_{c}" in self.variables:
+                        kw[g][:, ci] = X[:, self.variables.index(f"{g}_{c}")]
+        return kw
+
+
+class _CB:
+    """Shared set-up of the two GA-CB objectives."""
+
+    def _init_cb(self, variables, params, road, alpha, wheel_constraint, constraints, bounds,
+                 all_constraints, default_constraints):
+        self.variables = _check_variables(variables, self.allowed)
+        self.params = params
+        self.road = road
+        self.alpha = check_alpha(alpha)
+        self.wheel_constraint = check_wheel_constraint(wheel_constraint)
+        self.constraints = list(default_constraints if constraints is None else constraints)
+        unknown = [c for c in self.constraints if c not in all_constraints]
+        if unknown:
+            raise ValueError(f"unknown constraint(s) {unknown}; known: {list(all_constraints)}")
+        self._set_bounds(bounds)
+
+
+class QuarterCarCB(_CB, _QuarterCar):
     """GA-CB cost of the quarter car (section 4.2) over any subset of (ks, cs, kp, ki, kd).
 
     Stages of the paper: ``("ks", "cs")`` passive with g1-g5; ``("kp", "ki", "kd")`` PID gains
-    with Table 2 springs, g1-g8; all five together, g1-g8. ``constraints`` overrides the list.
+    with Table 2 springs, g1-g8; all five together, g1-g8. ``constraints`` overrides the list;
+    ``bounds`` overrides Table 1's (see ``_set_bounds``).
     """
 
     def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
                  road: RoadInput | None = None, alpha: float = 1e4,
-                 wheel_constraint: str = "printed", constraints=None):
-        allowed = ("ks", "cs", "kp", "ki", "kd")
-        bad = [v for v in variables if v not in allowed]
-        if bad or len(set(variables)) != len(variables) or not variables:
-            raise ValueError(f"variables must be distinct names from {allowed}; got {variables}")
-        _check_alpha(alpha)
-        if wheel_constraint not in WHEEL_CONSTRAINTS:
-            raise ValueError(f"'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
-                             f"got {wheel_constraint!r}")
-        self.variables = tuple(variables)
-        self.params = params or QuarterCarParameters.from_table()
-        self.road = road or quarter_car_road()
-        self.alpha = float(alpha)
-        self.wheel_constraint = wheel_constraint
-        self.active = any(v in ("kp", "ki", "kd") for v in variables)
-        default = list(QUARTER_CAR_CONSTRAINTS) if self.active else ["g1", "g2", "g3", "g4", "g5"]
-        self.constraints = list(constraints) if constraints is not None else default
-        unknown = [c for c in self.constraints if c not in QUARTER_CAR_CONSTRAINTS]
-        if unknown:
-            raise ValueError(f"unknown constraint(s) {unknown}; "
-                             f"known: {list(QUARTER_CAR_CONSTRAINTS)}")
-
-    def system(self, X):
-        X = _check_population(X, len(self.variables), self.variables)
-        kw = {v: X[:, k] for k, v in enumerate(self.variables)}
-        if self.active:
-            for g in ("kp", "ki", "kd"):
-                kw.setdefault(g, 0.0)
-        return quarter_car(self.params, **kw), kw
+                 wheel_constraint: str = "printed", constraints=None, bounds=None):
+        active = any(kind(v) in ("kp", "ki", "kd") for v in variables)
+        self._init_cb(variables, params or QuarterCarParameters.from_table(),
+                      road or quarter_car_road(), alpha, wheel_constraint, constraints, bounds,
+                      QUARTER_CAR_CONSTRAINTS,
+                      list(QUARTER_CAR_CONSTRAINTS) if active else ["g1", "g2", "g3", "g4", "g5"])
 
     def evaluate(self, X) -> Evaluation:
-        system, kw = self.system(X)
+        kw = self.model_keywords(X)
+        system = quarter_car(self.params, **kw)
         outputs = ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "zu", "force_qc"]
         if self.wheel_constraint != "printed":
             outputs.remove("zu")                    # "road" reuses the tyre deflection
@@ -222,11 +335,10 @@ class QuarterCarCB(_Objective):
             "g7": peak["zs_jerk"] - L["jerk"],
             "g8": peak["force_qc"] - L["force_qc"],
         }
-        return _combine(f, g, self.constraints, self.alpha, s.stable,
-                        self.road.settings.horizon if self.road.settings else np.nan)
+        return _combine(f, g, self.constraints, self.alpha, s.stable, self.road.settings.horizon)
 
 
-class FullCarCB(_Objective):
+class FullCarCB(_CB, _FullCar):
     """GA-CB cost of the full car (section 4.3): Ksf, Ksr, Csf, Csr and/or the 12 PID gains.
 
     ``variables`` default: the four springs/dampers then the gains in Table 4's order
@@ -235,45 +347,17 @@ class FullCarCB(_Objective):
     """
 
     def __init__(self, variables=None, params=None, road: RoadInput | None = None,
-                 alpha: float = 1e4, wheel_constraint: str = "printed", constraints=None):
-        allowed = ("ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES)
-        variables = allowed if variables is None else tuple(variables)
-        if (not variables or any(v not in allowed for v in variables)
-                or len(set(variables)) != len(variables)):
-            raise ValueError(f"variables must be distinct names from {allowed}; "
-                             f"got {variables}")
-        _check_alpha(alpha)
-        if wheel_constraint not in WHEEL_CONSTRAINTS:
-            raise ValueError(f"'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
-                             f"got {wheel_constraint!r}")
-        self.variables = variables
-        self.params = params or FullCarParameters.from_table()
-        self.road = road or full_car_road(wheelbase=self.params.wheelbase)
-        self.alpha = float(alpha)
-        self.wheel_constraint = wheel_constraint
-        self.active = any(v in FULL_CAR_GAIN_NAMES for v in variables)
-        self.constraints = list(constraints) if constraints is not None else list(
-            FULL_CAR_CONSTRAINTS)
-        unknown = [c for c in self.constraints if c not in FULL_CAR_CONSTRAINTS]
-        if unknown:
-            raise ValueError(f"unknown constraint(s) {unknown}")
-
-    def system(self, X):
-        X = _check_population(X, len(self.variables), self.variables)
-        n = X.shape[0]
-        kw = {v: X[:, k] for k, v in enumerate(self.variables) if v in ("ksf", "ksr", "csf", "csr")}
-        if self.active:
-            for g in ("kp", "ki", "kd"):
-                arr = np.zeros((n, 4))
-                for ci, c in enumerate(FULL_CAR_CORNERS):
-                    name = f"{g}_{c}"
-                    if name in self.variables:
-                        arr[:, ci] = X[:, self.variables.index(name)]
-                kw[g] = arr
-        return full_car(self.params, **kw), kw
+                 alpha: float = 1e4, wheel_constraint: str = "printed", constraints=None,
+                 bounds=None):
+        params = params or FullCarParameters.from_table()
+        self._init_cb(self.allowed if variables is None else variables, params,
+                      road or full_car_road(wheelbase=params.wheelbase), alpha,
+                      wheel_constraint, constraints, bounds, FULL_CAR_CONSTRAINTS,
+                      list(FULL_CAR_CONSTRAINTS))
 
     def evaluate(self, X) -> Evaluation:
-        system, kw = self.system(X)
+        kw = self.model_keywords(X)
+        system = full_car(self.params, **kw)
         c4 = FULL_CAR_CORNERS
         wheel = {"printed": "zu", "road": "tyre_deflection"}.get(self.wheel_constraint)
         outputs = (["z_acc", "z_jerk"] + [f"travel_{c}" for c in c4]
@@ -304,8 +388,14 @@ class FullCarCB(_Objective):
         g["g18"] = np.maximum(0.0, fr["rear_damped_frequency"] - fr["front_damped_frequency"])
         g["g19"] = _window(fr["pitch_damped_frequency"], lo, hi)
         g["g20"] = _window(fr["roll_damped_frequency"], lo, hi)
-        return _combine(f, g, self.constraints, self.alpha, s.stable,
-                        self.road.settings.horizon if self.road.settings else np.nan)
+        return _combine(f, g, self.constraints, self.alpha, s.stable, self.road.settings.horizon)
+
+
+def _finite(J):
+    """The costs, after checking that none is NaN or infinite (a bug if one were)."""
+    if not np.all(np.isfinite(J)):
+        raise FloatingPointError(f"non-finite cost for designs {np.flatnonzero(~np.isfinite(J))}")
+    return J
 
 
 def _combine(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
@@ -313,7 +403,7 @@ def _combine(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
     G = np.stack([np.where(stable, g[k], 0.0) for k in names], axis=1)
     f = np.where(stable, f, 0.0)
     J = f + alpha * np.maximum(G, 0.0).sum(axis=1)
-    J = np.where(stable, J, UNSTABLE_COST)
+    J = _finite(np.where(stable, J, UNSTABLE_COST))
     f = np.where(stable, f, UNSTABLE_COST)
     G = np.where(stable[:, None], G, UNSTABLE_COST)
     return Evaluation(J, f, G, list(names), stable, horizon)
@@ -335,15 +425,26 @@ def full_car_lqr_weights() -> dict[str, float]:
     return w
 
 
-class _LQR(_Objective):
-    def _init(self, weights, road):
+class _LQR:
+    """Shared set-up and cost of the two GA-LQR objectives (gains only)."""
+
+    def _init_lqr(self, params, road, weights, defaults, bounds):
+        weights = {} if weights is None else weights
+        if not isinstance(weights, dict):
+            raise ValueError(f"parameter 'lqr_weights' must be a dict of output name -> "
+                             f"weight; got {weights!r}")
+        unknown = sorted(set(weights) - set(defaults))
+        if unknown:
+            raise ValueError(f"unknown LQR weight(s) {unknown}; allowed: {list(defaults)}")
         for name, q in weights.items():
             number = isinstance(q, (int, float, np.floating, np.integer)) and not isinstance(q, bool)
-            if not (number and np.isfinite(q) and q >= 0):
-                raise ValueError(f"LQR weight for {name!r} must be a finite number >= 0; "
+            if not (number and np.isfinite(q) and 0 <= q <= 1e12):
+                raise ValueError(f"LQR weight for {name!r} must be a number in [0, 1e12]; "
                                  f"got {q!r}")
-        self.weights = dict(weights)
+        self.params = params
         self.road = road
+        self.weights = {**defaults, **weights}
+        self._set_bounds(bounds)
 
     def evaluate(self, X) -> Evaluation:
         system = self.system(X)
@@ -354,48 +455,31 @@ class _LQR(_Objective):
         # J = 1/2 sum_k dt * sum_i q_i y_i[k]^2  (rectangle rule on the samples)
         rms = np.where(s.stable[:, None], s.rms, 0.0)      # unstable rows: inf, not simulated
         parts = 0.5 * self.road.dt * T * rms ** 2 * q
-        J = np.where(s.stable, parts.sum(axis=1), UNSTABLE_COST)
+        J = _finite(np.where(s.stable, parts.sum(axis=1), UNSTABLE_COST))
         parts = np.where(s.stable[:, None], parts, UNSTABLE_COST)
         return Evaluation(J, J, parts, [f"J[{k}]" for k in names], s.stable,
-                          self.road.settings.horizon if self.road.settings else np.nan)
+                          self.road.settings.horizon)
 
 
-class QuarterCarLQR(_LQR):
+class QuarterCarLQR(_LQR, _QuarterCar):
     """GA-LQR cost of the quarter car over the PID gains (kp, ki, kd), Table 2 springs."""
 
     variables = ("kp", "ki", "kd")
 
-    def __init__(self, params=None, road=None, weights=None):
-        self.params = params or QuarterCarParameters.from_table()
-        unknown = set(weights or {}) - set(QUARTER_CAR_LQR_WEIGHTS)
-        if unknown:
-            raise ValueError(f"unknown LQR weight(s) {sorted(unknown)}; "
-                             f"allowed: {list(QUARTER_CAR_LQR_WEIGHTS)}")
-        self._init({**QUARTER_CAR_LQR_WEIGHTS, **(weights or {})}, road or quarter_car_road())
-
-    def system(self, X):
-        X = _check_population(X, 3, self.variables)
-        return quarter_car(self.params, kp=X[:, 0], ki=X[:, 1], kd=X[:, 2])
+    def __init__(self, params=None, road=None, weights=None, bounds=None):
+        self._init_lqr(params or QuarterCarParameters.from_table(), road or quarter_car_road(),
+                       weights, QUARTER_CAR_LQR_WEIGHTS, bounds)
 
 
-class FullCarLQR(_LQR):
+class FullCarLQR(_LQR, _FullCar):
     """GA-LQR cost of the full car over the 12 PID gains (Table 4 order), Table 2 springs."""
 
     variables = tuple(FULL_CAR_GAIN_NAMES)
 
-    def __init__(self, params=None, road=None, weights=None):
-        self.params = params or FullCarParameters.from_table()
-        default = full_car_lqr_weights()
-        unknown = set(weights or {}) - set(default)
-        if unknown:
-            raise ValueError(f"unknown LQR weight(s) {sorted(unknown)}; allowed: {list(default)}")
-        self._init({**default, **(weights or {})},
-                   road or full_car_road(wheelbase=self.params.wheelbase))
-
-    def system(self, X):
-        X = _check_population(X, 12, self.variables)
-        g = X.reshape(-1, 4, 3)
-        return full_car(self.params, kp=g[:, :, 0], ki=g[:, :, 1], kd=g[:, :, 2])
+    def __init__(self, params=None, road=None, weights=None, bounds=None):
+        params = params or FullCarParameters.from_table()
+        self._init_lqr(params, road or full_car_road(wheelbase=params.wheelbase), weights,
+                       full_car_lqr_weights(), bounds)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -408,12 +492,3 @@ def published_designs() -> dict:
 
     with open(DATA_DIR / "paper" / "published_designs.json", encoding="utf-8") as handle:
         return json.load(handle)
-
-
-def design_vector(objective: _Objective, design: dict, defaults: dict | None = None) -> np.ndarray:
-    """The objective's variable vector from a named design (missing names from ``defaults``)."""
-    values = {**(defaults or {}), **design}
-    missing = [v for v in objective.variables if v not in values]
-    if missing:
-        raise ValueError(f"design lacks {missing} for variables {objective.variables}")
-    return np.array([float(values[v]) for v in objective.variables])

@@ -1,9 +1,11 @@
-"""Vehicle parameters of the paper's Table 2, loaded from ``data/vehicle_parameters.csv``.
+"""Vehicle parameters of the paper's Table 2, loaded from ``data/vehicle_parameters.csv``, and
+the physical range of every vehicle parameter and design variable.
 
 Two frozen dataclasses, :class:`QuarterCarParameters` and :class:`FullCarParameters`, hold the
-values in SI units. Both validate on construction: masses, inertias, stiffnesses and lengths must
-be finite and > 0, damping coefficients finite and >= 0, and unknown names are rejected. Every
-error message names the parameter and the allowed range.
+values in SI units and validate themselves on construction against :data:`RANGES`; unknown
+names are rejected. Every error message names the parameter, its value and the allowed range.
+The same ranges bound the design variables (springs, dampers, PID gains) wherever designs
+enter: the model builders, the objectives and the GA bounds.
 
 The paper prints the rear spring stiffness of the full car as Ksr = 3800 N/m, a tenth of the
 front value and probably a dropped zero (NOTES section 2). The printed value is the default;
@@ -14,41 +16,70 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 PARAMETER_TABLE = DATA_DIR / "vehicle_parameters.csv"
 
-# kind of each parameter -> (allowed range text, check)
-_POSITIVE = ("a finite number > 0", lambda v: math.isfinite(v) and v > 0)
-_NON_NEGATIVE = ("a finite number >= 0", lambda v: math.isfinite(v) and v >= 0)
-
-_KINDS = {
-    "ms": _POSITIVE, "mu": _POSITIVE, "ks": _POSITIVE, "ksf": _POSITIVE, "ksr": _POSITIVE,
-    "kt": _POSITIVE, "ixx": _POSITIVE, "iyy": _POSITIVE, "a": _POSITIVE, "b": _POSITIVE,
-    "w": _POSITIVE, "cs": _NON_NEGATIVE, "csf": _NON_NEGATIVE, "csr": _NON_NEGATIVE,
-    "ct": _NON_NEGATIVE,
+# name -> (lowest, highest, unit): the physical range of each vehicle parameter and design
+# variable in this study, inclusive. Wide enough for road vehicles; the PID gains stop at
+# 1e6 (nearly 7 times Table 1's upper bound), where the simulation still agrees with a plain
+# per-sample loop to 5e-8 of each signal's peak (1e-9 up to Table 1's bounds; the jerk rows,
+# whose entries grow as gain squared, are the worst; tests/test_simulation.py). At 1e7 they
+# lose about 1e-6.
+RANGES = {
+    "ms": (10.0, 10000.0, "kg"), "mu": (5.0, 1000.0, "kg"),
+    "ks": (1e3, 1e6, "N/m"), "ksf": (1e3, 1e6, "N/m"), "ksr": (1e3, 1e6, "N/m"),
+    "cs": (0.0, 1e5, "N s/m"), "csf": (0.0, 1e5, "N s/m"), "csr": (0.0, 1e5, "N s/m"),
+    "kt": (1e4, 2e6, "N/m"), "ct": (0.0, 1e4, "N s/m"),
+    "ixx": (1.0, 1e5, "kg m^2"), "iyy": (1.0, 1e5, "kg m^2"),
+    "a": (0.1, 5.0, "m"), "b": (0.1, 5.0, "m"), "w": (0.5, 5.0, "m"),
+    "kp": (0.0, 1e6, "N/m"), "ki": (0.0, 1e6, "N/(m s)"), "kd": (0.0, 1e6, "N s/m"),
 }
+
+
+def _number(x: float) -> str:
+    """1000 -> '1000', 100000 -> '1e5', 2000000 -> '2e6'."""
+    if x < 1e5:
+        return f"{x:g}"
+    mantissa, exponent = f"{x:e}".split("e")
+    return f"{float(mantissa):g}e{int(exponent)}"
+
+
+def range_text(name: str) -> str:
+    """``[low, high] unit`` of a parameter in :data:`RANGES`."""
+    low, high, unit = RANGES[name]
+    return f"[{_number(low)}, {_number(high)}] {unit}"
+
+
+def check_value(name: str, value, description: str = "") -> float:
+    """Return ``value`` as float, or raise ValueError naming ``name``, the value and its range."""
+    low, high, unit = RANGES[name]
+    label = f"'{name}'" + (f" ({description})" if description else "")
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not (ok and math.isfinite(value) and low <= value <= high):
+        raise ValueError(f"parameter {label} must be a number in {range_text(name)}; "
+                         f"got {value!r}")
+    return float(value)
+
+
+def check_values(name: str, values: np.ndarray) -> None:
+    """Raise ValueError naming ``name`` and its range if any entry is outside :data:`RANGES`."""
+    low, high, _ = RANGES[name]
+    bad = ~(np.isfinite(values) & (values >= low) & (values <= high))
+    if np.any(bad):
+        raise ValueError(f"'{name}' must be in {range_text(name)}; got "
+                         f"{values[bad].ravel()[:3].tolist()}")
 
 
 def read_parameter_table(path: Path = PARAMETER_TABLE) -> list[dict]:
     """Rows of the parameter table (model, name, symbol, value, unit, description, source, note)."""
     with open(path, newline="", encoding="utf-8") as handle:
         return list(csv.DictReader(handle))
-
-
-def check_value(name: str, value, description: str = "", unit: str = "") -> float:
-    """Return ``value`` as float, or raise ValueError naming ``name`` and its allowed range."""
-    allowed, ok = _KINDS.get(name, _POSITIVE)
-    label = f"'{name}'" + (f" ({description}, {unit})" if description else "")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"parameter {label} must be {allowed}; got {value!r}") from None
-    if not ok(number):
-        raise ValueError(f"parameter {label} must be {allowed}; got {value!r}")
-    return number
 
 
 class _Parameters:
@@ -58,9 +89,8 @@ class _Parameters:
 
     def __post_init__(self):
         for field in dataclasses.fields(self):
-            meta = field.metadata
             value = check_value(field.name, getattr(self, field.name),
-                                meta.get("description", ""), meta.get("unit", ""))
+                                field.metadata.get("description", ""))
             object.__setattr__(self, field.name, value)
 
     @classmethod
@@ -121,6 +151,17 @@ class QuarterCarParameters(_Parameters):
 REAR_SPRING_CHOICES = {"3800": 3800.0, "38000": 38000.0}
 
 
+def rear_spring_choice(value) -> str:
+    """The rear-spring choice ``"3800"`` or ``"38000"``, given as that text or that number."""
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) \
+            and float(value) in REAR_SPRING_CHOICES.values():
+        value = str(int(value))
+    if value not in REAR_SPRING_CHOICES:
+        raise ValueError(f"parameter 'rear_spring' must be one of {list(REAR_SPRING_CHOICES)}"
+                         f" (N/m); got {value!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class FullCarParameters(_Parameters):
     """Full car, 7 DOF (paper section 2.2, Table 2). SI units; stiffness and damping per corner."""
@@ -148,10 +189,7 @@ class FullCarParameters(_Parameters):
         ``"38000"`` (the evidently intended value, NOTES section 2). An explicit ``ksr=``
         override wins over both.
         """
-        if rear_spring not in REAR_SPRING_CHOICES:
-            raise ValueError(
-                f"rear_spring must be one of {sorted(REAR_SPRING_CHOICES)}; got {rear_spring!r}")
-        chosen = {"ksr": REAR_SPRING_CHOICES[rear_spring]}
+        chosen = {"ksr": REAR_SPRING_CHOICES[rear_spring_choice(rear_spring)]}
         chosen.update(overrides)
         return cls._from_rows(**chosen)
 

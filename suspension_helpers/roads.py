@@ -20,11 +20,25 @@ piecewise constant), which is what makes the exact discretisation in ``simulatio
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, asdict
 
 import numpy as np
 
 SHAPES = ("cosine", "rectangular")
+
+# name -> (lowest, highest, unit), inclusive: the physical range of each road setting
+ROAD_RANGES = {
+    "height": (0.001, 0.5, "m"),
+    "length": (0.1, 100.0, "m"),
+    "speed": (0.1, 70.0, "m/s"),
+    "spacing": (0.0, 1000.0, "m"),
+    "start": (0.0, 1000.0, "m"),
+    "left_right_delay": (0.0, 10.0, "s"),
+    "horizon": (0.1, 600.0, "s"),
+    "dt": (1e-4, 0.05, "s"),
+}
+MIN_SAMPLES_PER_BUMP = 10
 
 
 def cosine_bump(x, length: float, height: float):
@@ -64,27 +78,13 @@ class RoadSettings:
     n_bumps: int = 2
 
     def __post_init__(self):
-        checks = {
-            "height": (lambda v: v > 0, "> 0 m"),
-            "length": (lambda v: v > 0, "> 0 m"),
-            "speed": (lambda v: v > 0, "> 0 m/s"),
-            "spacing": (lambda v: v >= 0, ">= 0 m"),
-            "start": (lambda v: v >= 0, ">= 0 m"),
-            "left_right_delay": (lambda v: v >= 0, ">= 0 s"),
-            "horizon": (lambda v: v > 0, "> 0 s"),
-            "dt": (lambda v: 0 < v <= 0.05, "in (0, 0.05] s"),
-        }
-        for name, (ok, rule) in checks.items():
+        for name, (low, high, unit) in ROAD_RANGES.items():
             value = getattr(self, name)
-            try:
-                number = float(value)
-            except (TypeError, ValueError):
-                raise ValueError(f"road parameter '{name}' must be a number {rule}; "
-                                 f"got {value!r}") from None
-            if not (math.isfinite(number) and ok(number)):
-                raise ValueError(f"road parameter '{name}' must be a finite number {rule}; "
-                                 f"got {value!r}")
-            object.__setattr__(self, name, number)
+            number = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+            if not (number and math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"road parameter '{name}' must be a number in "
+                                 f"[{low:g}, {high:g}] {unit}; got {value!r}")
+            object.__setattr__(self, name, float(value))
         if self.shape not in SHAPES:
             raise ValueError(f"road parameter 'shape' must be one of {SHAPES}; "
                              f"got {self.shape!r}")
@@ -95,10 +95,14 @@ class RoadSettings:
                              f"got {self.n_bumps!r}")
         n_samples = self.horizon / self.dt
         if n_samples > 2_000_000:
-            raise ValueError(f"horizon/dt gives {n_samples:.0f} samples; at most 2,000,000 "
-                             "are allowed (raise 'dt' or shorten 'horizon')")
-        if n_samples < 10:
-            raise ValueError(f"horizon/dt gives {n_samples:.0f} samples; at least 10 needed")
+            raise ValueError(f"road parameters 'horizon' / 'dt' give {n_samples:.0f} samples; "
+                             "at most 2,000,000 are allowed (raise 'dt' or shorten 'horizon')")
+        crossing = self.length / self.speed
+        if crossing < MIN_SAMPLES_PER_BUMP * self.dt:
+            raise ValueError(
+                f"road parameters 'length' / 'speed' give a bump crossed in {crossing:.3g} s, "
+                f"less than {MIN_SAMPLES_PER_BUMP} samples of 'dt' = {self.dt:g} s: the "
+                f"samples cannot resolve it (lower 'speed' or 'dt', or lengthen the bump)")
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -163,6 +167,11 @@ def _wheel_road(settings: RoadSettings, delays, wheels) -> RoadInput:
     z = settings.profile(x)
     z_dot = settings.speed * settings.slope(x)
     end = float(delays.max() + settings.road_length / settings.speed)
+    if end >= settings.horizon:
+        raise ValueError(
+            f"road parameter 'horizon' ({settings.horizon:g} s) must be longer than the time "
+            f"the last wheel leaves the last bump ({end:.4g} s); lengthen 'horizon' or "
+            f"shorten the road ('start', 'length', 'spacing', 'speed')")
     return RoadInput(t, z, z_dot, tuple(wheels), delays, end, settings)
 
 

@@ -4,12 +4,35 @@
         [-f params.yaml] [-o OUTPUT_DIR] [--update-references] [--no-html] [-q]
 
 Each ``notebooks/NN_name.ipynb`` is executed with papermill into
-``OUTPUT_DIR/<name>/<name>.ipynb`` (``output_dir`` is always passed as that
-folder's absolute path), then rendered to ``<name>.html`` (full) and
+``<name>.ipynb`` and rendered to ``<name>.html`` (full) and
 ``<name>_review.html`` (no code cells). ``OUTPUT_DIR/index.html`` links them
-all with each notebook's status, run time and headline results (read from
-``OUTPUT_DIR/<name>/results.json``). A failing notebook is reported and the
-others still run; the exit status is non-zero if any failed.
+all with each notebook's status, finish time, run time and headline results
+(read from ``OUTPUT_DIR/<name>/results.json``). A failing notebook is reported
+and the others still run; the exit status is non-zero if any failed.
+
+A notebook's folder always holds exactly one run, its last. The notebook runs
+in a fresh temporary folder ``OUTPUT_DIR/.<name>.running-XXXXXXXX/``
+(``output_dir`` is that folder's absolute path, so its figures and
+results.json land there); when it has finished, ok or failed, that folder
+replaces ``OUTPUT_DIR/<name>/`` and the previous run's folder is deleted. A
+failed run replaces the folder too (its partial notebook, figures and the
+HTML with the traceback), rather than being put beside the last good results:
+``index.html`` and ``study_runs.json`` describe the last run of each notebook,
+and that is what its folder holds. Before the reports are rendered, mentions
+of the temporary folder in the executed notebook (the injected ``output_dir``,
+papermill's metadata, paths a cell printed) are rewritten to the final
+folder, which is where those files are once the notebook has finished.
+
+Faults. Before anything runs, and with exit status 2 and one ``error:`` line:
+an unknown notebook or parameter, a ``-f`` file that is missing, not YAML or
+not a mapping, a ``NN_name.ipynb`` that is not a readable notebook (other
+files in the notebook folder are ignored), and an ``OUTPUT_DIR`` that is a
+file or cannot be written. If ``OUTPUT_DIR/<name>`` is a file, that notebook
+fails without running (the file is left alone) and the others run (exit
+status 1). Ctrl-C stops the study: ``study_runs.json`` and ``index.html``
+are written for the notebooks that finished and the interrupted one (failed,
+error "interrupted", its partial notebook in its folder), then the exit
+status is 130.
 
 Parameter values (``-p`` and the YAML file) are YAML scalars: ``-p seed 7`` is
 an int, ``-p alpha 1e4`` a float, ``-p method lqr`` a string. A YAML file
@@ -35,8 +58,10 @@ from html import escape
 import json
 import os
 import re
+import secrets
 import shutil
 import sys
+import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -52,6 +77,7 @@ NOTEBOOK_PATTERN = re.compile(r"^(?P<number>\d+)_(?P<rest>.+)\.ipynb$")
 SECTION_PATTERN = re.compile(r"^\d+_")
 KERNEL_NAME = "python3"
 MANIFEST_FILE = "study_runs.json"
+INTERRUPTED = "interrupted"  # NotebookRun.error of the notebook a Ctrl-C stopped
 # The kernel must draw inline (PNG outputs embedded in the notebook and the
 # HTML). `make` exports MPLBACKEND=Agg for headless scripts and tests; the
 # kernel would inherit it and then show no figures, so the kernel gets the
@@ -90,30 +116,74 @@ class NotebookRun:
     cell: str | None = None  # where it failed: 'In [3]: raise ValueError(...)'
     parameters: dict[str, Any] = field(default_factory=dict)  # overrides passed (not output_dir)
     headline: dict[str, Any] | None = None
-    # Files written by this run: output_dir, notebook, html, review_html,
-    # results (only if results.json was written by this run) and figures
-    # (the PNGs written by this run).
+    # Files of this run (its folder holds nothing else): output_dir, and those
+    # that exist of notebook, html, review_html, results and figures (PNGs).
     paths: dict[str, Any] = field(default_factory=dict)
+    finished: str | None = None  # UTC ISO time at which this notebook finished
 
     @property
     def ok(self) -> bool:
         return self.status == "ok"
+
+    @property
+    def interrupted(self) -> bool:
+        """Stopped by Ctrl-C (KeyboardInterrupt) in the runner."""
+        return self.error == INTERRUPTED
 
 
 # --------------------------------------------------------------------------
 # notebooks and parameters
 # --------------------------------------------------------------------------
 def discover_notebooks(notebook_dir: Path | str | None = None) -> list[Notebook]:
-    """The numbered notebooks ``NN_name.ipynb`` in *notebook_dir*, sorted."""
+    """The numbered notebooks ``NN_name.ipynb`` in *notebook_dir*, sorted.
+
+    Other files are ignored. A numbered notebook that cannot be read as a
+    notebook raises StudyError, with a one-line message naming it.
+    """
     folder = Path(notebook_dir) if notebook_dir is not None else REPO_ROOT / "notebooks"
     found = []
     for path in sorted(folder.glob("*.ipynb")):
         match = NOTEBOOK_PATTERN.match(path.name)
         if match:
             found.append(
-                Notebook(path.stem, match["number"], path.resolve(), parameter_names(path))
+                Notebook(path.stem, match["number"], path.resolve(), _read_parameter_names(path))
             )
     return found
+
+
+def _read_parameter_names(path: Path) -> list[str]:
+    """The names in notebook *path*'s parameters cell; StudyError if it is no notebook."""
+    import nbformat
+
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise StudyError(f"cannot read notebook {path}: {_one_line(exc)}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise StudyError(f"{path} is not a notebook: not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise StudyError(f"{path} is not a notebook: its JSON is a {type(data).__name__}, not an object")
+    try:
+        nb = nbformat.reads(text, as_version=4)
+        nbformat.validate(nb)
+    except Exception as exc:  # noqa: BLE001 - nbformat raises many kinds (ValidationError, TypeError, ...)
+        raise StudyError(f"{path} is not a valid notebook: {_one_line(exc)}") from None
+    try:
+        return parameter_names(nb)
+    except SyntaxError as exc:
+        raise StudyError(
+            f"{path}: its parameters cell is not valid Python (line {exc.lineno}: {exc.msg})"
+        ) from None
+
+
+def _one_line(exc: BaseException) -> str:
+    """A short one-line description of *exc* for an error message."""
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    lines = str(exc).strip().splitlines()
+    return lines[0] if lines else type(exc).__name__
 
 
 def select_notebooks(available: Sequence[Notebook], selectors: Sequence[str] | None) -> list[Notebook]:
@@ -158,13 +228,31 @@ def parse_value(text: str) -> Any:
     return yaml.load(text, Loader=_Loader) if text.strip() else text
 
 
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """One line for a YAML error: what is wrong and where (PyYAML's own text spans lines)."""
+    problem = getattr(exc, "problem", None) or str(exc)
+    mark = getattr(exc, "problem_mark", None)
+    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+    return " ".join(f"{problem}{where}".split())
+
+
 def load_parameter_file(path: Path | str) -> dict[str, Any]:
-    with open(path, encoding="utf-8") as handle:
-        data = yaml.load(handle, Loader=_Loader)
+    """The mapping in a ``-f`` YAML file; StudyError naming the file if it cannot be used."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = yaml.load(handle, Loader=_Loader)
+    except FileNotFoundError:
+        raise StudyError(f"parameters file {path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise StudyError(f"parameters file {path}: cannot read it: {_one_line(exc)}") from None
+    except yaml.YAMLError as exc:
+        raise StudyError(f"parameters file {path}: not valid YAML: {_yaml_problem(exc)}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
-        raise StudyError(f"{path}: expected a mapping of parameter: value, got {type(data).__name__}")
+        raise StudyError(
+            f"parameters file {path}: expected a mapping of parameter: value, got a {type(data).__name__}"
+        )
     return data
 
 
@@ -283,23 +371,35 @@ def _engine_options() -> dict[str, Any]:
     The kernel and the runner talk over local TCP; with CurveZMQ available the
     kernel manager provisions keys ("auto"), which encrypts that channel and
     avoids ipykernel's "running over TCP without encryption" warning on every
-    notebook.
+    notebook. The kernel manager class is the one of :func:`_kernel_manager_class`.
     """
     import zmq
     from traitlets.config import Config
 
+    options: dict[str, Any] = {"kernel_manager_class": _kernel_manager_class()}
     if zmq.has("curve"):
-        return {"config": Config({"KernelManager": {"transport_encryption": "auto"}})}
-    return {}
+        options["config"] = Config({"KernelManager": {"transport_encryption": "auto"}})
+    return options
 
 
-def _snapshot(folder: Path) -> dict[Path, int]:
-    files = [folder / RESULTS_FILE, *folder.glob("*.png")]
-    return {p: p.stat().st_mtime_ns for p in files if p.is_file()}
+def _kernel_manager_class() -> type:
+    """nbclient's kernel manager, except that Ctrl-C kills the kernel at once.
 
+    On Ctrl-C the KeyboardInterrupt reaches nbclient while a cell runs, and
+    nbclient shuts the kernel down in a ``finally``. The usual graceful
+    shutdown (interrupt, then a shutdown request) races with the interrupted
+    cell's reply, and ipykernel prints a traceback for it. So a shutdown that
+    happens while a KeyboardInterrupt unwinds kills the kernel instead; every
+    other shutdown stays graceful (the kernel runs its exit handlers).
+    """
+    from jupyter_client.manager import AsyncKernelManager
 
-def _written_since(path: Path, before: dict[Path, int]) -> bool:
-    return path.is_file() and before.get(path) != path.stat().st_mtime_ns
+    class KernelManager(AsyncKernelManager):
+        async def shutdown_kernel(self, now: bool = False, restart: bool = False) -> None:
+            interrupted = isinstance(sys.exc_info()[1], KeyboardInterrupt)
+            await super().shutdown_kernel(now=now or interrupted, restart=restart)
+
+    return KernelManager
 
 
 def render_html(executed: Path, out_dir: Path, name: str, notebook_dir: Path) -> tuple[Path, Path]:
@@ -339,6 +439,16 @@ def _describe_cell(exc) -> str:
     return f"In [{exc.exec_count}]: {first}" if first else f"In [{exc.exec_count}]"
 
 
+def _utc_now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def _fail(run: NotebookRun, error: str) -> None:
+    """Mark *run* failed, keeping an earlier error first."""
+    run.status = "failed"
+    run.error = f"{run.error}; {error}" if run.error else error
+
+
 def run_notebook(
     notebook: Notebook,
     parameters: Mapping[str, Any],
@@ -346,17 +456,32 @@ def run_notebook(
     html: bool = True,
     quiet: bool = False,
 ) -> NotebookRun:
-    """Execute one notebook into ``output_root/<name>/`` and render its HTML."""
+    """Execute one notebook and render its HTML; its files end up in ``output_root/<name>/``.
+
+    It runs in a fresh temporary folder beside that one, which then replaces
+    it (see the module docstring). Nothing is run if ``output_root/<name>`` is
+    a file. A Ctrl-C while the notebook runs or its HTML is rendered stops it:
+    the run is returned failed with ``error == INTERRUPTED`` (``run.interrupted``).
+    """
     import papermill
     from papermill.exceptions import PapermillExecutionError
 
     name = notebook.name
-    out_dir = (output_root / name).resolve()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    before = _snapshot(out_dir)
-    executed = out_dir / f"{name}.ipynb"
+    output_root = Path(output_root).resolve()
+    final_dir = output_root / name
     run = NotebookRun(name, "ok", 0.0, parameters=dict(parameters))
-    run.paths["output_dir"] = out_dir
+    if final_dir.exists() and not final_dir.is_dir():
+        _fail(run, f"{final_dir} is a file, not a folder: the notebook was not run (move the file away)")
+        run.finished = _utc_now()
+        return run
+    work_dir = output_root / f".{name}.running-{secrets.token_hex(4)}"
+    try:
+        work_dir.mkdir()
+    except OSError as exc:
+        _fail(run, f"cannot create {work_dir}: {_one_line(exc)}")
+        run.finished = _utc_now()
+        return run
+    executed = work_dir / f"{name}.ipynb"
 
     start = time.perf_counter()
     try:
@@ -364,7 +489,7 @@ def run_notebook(
             papermill.execute_notebook(
                 str(notebook.path),
                 str(executed),
-                parameters={**parameters, "output_dir": str(out_dir)},
+                parameters={**parameters, "output_dir": str(work_dir)},
                 kernel_name=KERNEL_NAME,
                 language="python",
                 cwd=str(notebook.path.parent),
@@ -375,31 +500,105 @@ def run_notebook(
         run.status, run.error, run.cell = "failed", f"{exc.ename}: {exc.evalue}", _describe_cell(exc)
     except Exception as exc:  # noqa: BLE001 - kernel died, timeout, missing kernel, ...
         run.status, run.error = "failed", f"{type(exc).__name__}: {exc}"
+    except KeyboardInterrupt:
+        run.status, run.error, run.cell = "failed", INTERRUPTED, None
     run.seconds = time.perf_counter() - start
 
     if executed.is_file():
-        run.paths["notebook"] = executed
-        if html:
+        _point_to_final_folder(executed, work_dir, final_dir)
+        if html and not run.interrupted:
             try:
-                run.paths["html"], run.paths["review_html"] = render_html(
-                    executed, out_dir, name, notebook.path.parent
-                )
+                render_html(executed, work_dir, name, notebook.path.parent)
             except Exception as exc:  # noqa: BLE001
-                message = f"HTML export failed: {type(exc).__name__}: {exc}"
-                run.error = f"{run.error}; {message}" if run.error else message
-                run.status = "failed"
+                _fail(run, f"HTML export failed: {type(exc).__name__}: {exc}")
+            except KeyboardInterrupt:
+                run.status, run.error, run.cell = "failed", INTERRUPTED, None
+    if run.error:
+        run.error = run.error.replace(str(work_dir), str(final_dir))
 
-    results_path = out_dir / RESULTS_FILE
-    if _written_since(results_path, before):
-        run.paths["results"] = results_path
+    problem = _replace_folder(work_dir, final_dir)
+    if problem:
+        _fail(run, problem)
+        _collect_outputs(run, work_dir)
+    else:
+        _collect_outputs(run, final_dir)
+    run.finished = _utc_now()
+    return run
+
+
+def _point_to_final_folder(executed: Path, work_dir: Path, final_dir: Path) -> None:
+    """Rewrite the mentions of *work_dir* in the executed notebook as *final_dir*.
+
+    The notebook ran with ``output_dir`` set to its temporary folder, which
+    papermill records (injected-parameters cell, metadata) and cells may
+    print; once the notebook has finished, its files are in *final_dir*. The
+    paths are inside JSON strings, so their JSON-escaped forms are replaced.
+    """
+    old = json.dumps(str(work_dir), ensure_ascii=False)[1:-1]
+    new = json.dumps(str(final_dir), ensure_ascii=False)[1:-1]
+    text = executed.read_text(encoding="utf-8")
+    if old in text:
+        executed.write_text(text.replace(old, new), encoding="utf-8")
+
+
+def _replace_folder(new_dir: Path, final_dir: Path) -> str | None:
+    """Rename *new_dir* to *final_dir*, deleting the folder that was there.
+
+    Returns None, or what went wrong (then the run stays in *new_dir*).
+    """
+    previous = final_dir.with_name(f".{final_dir.name}.previous-{secrets.token_hex(4)}")
+    if final_dir.exists() and not final_dir.is_dir():  # appeared while the notebook ran
+        return f"{final_dir} is a file, not a folder: this run is in {new_dir}"
+    try:
+        if final_dir.exists():
+            final_dir.rename(previous)
+        new_dir.rename(final_dir)
+    except OSError as exc:
+        if previous.exists() and not final_dir.exists():
+            previous.rename(final_dir)
+        return f"cannot move this run to {final_dir} ({_one_line(exc)}): it is in {new_dir}"
+    if previous.exists():
         try:
-            headline = json.loads(results_path.read_text(encoding="utf-8")).get("headline")
+            shutil.rmtree(previous)
+        except OSError as exc:
+            print(f"warning: cannot delete the previous run {previous}: {_one_line(exc)}", file=sys.stderr)
+    return None
+
+
+def _collect_outputs(run: NotebookRun, folder: Path) -> None:
+    """Fill ``run.paths`` and ``run.headline`` from *folder*, which holds only this run."""
+    run.paths["output_dir"] = folder
+    for key, file_name in (
+        ("notebook", f"{run.name}.ipynb"),
+        ("html", f"{run.name}.html"),
+        ("review_html", f"{run.name}_review.html"),
+        ("results", RESULTS_FILE),
+    ):
+        if (folder / file_name).is_file():
+            run.paths[key] = folder / file_name
+    run.paths["figures"] = sorted(folder.glob("*.png"))
+    if "results" in run.paths:
+        try:
+            headline = json.loads(run.paths["results"].read_text(encoding="utf-8")).get("headline")
             run.headline = headline if isinstance(headline, dict) else None
-        except (json.JSONDecodeError, AttributeError) as exc:
+        except (OSError, ValueError, AttributeError) as exc:
             run.status = "failed"
             run.error = run.error or f"unreadable {RESULTS_FILE}: {exc}"
-    run.paths["figures"] = sorted(p for p in out_dir.glob("*.png") if _written_since(p, before))
-    return run
+
+
+def _prepare_output_root(output_root: Path) -> None:
+    """Create OUTPUT_DIR if needed; StudyError if it is a file or cannot be written."""
+    if output_root.exists() and not output_root.is_dir():
+        raise StudyError(f"output folder {output_root} is a file, not a folder")
+    try:
+        output_root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise StudyError(f"cannot create output folder {output_root}: {_one_line(exc)}") from None
+    try:
+        probe = tempfile.mkdtemp(prefix=".write-test-", dir=output_root)
+    except OSError as exc:
+        raise StudyError(f"output folder {output_root} is not writable: {_one_line(exc)}") from None
+    os.rmdir(probe)
 
 
 def run_study(
@@ -412,9 +611,12 @@ def run_study(
 ) -> list[NotebookRun]:
     """Run the selected notebooks (default: all) and write ``output_dir/index.html``.
 
-    Raises StudyError, before running anything, for an unknown notebook or a
-    parameter that no selected notebook accepts. A failing notebook does not
-    raise: it is returned with ``status == "failed"``.
+    Raises StudyError, before running anything, for an unknown notebook, a
+    parameter that no selected notebook accepts, an unreadable notebook or an
+    output folder that cannot be written. A failing notebook does not raise:
+    it is returned with ``status == "failed"``. On Ctrl-C the index is
+    written for the notebooks that finished and the interrupted one, then
+    KeyboardInterrupt is raised.
     """
     available = discover_notebooks(notebook_dir)
     folder = Path(notebook_dir) if notebook_dir is not None else REPO_ROOT / "notebooks"
@@ -423,7 +625,7 @@ def run_study(
     selected = select_notebooks(available, notebooks)
     parameters = resolve_parameters(selected, available, overrides)
     output_root = Path(output_dir).resolve() if output_dir is not None else REPO_ROOT / "output"
-    output_root.mkdir(parents=True, exist_ok=True)
+    _prepare_output_root(output_root)
 
     warning = _kernel_python_warning()
     if warning:
@@ -431,22 +633,26 @@ def run_study(
 
     runs: list[NotebookRun] = []
     total = len(selected)
-    for i, nb in enumerate(selected, start=1):
-        label = f"[{i}/{total}] {nb.name}"
-        if not quiet:
-            extra = " ".join(f"{k}={v!r}" for k, v in parameters[nb.name].items())
-            print(f"{label} ...{' ' + extra if extra else ''}", flush=True)
-        run = run_notebook(nb, parameters[nb.name], output_root, html=html, quiet=quiet)
-        runs.append(run)
-        if run.ok:
+    try:
+        for i, nb in enumerate(selected, start=1):
+            label = f"[{i}/{total}] {nb.name}"
             if not quiet:
-                print(f"{label} ok in {run.seconds:.1f} s", flush=True)
-        else:
-            where = f" in {run.cell}" if run.cell else ""
-            print(f"{label} FAILED after {run.seconds:.1f} s{where}: {run.error}", flush=True)
-            if "html" in run.paths:
-                print(f"    traceback: {run.paths['html']}", flush=True)
-    write_index(output_root, runs)
+                extra = " ".join(f"{k}={v!r}" for k, v in parameters[nb.name].items())
+                print(f"{label} ...{' ' + extra if extra else ''}", flush=True)
+            run = run_notebook(nb, parameters[nb.name], output_root, html=html, quiet=quiet)
+            runs.append(run)
+            if run.ok:
+                if not quiet:
+                    print(f"{label} ok in {run.seconds:.1f} s", flush=True)
+            else:
+                where = f" in {run.cell}" if run.cell else ""
+                print(f"{label} FAILED after {run.seconds:.1f} s{where}: {run.error}", flush=True)
+                if "html" in run.paths:
+                    print(f"    traceback: {run.paths['html']}", flush=True)
+            if run.interrupted:
+                raise KeyboardInterrupt
+    finally:
+        write_index(output_root, runs)
     return runs
 
 
@@ -464,7 +670,7 @@ def _record(run: NotebookRun, output_root: Path) -> dict[str, Any]:
         "error": run.error,
         "cell": run.cell,
         "parameters": run.parameters,
-        "finished": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "finished": run.finished or _utc_now(),
         "html": rel("html"),
         "review_html": rel("review_html"),
         "results": rel("results"),
@@ -483,13 +689,15 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun]) -> Path:
     if manifest_path.is_file():
         try:
             records = json.loads(manifest_path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError:
+        except (OSError, ValueError):
+            records = {}
+        if not isinstance(records, dict):
             records = {}
     current = {run.name for run in runs}
     for run in runs:
         records[run.name] = _record(run, output_root)
     records = dict(sorted(records.items()))
-    manifest_path.write_text(json.dumps(records, indent=2, default=str) + "\n", encoding="utf-8")
+    _write_text_whole(manifest_path, json.dumps(records, indent=2, default=str) + "\n")
 
     rows = []
     for name, rec in records.items():
@@ -519,13 +727,17 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun]) -> Path:
             f'<td class="num">{rec["seconds"]:.1f}</td><td>{escape(rec["finished"])}</td>'
             f"<td>{escape(params)}</td><td>{links}</td><td>{headline_html}</td></tr>"
         )
-    page = _INDEX_TEMPLATE.format(
-        generated=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        rows="\n".join(rows),
-    )
+    page = _INDEX_TEMPLATE.format(generated=_utc_now(), rows="\n".join(rows))
     index = output_root / "index.html"
-    index.write_text(page, encoding="utf-8")
+    _write_text_whole(index, page)
     return index
+
+
+def _write_text_whole(path: Path, text: str) -> None:
+    """Write *path* through a temporary file, so that it is never left half written."""
+    temporary = path.with_name(f".{path.name}.writing")
+    temporary.write_text(text, encoding="utf-8")
+    os.replace(temporary, path)
 
 
 def _headline_table(headline: Any) -> str:
@@ -630,10 +842,24 @@ def update_references(runs: Sequence[NotebookRun], repo_root: Path | str | None 
             if fname not in existing:
                 shutil.copyfile(src_png, dest_png)
                 changes.append(f"added {dest_png.relative_to(root)}")
-            elif not filecmp.cmp(src_png, dest_png, shallow=False):
+            elif _figure_changed(src_png, dest_png):
                 shutil.copyfile(src_png, dest_png)
                 changes.append(f"updated {dest_png.relative_to(root)}")
     return changes
+
+
+FIGURE_UNCHANGED_RMS = 0.05     # 0-255 scale: anti-aliasing of last-bit changes, not a change
+
+
+def _figure_changed(new: Path, old: Path) -> bool:
+    """True unless the two PNGs are identical or differ by at most FIGURE_UNCHANGED_RMS (a
+    result that moved in its last bits redraws a few edge pixels; the tests' tolerance is
+    40 times larger), so that an unchanged figure is not rewritten."""
+    if filecmp.cmp(new, old, shallow=False):
+        return False
+    from matplotlib.testing.compare import compare_images
+
+    return compare_images(str(old), str(new), tol=FIGURE_UNCHANGED_RMS, in_decorator=True) is not None
 
 
 def _headline_diff(old: dict, new: dict) -> str:
@@ -701,6 +927,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    index = (Path(args.output_dir).resolve() if args.output_dir else REPO_ROOT / "output") / "index.html"
     try:
         if args.list:
             from suspension_helpers.notebook_tools import parameter_defaults
@@ -715,7 +942,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.parameters_file is not None:
             layers.append(load_parameter_file(args.parameters_file))
         if args.parameter:
-            layers.append({name: parse_value(value) for name, value in args.parameter})
+            command_line = {}
+            for name, text in args.parameter:
+                try:
+                    command_line[name] = parse_value(text)
+                except yaml.YAMLError as exc:
+                    raise StudyError(f"-p {name} {text}: not a YAML value: {_yaml_problem(exc)}") from None
+            layers.append(command_line)
         if args.update_references and layers:
             raise StudyError(
                 "--update-references needs a run at default parameters; drop -p/-f "
@@ -732,9 +965,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except StudyError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        if index.is_file():
+            print(f"interrupted: study stopped; the notebooks that finished are in {index}", file=sys.stderr)
+        else:
+            print("interrupted: study stopped before any notebook finished", file=sys.stderr)
+        return 130
 
     _print_summary(runs)
-    index = (Path(args.output_dir).resolve() if args.output_dir else REPO_ROOT / "output") / "index.html"
     print(f"index: {index}")
     failed = [r for r in runs if not r.ok]
     if failed:

@@ -30,10 +30,10 @@ def test_ga_within_two_percent_of_de_and_beats_the_paper(model, wheel):
     pub = objectives.published_designs()
     if model == "quarter":
         objective = objectives.QuarterCarCB(wheel_constraint=wheel)
-        paper = objectives.design_vector(objective, pub["quarter_car"]["ga_cb"])
+        paper = objective.design_vector(pub["quarter_car"]["ga_cb"])
     else:
         objective = objectives.FullCarCB(wheel_constraint=wheel)
-        paper = objectives.design_vector(objective, pub["full_car"]["ga_cb"])
+        paper = objective.design_vector(pub["full_car"]["ga_cb"])
     lower, upper = objective.bounds()
     run = ga(objective, lower, upper, seed=SEED, verbose=False)
     assert run.n_evaluations == 5100

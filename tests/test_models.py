@@ -353,14 +353,17 @@ def test_design_arrays_are_stacked():
 
 
 @pytest.mark.parametrize("kwargs, pattern", [
-    (dict(ks=-1.0), r"'ks' must be > 0"),
-    (dict(ks=0.0), r"'ks' must be > 0"),
-    (dict(ks=[30000.0, -2.0]), r"'ks' must be > 0; got \[-2.0\]"),
-    (dict(cs=-3.0), r"'cs' must be >= 0"),
-    (dict(kd=-5.0), r"'kd' must be >= 0; got \[-5.0\]"),
-    (dict(kp=[1.0, -1.0]), r"'kp' must be >= 0"),
-    (dict(ki=np.nan), r"'ki' must be finite"),
-    (dict(ks=np.inf), r"'ks' must be finite"),
+    (dict(ks=-1.0), r"'ks' must be in \[1000, 1e6\] N/m; got \[-1.0\]"),
+    (dict(ks=0.0), r"'ks' must be in \[1000, 1e6\] N/m"),
+    (dict(ks=[30000.0, -2.0]), r"'ks' must be in .*; got \[-2.0\]"),
+    (dict(cs=-3.0), r"'cs' must be in \[0, 1e5\] N s/m"),
+    (dict(kd=-5.0), r"'kd' must be in \[0, 1e6\] N s/m; got \[-5.0\]"),
+    (dict(kp=[1.0, -1.0]), r"'kp' must be in \[0, 1e6\] N/m"),
+    (dict(kp=6.8e29), r"'kp' must be in \[0, 1e6\] N/m; got \[6.8e\+29\]"),
+    (dict(ki=np.nan), r"'ki' must be in \[0, 1e6\] N/\(m s\); got \[nan\]"),
+    (dict(ks=np.inf), r"'ks' must be in .*; got \[inf\]"),
+    (dict(ks=True), r"'ks' must be a number or an array of numbers; got True"),
+    (dict(kp="12"), r"'kp' must be a number or an array of numbers; got '12'"),
     (dict(cs=[[1.0, 2.0]]), r"'cs' must be a scalar or a 1-D array"),
     (dict(ks=[20000.0, 30000.0], cs=[1.0, 2.0, 3.0]), r"disagree on the number of designs"),
     (dict(ks=[20000.0, 30000.0], kp=[1.0, 2.0, 3.0]), r"disagree.*'kp': 3"),
@@ -371,13 +374,13 @@ def test_quarter_car_rejects_bad_designs(kwargs, pattern):
 
 
 @pytest.mark.parametrize("kwargs, pattern", [
-    (dict(ksr=-1.0), r"'ksr' must be > 0"),
-    (dict(csf=-0.5), r"'csf' must be >= 0"),
+    (dict(ksr=-1.0), r"'ksr' must be in \[1000, 1e6\] N/m"),
+    (dict(csf=-0.5), r"'csf' must be in \[0, 1e5\] N s/m"),
     (dict(kp=[1.0, 2.0, 3.0]), r"'kp' must hold one value per corner \(4\)"),
     (dict(ki=np.ones((2, 3))), r"'ki' must have shape \(N, 4\)"),
     (dict(kd=np.ones((2, 4, 1))), r"'kd' must have shape \(N, 4\)"),
-    (dict(kd=[1.0, 2.0, -3.0, 4.0]), r"'kd' must be >= 0"),
-    (dict(kp=[1.0, np.nan, 1.0, 1.0]), r"'kp' must be finite"),
+    (dict(kd=[1.0, 2.0, -3.0, 4.0]), r"'kd' must be in \[0, 1e6\] N s/m; got \[-3.0\]"),
+    (dict(kp=[1.0, np.nan, 1.0, 1.0]), r"'kp' must be in .*; got \[nan\]"),
     (dict(ksf=[30000.0, 40000.0], kp=np.ones((3, 4))), r"disagree on the number of designs"),
 ])
 def test_full_car_rejects_bad_designs(kwargs, pattern):

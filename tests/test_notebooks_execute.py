@@ -107,5 +107,40 @@ def test_bad_parameter_fails_that_notebook_with_a_clear_message(tmp_path):
 
     runs = run_study(["01"], overrides={"road_speed": -2.0}, output_dir=tmp_path, quiet=True)
     assert runs[0].status == "failed"
-    assert "parameter 'road_speed' must be a finite number > 0 m/s; got -2.0" in runs[0].error
+    assert "parameter 'road_speed' must be a number in [0.1, 70] m/s; got -2.0" in runs[0].error
     assert (tmp_path / "01_passive_quarter_car" / "01_passive_quarter_car.html").exists()
+
+
+@pytest.mark.parametrize("notebook, overrides, message", [
+    ("01", {"road_speed": 1e6}, "parameter 'road_speed' must be a number in [0.1, 70] m/s; "
+                                "got 1000000.0"),
+    ("01", {"horizon": 1.0}, "parameter 'horizon' (1 s) must be longer than the time the last "
+                             "wheel leaves the last bump (5.5 s)"),
+    ("01", {"vehicle": {"ms": True}}, "parameter 'ms' (sprung mass) must be a number in "
+                                      "[10, 10000] kg; got True"),
+    ("02", {"bounds": {"kp": [1, 1e30]}}, "parameter 'bounds' for 'kp' must be [low, high] "
+                                          "with low < high, both in [0, 1e6] N/m"),
+    ("02", {"population_size": 1}, "parameter 'population_size' must be an integer in "
+                                   "[2, 10000], got 1"),
+])
+def test_bad_parameters_fail_in_the_cell_after_the_parameters(tmp_path, notebook, overrides,
+                                                              message):
+    """Caught before any work, in the cell that builds the objects: the error names the
+    notebook's parameter, its value and the allowed range."""
+    from suspension_helpers.study import run_study
+
+    (run,) = run_study([notebook], overrides=overrides, output_dir=tmp_path, quiet=True)
+    assert run.status == "failed"
+    assert message in run.error, run.error
+    assert "Derived values" in run.cell, run.cell              # the cell after the parameters
+
+
+def test_rear_spring_given_as_a_number_runs_notebook_04(tmp_path):
+    """Regression: ``-p rear_spring 3800`` (YAML reads a number) crashed the last cell."""
+    from suspension_helpers.study import run_study
+
+    (run,) = run_study(["04"], overrides={"rear_spring": 38000}, output_dir=tmp_path, quiet=True)
+    assert run.ok, run.error
+    results = json.loads((tmp_path / run.name / "results.json").read_text())
+    assert results["parameters"]["rear_spring"] == "38000"
+    assert results["vehicle"]["ksr"] == 38000.0

@@ -12,6 +12,8 @@ The oracles are written here, not read from the package:
 * for the LQR cost, ``scipy.integrate.solve_ivp(method="Radau")`` on the same piecewise-linear
   road and a Simpson quadrature of the dense output.
 
+The equations of motion and the integrator are the shared oracles of ``tests/oracles.py``.
+
 For the CB constraints the package's exact simulation supplies only the *states* at the samples
 (``simulate``); every constrained quantity (accelerations, jerk, travel, tyre deflection, wheel
 displacement, actuator force) is recomputed from those states with the hand-typed equations of
@@ -27,6 +29,7 @@ import pytest
 from scipy.integrate import simpson, solve_ivp
 from scipy.optimize import brentq
 
+from oracles import CORNERS, FC, QC, fc_eom, integrate, qc_eom, road_slope
 from suspension_helpers import (
     full_car,
     full_car_road,
@@ -35,24 +38,19 @@ from suspension_helpers import (
     simulate,
 )
 from suspension_helpers import objectives as O
+from suspension_helpers.objectives import kind as objectives_kind
 from suspension_helpers.objectives import (
     UNSTABLE_COST,
     FullCarCB,
     FullCarLQR,
     QuarterCarCB,
     QuarterCarLQR,
-    design_vector,
     published_designs,
 )
 
-CORNERS = ("fl", "fr", "rl", "rr")
 EPS = 1e-6                       # relative offset of a threshold from the measured value
 ALPHA = 1e4                      # paper Table 1
 
-# paper Table 2, typed from the paper (Ksr as printed)
-QC = dict(ms=375.0, mu=59.0, ks=35000.0, cs=1000.0, kt=190000.0, ct=2.0)
-FC = dict(ms=1500.0, mu=59.0, ksf=35000.0, ksr=3800.0, csf=1000.0, csr=1100.0, kt=190000.0,
-          ct=2.0, ixx=460.0, iyy=2100.0, a=1.4, b=1.7, w=3.0)
 
 # limits of sections 4.2 / 4.3, typed from the paper
 TRAVEL, PEAK_ACC, TYRE, WHEEL, JERK, RMS_ACC = 0.127, 4.5, 0.0508, 0.07, 18.0, 0.315
@@ -72,74 +70,19 @@ FC_VARS = ("ksf", "ksr", "csf", "csr", *[f"{g}_{c}" for c in CORNERS for g in ("
 FC_DESIGN = np.array([float(FC_PUBLISHED_CB[v]) for v in FC_VARS])
 
 
-def forward_slope(road):
-    """Road velocity per wheel held over each segment [t_k, t_k+1) (0 at the last sample)."""
-    v = np.zeros_like(road.z)
-    v[:, :-1] = np.diff(road.z, axis=1) / road.dt
-    return v
+forward_slope = road_slope
 
-
-# ---------------------------------------------------------------------------------------------
-# equations of motion typed here (eq. 2.1 and the corner form of eq. 2.9)
 
 def qc_rhs(x, zr, zrd, ks, cs, kp=0.0, ki=0.0, kd=0.0, p=QC):
-    """x = [zs, zs', zu, zu', int(s)] (rows; any trailing shape). Returns (x', Fa)."""
-    zs, vs, zu, vu, integral = x
-    s, sd = zs - zu, vs - vu
-    fa = -(kp * s + ki * integral + kd * sd)
-    zs_dd = (-cs * sd - ks * s + fa) / p["ms"]
-    zu_dd = (cs * sd + ks * s - p["ct"] * (vu - zrd) - p["kt"] * (zu - zr) - fa) / p["mu"]
-    return np.array([vs, zs_dd, vu, zu_dd, s]), fa
+    """The oracle's eq. (2.1), x = [zs, zs', zu, zu', int(s)] (rows; any trailing shape),
+    zr and zr' of the one wheel. Returns (x', Fa)."""
+    xdot, fa = qc_eom(ks, cs, kp, ki, kd, p)(x, np.asarray(zr)[None], np.asarray(zrd)[None])
+    return xdot, fa[0]
 
 
 def fc_rhs(x, zr, zrd, ksf, ksr, csf, csr, kp, ki, kd, p=FC):
-    """x = [Z, Z', th, th', ph, ph', (Zu_c, Zu_c') for c in fl fr rl rr, int(s_c) x4].
-
-    zr, zrd: (4, ...) per wheel; kp, ki, kd: length 4 (fl, fr, rl, rr). Returns (x', Fa (4, ...)).
-    """
-    a, b, h = p["a"], p["b"], p["w"] / 2
-    lever_x = np.array([-a, -a, b, b])           # eq. 2.12: Zs_c = Z + x_c th + y_c ph
-    lever_y = np.array([h, -h, h, -h])
-    ks = np.array([ksf, ksf, ksr, ksr])
-    cs = np.array([csf, csf, csr, csr])
-    kp, ki, kd = (np.asarray(g, float) for g in (kp, ki, kd))
-    Z, Zd, th, thd, ph, phd = x[:6]
-    zu, vu = x[6:14:2], x[7:14:2]
-    integral = x[14:18]
-    ex = (slice(None),) + (None,) * (np.ndim(Z))
-    zb = Z + lever_x[ex] * th + lever_y[ex] * ph
-    vb = Zd + lever_x[ex] * thd + lever_y[ex] * phd
-    s, sd = zb - zu, vb - vu
-    fa = -(kp[ex] * s + ki[ex] * integral + kd[ex] * sd)
-    F = -ks[ex] * s - cs[ex] * sd + fa           # force of each corner on the body
-    Zdd = F.sum(axis=0) / p["ms"]
-    thdd = (lever_x[ex] * F).sum(axis=0) / p["iyy"]
-    phdd = (lever_y[ex] * F).sum(axis=0) / p["ixx"]
-    wdd = (-F - p["kt"] * (zu - zr) - p["ct"] * (vu - zrd)) / p["mu"]
-    out = [Zd, Zdd, thd, thdd, phd, phdd]
-    for i in range(4):
-        out += [vu[i], wdd[i]]
-    return np.array(out + list(s)), fa
-
-
-def test_hand_full_car_eom_matches_eq_2_9_heave_line():
-    """Guard on the oracle itself: the corner form reproduces eq. (2.9)'s heave and fl lines."""
-    rng = np.random.default_rng(3)
-    x = rng.normal(size=18)
-    x[14:] = 0.0
-    zr, zrd = rng.normal(size=4), rng.normal(size=4)
-    xd, _ = fc_rhs(x, zr, zrd, FC["ksf"], FC["ksr"], FC["csf"], FC["csr"], np.zeros(4),
-                   np.zeros(4), np.zeros(4))
-    Z, Zd, th, thd, ph, phd = x[:6]
-    Zu, Vu = x[6:14:2], x[7:14:2]
-    Ksf, Ksr, Csf, Csr, a, b, w = (FC[k] for k in ("ksf", "ksr", "csf", "csr", "a", "b", "w"))
-    heave = (-(2 * Ksf + 2 * Ksr) * Z - (2 * Csf + 2 * Csr) * Zd + (2 * a * Ksf - 2 * b * Ksr) * th
-             + (2 * a * Csf - 2 * b * Csr) * thd + Ksf * Zu[0] + Csf * Vu[0] + Ksf * Zu[1]
-             + Csf * Vu[1] + Ksr * Zu[2] + Csr * Vu[2] + Ksr * Zu[3] + Csr * Vu[3]) / FC["ms"]
-    fl = (Ksf * Z + Csf * Zd - a * Ksf * th - a * Csf * thd + 0.5 * w * Ksf * ph
-          + 0.5 * w * Csf * phd - (Ksf + FC["kt"]) * Zu[0] - (Csf + FC["ct"]) * Vu[0]
-          + FC["kt"] * zr[0] + FC["ct"] * zrd[0]) / FC["mu"]
-    np.testing.assert_allclose([xd[1], xd[7]], [heave, fl], rtol=1e-12)
+    """The oracle's eq. (2.9); zr, zrd: (4, ...) per wheel. Returns (x', Fa (4, ...))."""
+    return fc_eom(ksf, ksr, csf, csr, kp, ki, kd, p)(x, zr, zrd)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -612,40 +555,8 @@ def test_bad_wheel_constraint_is_rejected(cls, bad):
 # 3. LQR cost against a solve_ivp oracle
 
 def integrate_oracle(rhs, n_states, road, sub=4):
-    """Radau over the piecewise-linear road, segment by segment (no kink inside a step).
-
-    Between two samples where a wheel's road slope changes, zr = z0 + v (t - t0) and the
-    right-hand side is affine in (x, t): ``J x + g0 + g1 (t - t0)``, all read off ``rhs``.
-    Returns a fine time grid (``sub`` points per sample interval, sample times included) and
-    the dense-output states on it.
-    """
-    t, dt = road.t, road.dt
-    slope = forward_slope(road)
-    n_w = road.z.shape[0]
-    zero_w, zero_x = np.zeros(n_w), np.zeros(n_states)
-    jac = np.column_stack([rhs(e, zero_w, zero_w)[0] for e in np.eye(n_states)])
-    change = np.flatnonzero(np.any(np.diff(slope[:, :-1], axis=1) != 0, axis=0)) + 1
-    breaks = np.unique(np.concatenate([[0], change, [t.size - 1]]))
-    x = zero_x.copy()
-    grid, states = [], []
-    for k0, k1 in zip(breaks[:-1], breaks[1:]):
-        t0, v = t[k0], slope[:, k0]
-        g0 = rhs(zero_x, road.z[:, k0], v)[0]
-        g1 = rhs(zero_x, v, zero_w)[0]
-
-        def fun(tt, xx, g0=g0, g1=g1, t0=t0):
-            return jac @ xx + g0 + g1 * (tt - t0)
-
-        sol = solve_ivp(fun, (t0, t[k1]), x, method="Radau", rtol=1e-9, atol=1e-12, jac=jac,
-                        max_step=max(dt, t[k1] - t0), dense_output=True)
-        assert sol.success, sol.message
-        tev = np.linspace(t0, t[k1], sub * (k1 - k0) + 1)[:-1]
-        grid.append(tev)
-        states.append(sol.sol(tev))
-        x = sol.y[:, -1]
-    grid.append([t[-1]])
-    states.append(x[:, None])
-    return np.concatenate(grid), np.hstack(states)
+    """Radau over the piecewise-linear road (``oracles.integrate``), ``sub`` points a sample."""
+    return integrate(rhs, n_states, road, sub=sub)
 
 
 def lqr_parts(rhs, tf, x, road, weights_fn):
@@ -665,7 +576,7 @@ def qc_weights(x, xd, zr, fa):
 
 
 LQR_QC_ROAD = quarter_car_road(horizon=6.0)
-LQR_FC_ROAD = full_car_road(wheelbase=FC["a"] + FC["b"], horizon=6.0)
+LQR_FC_ROAD = full_car_road(wheelbase=FC["a"] + FC["b"], horizon=7.5)
 QC_LQR_CASES = {"table3_ga_lqr": (227.13, 1.20, 5878.56),
                 "table3_ga_cb_gains": (12225.0, 22241.0, 841.7),
                 "mid": (5000.0, 500.0, 2000.0)}
@@ -742,7 +653,7 @@ def test_full_car_lqr_cost_matches_oracle():
     tf, x = integrate_oracle(rhs, 18, LQR_FC_ROAD)
     want = lqr_parts(rhs, tf, x, LQR_FC_ROAD, weights)
     obj = FullCarLQR(road=LQR_FC_ROAD)
-    ev = obj.evaluate(design_vector(obj, d))
+    ev = obj.evaluate(obj.design_vector(d))
     total = sum(want.values())
     assert abs(ev.J[0] / total - 1) < LQR_TOLERANCE, (ev.J[0], total)
     assert len(want) == 13 and sorted(ev.constraint_names) == sorted(f"J[{k}]" for k in want)
@@ -831,17 +742,16 @@ def test_quarter_car_lqr_mixed_population():
 def test_constructed_positive_eigenvalue_is_unstable(monkeypatch):
     """A system whose A has a positive real eigenvalue by construction (dataclasses.replace)."""
     obj = QuarterCarCB(("ks", "cs"), road=QC_ROAD)
-    original = obj.system
 
-    def system(X):
-        sys_, kw = original(X)
+    def divergent(*args, **kwargs):
+        sys_ = quarter_car(*args, **kwargs)
         A = sys_.A.copy()
         A[0, 1, 0] = +abs(A[0, 1, 0])       # design 0: sprung spring pushes away: divergent
-        return dataclasses.replace(sys_, A=A), kw
+        return dataclasses.replace(sys_, A=A)
 
-    monkeypatch.setattr(obj, "system", system)
+    monkeypatch.setattr(O, "quarter_car", divergent)
     X = np.array([[35000.0, 1000.0], [40000.0, 1500.0]])
-    assert system(X)[0].eigenvalues()[0].real.max() > 0
+    assert divergent(ks=X[:, 0], cs=X[:, 1]).eigenvalues()[0].real.max() > 0
     ev = _no_warnings(lambda: obj.evaluate(X))
     np.testing.assert_array_equal(ev.stable, [False, True])
     assert ev.J[0] == UNSTABLE_COST and np.isfinite(ev.J[1]) and ev.J[1] < 1e6
@@ -886,29 +796,42 @@ def test_published_designs_as_printed():
 def test_design_vector_orders_by_objective_variables():
     d = published_designs()
     obj = QuarterCarCB(("kd", "ks", "ki"))
-    np.testing.assert_array_equal(design_vector(obj, d["quarter_car"]["ga_cb"]),
+    np.testing.assert_array_equal(obj.design_vector({k: d["quarter_car"]["ga_cb"][k]
+                                                     for k in ("ks", "ki", "kd")}),
                                   [841.7, 73462, 22241])
-    # defaults fill missing names; the design wins over the defaults
+    # names a design leaves out: the vehicle's springs and dampers, zero gains
     obj = QuarterCarCB()
-    x = design_vector(obj, d["quarter_car"]["ga_lqr"], defaults={"ks": 35000, "cs": 1000,
-                                                                   "kp": -1.0})
+    x = obj.design_vector(d["quarter_car"]["ga_lqr"])
     np.testing.assert_array_equal(x, [35000, 1000, 227.13, 1.20, 5878.56])
+    np.testing.assert_array_equal(obj.design_vector({}), [35000, 1000, 0, 0, 0])
     fl = FullCarLQR()
-    x = design_vector(fl, d["full_car"]["ga_lqr"])
+    x = fl.design_vector(d["full_car"]["ga_lqr"])
     np.testing.assert_array_equal(x[:6], [54925, 14983, 4110, 77573, 28774, 6119])
     np.testing.assert_array_equal(x[-3:], [44412, 61465, 1491])
     assert fl.variables[:3] == ("kp_fl", "ki_fl", "kd_fl")
 
 
-def test_design_vector_missing_names():
-    obj = QuarterCarCB()
-    with pytest.raises(ValueError) as info:
-        design_vector(obj, {"ks": 1.0, "kp": 2.0})
-    for name in ("cs", "ki", "kd"):
-        assert repr(name) in str(info.value)
-    assert "'ks'" not in str(info.value).split("for variables")[0]
-    with pytest.raises(ValueError, match="ksr"):
-        design_vector(FullCarCB(), {k: v for k, v in FC_PUBLISHED_CB.items() if k != "ksr"})
+def test_design_vector_rejects_unknown_names_and_values_out_of_range():
+    with pytest.raises(ValueError, match=r"design names unknown variable\(s\) \['ksf'\]"):
+        QuarterCarCB().design_vector({"ksf": 1.0})
+    with pytest.raises(ValueError, match=r"unknown variable\(s\) \['ks'\]"):
+        QuarterCarLQR().design_vector({"ks": 35000.0, "kp": 1.0})
+    with pytest.raises(ValueError, match=r"design variable 'kp' must be in \[0, 1e6\] N/m; "
+                                         r"got \[6.8e\+29\]"):
+        QuarterCarLQR().design_vector({"kp": 6.8e29})
+
+
+def test_model_keywords_and_system_of_a_design_vector():
+    d = published_designs()["full_car"]["ga_cb"]
+    obj = FullCarCB()
+    kw = obj.model_keywords(obj.design_vector(d))
+    np.testing.assert_array_equal(kw["kp"], [[d[f"kp_{c}"] for c in CORNERS]])
+    np.testing.assert_array_equal(kw["ksr"], [d["ksr"]])
+    direct = full_car(**kw)
+    np.testing.assert_array_equal(obj.system(obj.design_vector(d)).A, direct.A)
+    gains_only = FullCarCB(("kd_rr",)).model_keywords([[5.0]])
+    np.testing.assert_array_equal(gains_only["kd"], [[0, 0, 0, 5.0]])
+    assert set(gains_only) == {"kp", "ki", "kd"}
 
 
 def test_paper_quarter_car_cb_design_pays_g6():
@@ -917,7 +840,7 @@ def test_paper_quarter_car_cb_design_pays_g6():
     assert fd > F_HIGH
     assert 1.8 < fd < 1.9
     obj = QuarterCarCB(road=QC_ROAD)
-    ev = obj.evaluate(design_vector(obj, d))
+    ev = obj.evaluate(obj.design_vector(d))
     np.testing.assert_allclose(col(ev, "g6")[0], fd - F_HIGH, rtol=1e-12)
     assert ev.J[0] - ev.f[0] >= ALPHA * (fd - F_HIGH) * (1 - 1e-12)
 
@@ -945,10 +868,23 @@ def test_wrong_population_shape_other_objectives(make, n):
 def test_non_finite_design_is_rejected(bad):
     X = np.vstack([QC_DESIGN, QC_DESIGN])
     X[1, 3] = bad
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(ValueError, match=r"design variable 'ki' must be in \[0, 1e6\]"):
         QuarterCarCB(road=QC_ROAD).evaluate(X)
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(ValueError, match=r"design variable 'ki' must be in"):
         QuarterCarLQR(road=LQR_QC_ROAD).evaluate([[1.0, bad, 1.0]])
+
+
+@pytest.mark.parametrize("make", [QuarterCarCB, QuarterCarLQR, FullCarCB, FullCarLQR])
+def test_gains_beyond_the_range_are_rejected_not_scored(make):
+    """Regression: with gains of 1e24 the objectives returned NaN and inf costs; now a design
+    outside the physical range is an error that names the variable and the range."""
+    objective = make()
+    X = objective.design_vector({})[None, :].repeat(2, axis=0)
+    k = [objectives_kind(v) for v in objective.variables].index("kp")
+    X[1, k] = 1e24
+    with pytest.raises(ValueError, match=r"design variable '%s' must be in \[0, 1e6\] N/m; "
+                                         r"got \[1e\+24\]" % objective.variables[k]):
+        objective(X)
 
 
 def test_unknown_and_duplicate_variables():
@@ -993,9 +929,33 @@ def test_lqr_weight_validation():
         QuarterCarLQR(weights={"zs_jerk": 1.0})
     with pytest.raises(ValueError, match=r"unknown LQR weight.*'force_qc'"):
         FullCarLQR(weights={"force_qc": 1.0})
-    with pytest.raises(ValueError, match=r"'travel_qc' must be a finite number >= 0"):
+    with pytest.raises(ValueError, match=r"'travel_qc' must be a number in \[0, 1e12\]"):
         QuarterCarLQR(weights={"travel_qc": -1.0})
-    with pytest.raises(ValueError, match=r"'force_rl' must be a finite number >= 0"):
+    with pytest.raises(ValueError, match=r"'force_rl' must be a number in \[0, 1e12\]"):
         FullCarLQR(weights={"force_rl": -1e-6})
-    with pytest.raises(ValueError, match=r"'zs_acc'.*finite"):
+    with pytest.raises(ValueError, match=r"'zs_acc' must be a number in"):
         QuarterCarLQR(weights={"zs_acc": np.nan})
+    with pytest.raises(ValueError, match=r"'lqr_weights' must be a dict"):
+        QuarterCarLQR(weights=[1.0])
+
+
+@pytest.mark.parametrize("bounds, pattern", [
+    ({"kq": [1, 2]}, r"'bounds' names unknown variable\(s\) \['kq'\]"),
+    ({"kp": [5, 1]}, r"'bounds' for 'kp' must be \[low, high\] with low < high, both in "
+                     r"\[0, 1e6\] N/m; got \[5, 1\]"),
+    ({"kp": [1, 1e30]}, r"'bounds' for 'kp' must be .*; got \[1, 1e\+30\]"),
+    ({"ks": [1, 2, 3]}, r"'bounds' for 'ks' must be \[low, high\]"),
+    ({"kd": "wide"}, r"'bounds' for 'kd' must be \[low, high\]"),
+    ([1, 150000], r"'bounds' must be a dict of variable -> \[low, high\]"),
+])
+def test_bad_bounds_are_rejected_when_the_objective_is_made(bounds, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        QuarterCarCB(bounds=bounds)
+
+
+def test_bounds_override_by_kind_and_by_name():
+    lo, hi = FullCarLQR(bounds={"ki": [1, 500], "ki_rr": [2, 600]}).bounds()
+    names = FullCarLQR().variables
+    assert [lo[names.index(f"ki_{c}")] for c in CORNERS] == [1, 1, 1, 2]
+    assert [hi[names.index(f"ki_{c}")] for c in CORNERS] == [500, 500, 500, 600]
+    assert hi[names.index("kp_fl")] == 150000

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -59,30 +60,32 @@ def test_parameter_table_has_sources():
 
 
 @pytest.mark.parametrize("cls, name, value, allowed", [
-    (QuarterCarParameters, "ms", 0.0, "> 0"),
-    (QuarterCarParameters, "ms", -375.0, "> 0"),
-    (QuarterCarParameters, "mu", -1.0, "> 0"),
-    (QuarterCarParameters, "ks", 0.0, "> 0"),
-    (QuarterCarParameters, "kt", -190000.0, "> 0"),
-    (QuarterCarParameters, "cs", -1.0, ">= 0"),
-    (QuarterCarParameters, "ct", -0.1, ">= 0"),
-    (QuarterCarParameters, "ks", math.nan, "> 0"),
-    (QuarterCarParameters, "cs", math.nan, ">= 0"),
-    (QuarterCarParameters, "kt", math.inf, "> 0"),
-    (QuarterCarParameters, "cs", math.inf, ">= 0"),
-    (QuarterCarParameters, "ms", "heavy", "> 0"),
-    (QuarterCarParameters, "ms", None, "> 0"),
-    (FullCarParameters, "ixx", 0.0, "> 0"),
-    (FullCarParameters, "iyy", -2100.0, "> 0"),
-    (FullCarParameters, "a", 0.0, "> 0"),
-    (FullCarParameters, "b", -1.7, "> 0"),
-    (FullCarParameters, "w", math.nan, "> 0"),
-    (FullCarParameters, "ksr", 0.0, "> 0"),
-    (FullCarParameters, "csr", -1100.0, ">= 0"),
-    (FullCarParameters, "csf", math.inf, ">= 0"),
+    (QuarterCarParameters, "ms", 0.0, r"\[10, 10000\] kg"),
+    (QuarterCarParameters, "ms", -375.0, r"\[10, 10000\] kg"),
+    (QuarterCarParameters, "ms", 1e6, r"\[10, 10000\] kg"),
+    (QuarterCarParameters, "ms", True, r"\[10, 10000\] kg"),        # a bool is not a mass
+    (QuarterCarParameters, "mu", -1.0, r"\[5, 1000\] kg"),
+    (QuarterCarParameters, "ks", 0.0, r"\[1000, 1e6\] N/m"),
+    (QuarterCarParameters, "kt", -190000.0, r"\[10000, 2e6\] N/m"),
+    (QuarterCarParameters, "cs", -1.0, r"\[0, 1e5\] N s/m"),
+    (QuarterCarParameters, "ct", -0.1, r"\[0, 10000\] N s/m"),
+    (QuarterCarParameters, "ks", math.nan, r"\[1000, 1e6\] N/m"),
+    (QuarterCarParameters, "cs", math.nan, r"\[0, 1e5\] N s/m"),
+    (QuarterCarParameters, "kt", math.inf, r"\[10000, 2e6\] N/m"),
+    (QuarterCarParameters, "cs", math.inf, r"\[0, 1e5\] N s/m"),
+    (QuarterCarParameters, "ms", "heavy", r"\[10, 10000\] kg"),
+    (QuarterCarParameters, "ms", None, r"\[10, 10000\] kg"),
+    (FullCarParameters, "ixx", 0.0, r"\[1, 1e5\] kg m\^2"),
+    (FullCarParameters, "iyy", -2100.0, r"\[1, 1e5\] kg m\^2"),
+    (FullCarParameters, "a", 0.0, r"\[0.1, 5\] m"),
+    (FullCarParameters, "b", -1.7, r"\[0.1, 5\] m"),
+    (FullCarParameters, "w", math.nan, r"\[0.5, 5\] m"),
+    (FullCarParameters, "ksr", 0.0, r"\[1000, 1e6\] N/m"),
+    (FullCarParameters, "csr", -1100.0, r"\[0, 1e5\] N s/m"),
+    (FullCarParameters, "csf", math.inf, r"\[0, 1e5\] N s/m"),
 ])
 def test_bad_parameter_values_name_the_parameter_and_range(cls, name, value, allowed):
-    pattern = rf"parameter '{name}' .*must be a finite number {allowed}; got"
+    pattern = rf"parameter '{name}' .*must be a number in {allowed}; got {re.escape(repr(value))}"
     with pytest.raises(ValueError, match=pattern):
         cls.from_table(**{name: value})
     with pytest.raises(ValueError, match=pattern):
@@ -91,8 +94,8 @@ def test_bad_parameter_values_name_the_parameter_and_range(cls, name, value, all
         cls(**{**cls.from_table().as_dict(), name: value})
 
 
-def test_bad_parameter_message_includes_description_and_unit():
-    with pytest.raises(ValueError, match=r"'ixx' \(roll moment of inertia, kg m\^2\)"):
+def test_bad_parameter_message_includes_description():
+    with pytest.raises(ValueError, match=r"'ixx' \(roll moment of inertia\) must be a number"):
         FullCarParameters.from_table(ixx=-1)
 
 
@@ -109,11 +112,17 @@ def test_unknown_parameter_names_are_rejected(call):
         call()
 
 
-@pytest.mark.parametrize("choice", ["380", 38000, "38000.0", None])
+@pytest.mark.parametrize("choice", ["380", 3801, "38000.0", None, True])
 def test_rear_spring_choice_is_checked(choice):
-    with pytest.raises(ValueError, match=r"rear_spring must be one of \['3800', '38000'\]"
-                                         r"|rear_spring must be one of \['38000', '3800'\]"):
+    with pytest.raises(ValueError, match=r"parameter 'rear_spring' must be one of "
+                                         r"\['3800', '38000'\] \(N/m\); got"):
         FullCarParameters.from_table(rear_spring=choice)
+
+
+@pytest.mark.parametrize("choice, ksr", [("3800", 3800.0), (3800, 3800.0), (38000, 38000.0),
+                                         (38000.0, 38000.0)])
+def test_rear_spring_choice_as_text_or_number(choice, ksr):
+    assert FullCarParameters.from_table(rear_spring=choice).ksr == ksr
 
 
 # ---------------------------------------------------------------------------------------------
@@ -238,26 +247,32 @@ def test_full_car_road_bad_wheelbase():
 # road settings validation
 
 @pytest.mark.parametrize("changes, pattern", [
-    (dict(speed=-2.5), r"'speed' must be a finite number > 0 m/s"),
-    (dict(speed=0.0), r"'speed' must be a finite number > 0 m/s"),
-    (dict(speed="fast"), r"'speed' must be a number > 0 m/s; got 'fast'"),
-    (dict(dt=0.0), r"'dt' must be a finite number in \(0, 0.05\] s"),
-    (dict(dt=-0.001), r"'dt' must be a finite number in \(0, 0.05\] s"),
-    (dict(dt=0.1), r"'dt' must be a finite number in \(0, 0.05\] s"),
-    (dict(height=math.nan), r"'height' must be a finite number > 0 m"),
-    (dict(height=0.0), r"'height' must be a finite number > 0 m"),
-    (dict(length=-5.0), r"'length' must be a finite number > 0 m"),
-    (dict(spacing=-1.0), r"'spacing' must be a finite number >= 0 m"),
-    (dict(start=-0.1), r"'start' must be a finite number >= 0 m"),
-    (dict(left_right_delay=-0.25), r"'left_right_delay' must be a finite number >= 0 s"),
-    (dict(horizon=math.inf), r"'horizon' must be a finite number > 0 s"),
-    (dict(horizon=0.0), r"'horizon' must be a finite number > 0 s"),
+    (dict(speed=-2.5), r"'speed' must be a number in \[0.1, 70\] m/s; got -2.5"),
+    (dict(speed=0.0), r"'speed' must be a number in \[0.1, 70\] m/s"),
+    (dict(speed=1e6), r"'speed' must be a number in \[0.1, 70\] m/s; got 1000000.0"),
+    (dict(speed=1e-6), r"'speed' must be a number in \[0.1, 70\] m/s"),
+    (dict(speed="fast"), r"'speed' must be a number in \[0.1, 70\] m/s; got 'fast'"),
+    (dict(speed=True), r"'speed' must be a number in \[0.1, 70\] m/s; got True"),
+    (dict(dt=0.0), r"'dt' must be a number in \[0.0001, 0.05\] s"),
+    (dict(dt=-0.001), r"'dt' must be a number in \[0.0001, 0.05\] s"),
+    (dict(dt=0.1), r"'dt' must be a number in \[0.0001, 0.05\] s"),
+    (dict(height=math.nan), r"'height' must be a number in \[0.001, 0.5\] m"),
+    (dict(height=0.0), r"'height' must be a number in \[0.001, 0.5\] m"),
+    (dict(height=1e30), r"'height' must be a number in \[0.001, 0.5\] m; got 1e\+30"),
+    (dict(length=-5.0), r"'length' must be a number in \[0.1, 100\] m"),
+    (dict(length=1e-9), r"'length' must be a number in \[0.1, 100\] m"),
+    (dict(spacing=-1.0), r"'spacing' must be a number in \[0, 1000\] m"),
+    (dict(start=-0.1), r"'start' must be a number in \[0, 1000\] m"),
+    (dict(start=1e6), r"'start' must be a number in \[0, 1000\] m"),
+    (dict(left_right_delay=-0.25), r"'left_right_delay' must be a number in \[0, 10\] s"),
+    (dict(horizon=math.inf), r"'horizon' must be a number in \[0.1, 600\] s"),
+    (dict(horizon=0.0), r"'horizon' must be a number in \[0.1, 600\] s"),
     (dict(shape="triangle"), r"'shape' must be one of \('cosine', 'rectangular'\)"),
     (dict(n_bumps=0), r"'n_bumps' must be an integer in \[1, 10\]"),
     (dict(n_bumps=11), r"'n_bumps' must be an integer in \[1, 10\]"),
     (dict(n_bumps=2.5), r"'n_bumps' must be an integer in \[1, 10\]"),
-    (dict(horizon=5000.0, dt=0.002), r"2500000 samples; at most 2,000,000"),
-    (dict(horizon=0.01, dt=0.002), r"at least 10 needed"),
+    (dict(horizon=500.0, dt=0.0002), r"2500000 samples; at most 2,000,000"),
+    (dict(speed=60.0, length=0.2), r"bump crossed in 0.00333 s, less than 10 samples of 'dt'"),
 ])
 def test_bad_road_settings(changes, pattern):
     with pytest.raises(ValueError, match=pattern):
@@ -266,6 +281,20 @@ def test_bad_road_settings(changes, pattern):
         quarter_car_road(**changes)
     with pytest.raises(ValueError, match=pattern):
         full_car_road(RoadSettings(), **changes)
+
+
+@pytest.mark.parametrize("changes, end", [(dict(horizon=1.0), "5.5|6.99"),
+                                          (dict(start=100.0), "45|46.49"),
+                                          (dict(speed=0.1, horizon=100.0), r"137.5|168.8")])
+def test_horizon_must_cover_the_road(changes, end):
+    """Caught before any work: a horizon that ends before the last wheel leaves the last bump
+    would leave the settling time and the RMS over the crossing undefined."""
+    pattern = (rf"'horizon' \({changes.get('horizon', 10.0):g} s\) must be longer than the "
+               rf"time the last wheel leaves the last bump \(({end}) s\)")
+    with pytest.raises(ValueError, match=pattern):
+        quarter_car_road(**changes)
+    with pytest.raises(ValueError, match=pattern):
+        full_car_road(RoadSettings(**changes))
 
 
 def test_unknown_road_parameter():

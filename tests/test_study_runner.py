@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import json
+import os
+import shutil
+import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +16,7 @@ from suspension_helpers import study
 from suspension_helpers.notebook_tools import parameter_names, save_figure, write_results
 
 CODE_TOKEN = "code_only_token_4711"
+REPO = Path(__file__).resolve().parents[1]
 
 GOOD = [
     ("markdown", "# Good notebook\nIt draws a line."),
@@ -25,6 +30,7 @@ GOOD = [
         "fig, ax = plt.subplots(figsize=(3, 2))\n"
         "ax.plot([0, 1], [0, x])\n"
         'save_figure(fig, output_dir, "line")\n'
+        'print("figures go to", output_dir)\n'
         "plt.show()",
     ),
     (
@@ -44,12 +50,53 @@ BAD = [
 ]
 
 
+PARTIAL = [  # draws a figure, then fails
+    ("code", 'output_dir = "."', ["parameters"]),
+    (
+        "code",
+        "import matplotlib.pyplot as plt\n"
+        "from suspension_helpers.notebook_tools import save_figure\n"
+        "fig, ax = plt.subplots(figsize=(2, 2))\n"
+        'save_figure(fig, output_dir, "new")',
+    ),
+    ("code", 'raise RuntimeError("failed after drawing")'),
+]
+
+STOP = [  # does to the runner what Ctrl-C in its terminal does (the kernel has its own session)
+    ("code", 'output_dir = "."', ["parameters"]),
+    ("code", 'print("started")'),
+    ("code", "import os, signal, time\nos.kill(os.getppid(), signal.SIGINT)\ntime.sleep(60)"),
+    ("code", 'print("never printed")'),
+]
+
+
+def run_cli(*args, drop_root_powers=False):
+    """``python -m suspension_helpers.study ARGS`` in a new process (real signals, real stderr)."""
+    command = [sys.executable, "-m", "suspension_helpers.study", *map(str, args)]
+    if drop_root_powers and os.geteuid() == 0:
+        # root writes into read-only folders; without these capabilities it cannot either
+        setpriv = shutil.which("setpriv")
+        if setpriv is None:
+            pytest.skip("running as root and no setpriv to drop the capability to ignore permissions")
+        command = [setpriv, "--bounding-set", "-dac_override,-dac_read_search", *command]
+    return subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=REPO)
+
+
+def assert_one_error_line(err, *fragments):
+    assert "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    for fragment in fragments:
+        assert str(fragment) in lines[0], (fragment, lines[0])
+
+
 @pytest.fixture(scope="module")
 def notebook_dir(tmp_path_factory, make_notebook):
     folder = tmp_path_factory.mktemp("notebooks")
     make_notebook(folder / "01_good.ipynb", GOOD)
     make_notebook(folder / "02_bad.ipynb", BAD)
     make_notebook(folder / "scratch.ipynb", [("code", "1/0")])  # not NN_name: ignored
+    (folder / "notes.txt").write_text("not a notebook: ignored\n")
     return folder
 
 
@@ -90,6 +137,13 @@ def test_good_notebook_outputs(study_run):
     executed = json.loads((folder / "01_good.ipynb").read_text())
     injected = [c for c in executed["cells"] if "injected-parameters" in c["metadata"].get("tags", [])]
     assert len(injected) == 1 and f"output_dir = {str(folder)!r}" in "".join(injected[0]["source"]).replace('"', "'")
+    # it ran in a temporary folder that replaced 01_good/; nothing a reader sees names that folder
+    printed = [o for c in executed["cells"] for o in c.get("outputs", []) if o.get("name") == "stdout"]
+    assert f"figures go to {folder}\n" in ["".join(o["text"]) for o in printed]
+    assert executed["metadata"]["papermill"]["parameters"]["output_dir"] == str(folder)
+    for page in ("01_good.ipynb", "01_good.html", "01_good_review.html"):
+        assert ".running-" not in (folder / page).read_text(), page
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")], "no temporary folders left"
 
 
 @pytest.mark.notebooks
@@ -124,7 +178,7 @@ def test_failing_notebook_is_reported_and_rendered(study_run):
 
 @pytest.mark.notebooks
 def test_index(study_run):
-    out, _ = study_run
+    out, runs = study_run
     index = (out / "index.html").read_text()
     assert 'href="01_good/01_good.html"' in index
     assert 'href="01_good/01_good_review.html"' in index
@@ -132,6 +186,22 @@ def test_index(study_run):
     assert "twice x" in index and "failed" in index and "x must be positive" in index
     manifest = json.loads((out / study.MANIFEST_FILE).read_text())
     assert manifest["01_good"]["status"] == "ok" and manifest["02_bad"]["status"] == "failed"
+    assert manifest["01_good"]["finished"] == runs["01_good"].finished
+    assert manifest["02_bad"]["finished"] == runs["02_bad"].finished
+    assert runs["01_good"].finished <= runs["02_bad"].finished
+
+
+def test_index_records_each_notebooks_own_finish_time(tmp_path):
+    runs = [
+        study.NotebookRun("01_a", "ok", 1.0, finished="2024-05-01T10:00:00+00:00"),
+        study.NotebookRun("02_b", "failed", 2.0, error="ValueError: no", finished="2024-05-01T10:07:30+00:00"),
+    ]
+    index = study.write_index(tmp_path, runs).read_text()
+    manifest = json.loads((tmp_path / study.MANIFEST_FILE).read_text())
+    assert manifest["01_a"]["finished"] == "2024-05-01T10:00:00+00:00"
+    assert manifest["02_b"]["finished"] == "2024-05-01T10:07:30+00:00"
+    assert "2024-05-01T10:00:00+00:00" in index and "2024-05-01T10:07:30+00:00" in index
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", study.MANIFEST_FILE]
 
 
 @pytest.mark.notebooks
@@ -145,7 +215,7 @@ def test_cli_parameter_reaches_notebook(notebook_dir, tmp_path, capsys):
 
 
 @pytest.mark.notebooks
-def test_cli_exits_nonzero_when_a_notebook_fails_and_deletes_nothing(notebook_dir, tmp_path, capsys):
+def test_cli_exits_nonzero_when_a_notebook_fails_and_leaves_other_folders_alone(notebook_dir, tmp_path, capsys):
     out = tmp_path / "out"
     (out / "01_good").mkdir(parents=True)
     (out / "01_good" / "keep.txt").write_text("earlier run")
@@ -155,13 +225,170 @@ def test_cli_exits_nonzero_when_a_notebook_fails_and_deletes_nothing(notebook_di
     printed = capsys.readouterr().out
     assert code == 1
     assert "FAILED" in printed and "x must be positive" in printed
-    assert (out / "01_good" / "keep.txt").is_file() and (out / "02_bad" / "earlier.txt").is_file()
-    assert (out / "02_bad" / "02_bad.html").is_file()
+    assert (out / "01_good" / "keep.txt").is_file(), "a notebook that did not run keeps its folder"
+    # the failed run replaced 02_bad/: the folder holds that run only
+    assert sorted(p.name for p in (out / "02_bad").iterdir()) == ["02_bad.html", "02_bad.ipynb", "02_bad_review.html"]
+
+
+@pytest.mark.notebooks
+def test_rerun_replaces_the_notebook_folder_whether_ok_or_failed(tmp_path, make_notebook):
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    make_notebook(folder / "03_partial.ipynb", PARTIAL)
+    out = tmp_path / "out"
+    for name in ("01_good", "03_partial"):  # an earlier successful run of each
+        (out / name).mkdir(parents=True)
+        (out / name / "results.json").write_text('{"notebook": "%s", "headline": {"old": 1}}' % name)
+        (out / name / "old.png").write_bytes(b"earlier run")
+    runs = {r.name: r for r in study.run_study(output_dir=out, quiet=True, notebook_dir=folder)}
+
+    assert runs["01_good"].ok and runs["01_good"].headline == {"x": 1, "twice x": 2}
+    assert sorted(p.name for p in (out / "01_good").iterdir()) == [
+        "01_good.html", "01_good.ipynb", "01_good_review.html", "line.png", "results.json"]
+    partial = runs["03_partial"]
+    assert partial.status == "failed" and partial.error == "RuntimeError: failed after drawing"
+    # the failed run's notebook, report and figure; no results.json or figure of the earlier run
+    assert sorted(p.name for p in (out / "03_partial").iterdir()) == [
+        "03_partial.html", "03_partial.ipynb", "03_partial_review.html", "new.png"]
+    assert partial.paths["figures"] == [out / "03_partial" / "new.png"] and "results" not in partial.paths
+    assert "failed after drawing" in (out / "03_partial" / "03_partial.html").read_text()
+    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    assert manifest["03_partial"]["results"] is None
+    assert manifest["03_partial"]["html"] == "03_partial/03_partial.html"
+    index = (out / "index.html").read_text()
+    assert "<th>old</th>" not in index and "results.json is from an earlier run" not in index
+    assert "no results.json" in index
+    assert sorted(p.name for p in out.iterdir()) == ["01_good", "03_partial", "index.html", study.MANIFEST_FILE]
+
+
+@pytest.mark.notebooks
+def test_file_in_place_of_a_notebook_folder_fails_only_that_notebook(notebook_dir, tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "02_bad").write_text("someone's file")
+    code = study.main(["--notebook-dir", str(notebook_dir), "-o", str(out), "-q"])
+    printed = capsys.readouterr().out
+    assert code == 1
+    assert (out / "02_bad").read_text() == "someone's file", "the file is left alone"
+    assert (out / "01_good" / "results.json").is_file(), "the other notebook ran"
+    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    assert manifest["01_good"]["status"] == "ok"
+    assert manifest["02_bad"]["status"] == "failed" and manifest["02_bad"]["html"] is None
+    assert f"{out / '02_bad'} is a file, not a folder" in manifest["02_bad"]["error"]
+    assert "02_bad FAILED" in printed and f"{out / '02_bad'} is a file" in printed
+    assert "x must be positive" not in printed, "02_bad was not run"
+
+
+@pytest.mark.notebooks
+def test_ctrl_c_records_the_finished_notebooks_and_exits_130(tmp_path, make_notebook):
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    make_notebook(folder / "02_stop.ipynb", STOP)
+    make_notebook(folder / "03_later.ipynb", GOOD)
+    out = tmp_path / "out"
+    result = run_cli("--notebook-dir", folder, "-o", out, "-q")
+    assert result.returncode == 130, result
+    assert "Traceback" not in result.stderr + result.stdout, result.stderr
+    assert result.stderr.strip().splitlines() == [
+        f"interrupted: study stopped; the notebooks that finished are in {out / 'index.html'}"]
+    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    assert sorted(manifest) == ["01_good", "02_stop"], "03_later never started"
+    assert manifest["01_good"]["status"] == "ok"
+    assert manifest["02_stop"]["status"] == "failed" and manifest["02_stop"]["error"] == "interrupted"
+    index = (out / "index.html").read_text()
+    assert "02_stop" in index and "interrupted" in index and "twice x" in index
+    # the interrupted run's partial notebook is in its folder, which names no temporary folder
+    executed = (out / "02_stop" / "02_stop.ipynb").read_text()
+    assert ".running-" not in executed
+    printed = ["".join(o.get("text", "")) for c in json.loads(executed)["cells"] for o in c.get("outputs", [])]
+    assert "started\n" in printed and "never printed\n" not in printed
+    assert sorted(p.name for p in out.iterdir()) == ["01_good", "02_stop", "index.html", study.MANIFEST_FILE]
 
 
 # --------------------------------------------------------------------------
 # errors before anything runs
 # --------------------------------------------------------------------------
+def test_output_dir_that_is_a_file_is_rejected(notebook_dir, tmp_path, capsys):
+    out = tmp_path / "out"
+    out.write_text("a file")
+    code = study.main(["--notebook-dir", str(notebook_dir), "-o", str(out), "-q"])
+    assert code == 2
+    assert_one_error_line(capsys.readouterr().err, out, "is a file, not a folder")
+    assert out.read_text() == "a file"
+
+
+def test_read_only_output_dir_is_rejected(notebook_dir, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    out.chmod(0o555)
+    try:
+        result = run_cli("--notebook-dir", notebook_dir, "-o", out, "-q", drop_root_powers=True)
+    finally:
+        out.chmod(0o755)
+    assert result.returncode == 2, result
+    assert_one_error_line(result.stderr, f"output folder {out} is not writable", "Permission denied")
+    assert list(out.iterdir()) == [], "nothing was run"
+
+
+@pytest.mark.parametrize(
+    "content, problem",
+    [
+        (None, "no such file"),
+        ("seed: 3\n  alpha: [1, 2\n", "not valid YAML: "),
+        ("- seed\n- 3\n", "expected a mapping of parameter: value, got a list"),
+    ],
+    ids=["missing", "malformed", "not-a-mapping"],
+)
+def test_bad_parameter_file_is_one_line_error(notebook_dir, tmp_path, capsys, content, problem):
+    params = tmp_path / "params.yaml"
+    if content is not None:
+        params.write_text(content)
+    out = tmp_path / "out"
+    code = study.main(["--notebook-dir", str(notebook_dir), "-f", str(params), "-o", str(out)])
+    assert code == 2
+    assert_one_error_line(capsys.readouterr().err, f"parameters file {params}: {problem}")
+    assert not out.exists(), "nothing may run or be written"
+
+
+def test_malformed_yaml_says_where(tmp_path):
+    params = tmp_path / "params.yaml"
+    params.write_text("seed: 3\nalpha: [1, 2\n")
+    with pytest.raises(study.StudyError, match=r"line 3, column 1"):
+        study.load_parameter_file(params)
+
+
+def test_cli_value_that_is_not_yaml_is_one_line_error(notebook_dir, tmp_path, capsys):
+    code = study.main(["--notebook-dir", str(notebook_dir), "-p", "x", "[1,", "-o", str(tmp_path / "o")])
+    assert code == 2
+    assert_one_error_line(capsys.readouterr().err, "-p x [1,: not a YAML value")
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    "content, problem",
+    [
+        ("not json at all", "is not a notebook: not valid JSON"),
+        ("[1, 2]", "is not a notebook: its JSON is a list, not an object"),
+        ('{"nbformat": 4, "nbformat_minor": 5, "cells": []}', "is not a valid notebook: "),
+        (None, "its parameters cell is not valid Python (line 2"),
+    ],
+    ids=["not-json", "json-list", "not-a-notebook", "parameters-syntax-error"],
+)
+def test_unreadable_notebook_is_one_line_error_before_running(tmp_path, make_notebook, capsys, content, problem):
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    broken = folder / "07_broken.ipynb"
+    if content is None:
+        make_notebook(broken, [("code", 'output_dir = "."\nx = (', ["parameters"])])
+    else:
+        broken.write_text(content)
+    out = tmp_path / "out"
+    code = study.main(["--notebook-dir", str(folder), "-o", str(out), "-q"])
+    assert code == 2
+    assert_one_error_line(capsys.readouterr().err, f"{broken}", problem)
+    assert not out.exists(), "nothing may run or be written"
+
+
 def test_unknown_parameter_is_rejected_before_running(notebook_dir, tmp_path):
     out = tmp_path / "out"
     with pytest.raises(study.StudyError, match="no_such_parameter"):
