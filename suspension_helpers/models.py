@@ -37,10 +37,13 @@ FULL_CAR_CORNERS = ("fl", "fr", "rl", "rr")
 class LinearSystem:
     """N stacked continuous-time models ``x' = A x + B u``, with named outputs ``y = C x + D u``.
 
-    ``outputs`` maps an output name to its (C, D) rows, shapes (N, n) and (N, m). The inputs are
-    the road velocity under each wheel followed by an external (open-loop) actuator force per
-    corner. ``mechanical`` marks the states whose eigenvalues decide stability (all states but
-    the road displacements, which only integrate the road velocity input).
+    ``outputs`` maps an output name to its (C, D) rows, shapes (N, n) and (N, m), so that
+    ``y = C x + D u``; ``rates`` maps the outputs that also depend on the inputs' rate of change
+    (the jerks: ``d/dt (C_acc x + D_acc u) = C_acc (A x + B u) + D_acc u'``) to that row, (N, m).
+    The inputs are the road velocity under each wheel followed by an external (open-loop)
+    actuator force per corner. ``mechanical`` marks the states whose eigenvalues decide
+    stability (all states but the road displacements, which only integrate the road velocity
+    input).
     """
 
     model: str
@@ -53,6 +56,7 @@ class LinearSystem:
     mechanical: np.ndarray
     designs: dict[str, np.ndarray] = field(default_factory=dict)
     active: bool = False
+    rates: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def n_designs(self) -> int:
@@ -79,6 +83,11 @@ class LinearSystem:
         D = np.stack([self.outputs[n][1] for n in names], axis=1)
         return C, D
 
+    def rate_matrix(self, names) -> np.ndarray:
+        """Stacked coefficients of the inputs' rate of change in the named outputs, (N, p, m)."""
+        zero = np.zeros(self.B.shape[::2])
+        return np.stack([self.rates.get(n, zero) for n in names], axis=1)
+
     def design(self, i: int) -> "LinearSystem":
         """The i-th design alone, as a LinearSystem with N = 1 (negative i counts from the end)."""
         n = self.n_designs
@@ -90,7 +99,8 @@ class LinearSystem:
             self.model, self.A[sl], self.B[sl], self.state_names, self.input_names,
             OutputRows({k: (lambda k=k: tuple(a[sl] for a in self.outputs[k]))
                         for k in self.outputs}), self.corners,
-            self.mechanical, {k: v[sl] for k, v in self.designs.items()}, self.active)
+            self.mechanical, {k: v[sl] for k, v in self.designs.items()}, self.active,
+            {k: v[sl] for k, v in self.rates.items()})
 
 
 class OutputRows(Mapping):
@@ -242,10 +252,12 @@ def _assemble(model, mass, geometry_d, wheel_index, ks, cs, kt, ct, kp, ki, kd,
     # accelerations straight from the state equations: rows of A and B
     for k, name in enumerate(dof_names):
         builders[name + "_acc"] = lambda k=k: (A[:, vel[k], :].copy(), B[:, vel[k], :].copy())
+    rates = {}
     for k, name in enumerate(dof_names):
-        # jerk = d/dt (C_acc x + D_acc u) = C_acc (A x + B u), input held within a sample
+        # jerk = d/dt (C_acc x + D_acc u) = C_acc (A x + B u) + D_acc u'
         builders[name + "_jerk"] = lambda k=k: (np.einsum("ni,nij->nj", A[:, vel[k], :], A),
                                                 np.einsum("ni,nij->nj", A[:, vel[k], :], B))
+        rates[name + "_jerk"] = B[:, vel[k], :]
 
     def travel(ci):
         row = np.zeros((N, n))
@@ -280,7 +292,7 @@ def _assemble(model, mass, geometry_d, wheel_index, ks, cs, kt, ct, kp, ki, kd,
     outputs = OutputRows(builders)
 
     return LinearSystem(model, A, B, state_names, input_names, outputs, tuple(corners),
-                        mechanical, designs, active)
+                        mechanical, designs, active, rates)
 
 
 def quarter_car(params: QuarterCarParameters | None = None, *, ks=None, cs=None,

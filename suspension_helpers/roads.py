@@ -14,8 +14,10 @@ the second bump 2.5 m after the end of the first, the first starting 1.25 m (0.5
 road, the right side 0.25 s behind the left, a 10 s horizon and a 2 ms time step. Notebook 01
 shows what these give against the paper's magnitudes; every value is a parameter.
 
-The simulation treats the sampled road as piecewise linear between samples (its velocity is
-piecewise constant), which is what makes the exact discretisation in ``simulation`` exact.
+The cosine road is sampled with its exact slope, and the simulation takes the road velocity
+linear between samples (``RoadInput.smooth``): every signal then agrees with a stiff solver on
+the continuous bump to better than 0.1 % of its peak at the default 2 ms step (jerk and wheel
+acceleration included; tests/test_simulation.py).
 """
 from __future__ import annotations
 
@@ -145,7 +147,13 @@ class RoadSettings:
 
 @dataclass
 class RoadInput:
-    """Sampled road under each wheel: ``t`` (T,), ``z`` and ``z_dot`` (n_wheels, T)."""
+    """Sampled road under each wheel: ``t`` (T,), ``z`` and ``z_dot`` (n_wheels, T).
+
+    ``smooth``: ``z_dot`` is the profile's exact velocity at the samples, and the simulation
+    takes the velocity linear between them (a first-order hold; the cosine bump). Otherwise
+    the displacement is taken linear between the samples (the velocity of each segment
+    held; the rectangular cleat, and any road given only by its samples).
+    """
 
     t: np.ndarray
     z: np.ndarray
@@ -154,6 +162,7 @@ class RoadInput:
     delays: np.ndarray
     end_of_input: float           # time the last wheel leaves the last bump (s)
     settings: RoadSettings | None = None
+    smooth: bool = False
 
     @property
     def dt(self) -> float:
@@ -172,7 +181,8 @@ def _wheel_road(settings: RoadSettings, delays, wheels) -> RoadInput:
             f"road parameter 'horizon' ({settings.horizon:g} s) must be longer than the time "
             f"the last wheel leaves the last bump ({end:.4g} s); lengthen 'horizon' or "
             f"shorten the road ('start', 'length', 'spacing', 'speed')")
-    return RoadInput(t, z, z_dot, tuple(wheels), delays, end, settings)
+    return RoadInput(t, z, z_dot, tuple(wheels), delays, end, settings,
+                     smooth=settings.shape == "cosine")
 
 
 def quarter_car_road(settings: RoadSettings | None = None, **changes) -> RoadInput:

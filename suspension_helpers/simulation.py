@@ -69,6 +69,7 @@ class SimulationResult:
     stable: np.ndarray
     road: RoadInput
     system: LinearSystem
+    final_state: np.ndarray | None = None    # (N, n): the state at t = T + dt, after the run
 
     def __getitem__(self, name: str) -> np.ndarray:
         """Output ``name`` for all designs, shape (N, T)."""
@@ -92,13 +93,15 @@ class SimulationResult:
 
 @dataclass
 class PeakSummary:
-    """Per design: peak |y| of each output (N, p) and RMS of the outputs ``rms_names``."""
+    """Per design: peak |y| of each output (N, p), RMS of the outputs ``rms_names``, and the
+    state one sample after the run (``final_state``, (N, n); 0 for designs not simulated)."""
 
     names: list[str]
     peak: np.ndarray
     rms: np.ndarray
     stable: np.ndarray
     rms_names: list[str]
+    final_state: np.ndarray | None = None
 
     def __getitem__(self, name):
         """(peak, rms) of output ``name``; rms is None when it was not asked for."""
@@ -193,13 +196,13 @@ def block_starts(S, G, inputs, count: int, group: int = 16) -> np.ndarray:
 
 
 def block_outputs(Ad, Bd, C, D, U):
-    """Yield ``(d, first, Y)`` for every design d of ``x[k+1] = Ad x[k] + Bd u[k]``,
-    ``y[k] = C x[k] + D u[k]`` from rest, ``Y`` (p, mb, blocks) holding the outputs of blocks
+    """Yield ``(d, first, Y, x_end)`` for every design d of ``x[k+1] = Ad x[k] + Bd u[k]``,
+    ``y[k] = C x[k] + D u[k]`` from rest: ``Y`` (p, mb, blocks) holds the outputs of blocks
     ``first``, ``first + 1``, ...: sample ``(first + c) mb + i`` of output k is ``Y[k, i, c]``
     (samples from T on are padding, set to 0; those before block ``first``, the car at rest
-    before the first nonzero input, are 0). ``Y`` is one buffer, overwritten for the next
-    design: use it before asking for the next (a fresh array per design would cost more in
-    page faults than the products).
+    before the first nonzero input, are 0); ``x_end`` is ``x[T]``, the state one sample after
+    the last. ``Y`` is one buffer, overwritten for the next design: use it before asking for
+    the next (a fresh array per design would cost more in page faults than the products).
 
     Ad (N, n, n), Bd (N, n, m), C (N, p, n), D (N, p, m); U (T, m) shared by all designs.
     """
@@ -214,7 +217,7 @@ def block_outputs(Ad, Bd, C, D, U):
     nonzero = np.flatnonzero(np.any(U_blocks != 0, axis=0))
     if nonzero.size == 0:                            # no input: every output stays zero
         for d in range(N):
-            yield d, nb, np.zeros((p, mb, 0))
+            yield d, nb, np.zeros((p, mb, 0)), np.zeros(n)
         return
     first, stop = nonzero[0], nonzero[-1] + 1
     forced = stop - first                            # blocks with inputs, then free ones
@@ -222,38 +225,47 @@ def block_outputs(Ad, Bd, C, D, U):
     operand[n:] = U_blocks[:, first:stop]
     tail = T - (nb - 1) * mb                         # samples of the last block before T
     Y = np.empty((p * mb, nb - first))
-    # designs a group at a time, so that a group's block starts stay cache-sized (measured
+    S, G, block_map = lifted_maps(Ad, Bd, C, D, mb)
+    # the block starts a group of designs at a time, so that they stay cache-sized (measured
     # 10 % faster for a full-car population than all at once)
     group = max(1, GROUP_FLOATS // (n * (nb - first)))
     for g0 in range(0, N, group):
         rows = slice(g0, g0 + group)
-        S, G, block_map = lifted_maps(Ad[rows], Bd[rows], C[rows], D[rows], mb)
-        starts = block_starts(S, G, U_blocks[:, first:stop], nb - first)
-        for d in range(S.shape[0]):
-            x = starts[:, d].transpose(1, 2, 0).reshape(n, -1)    # (n, blocks), in order
-            operand[:n] = x[:, :forced]
+        X = block_starts(S[rows], G[rows], U_blocks[:, first:stop], nb - first)
+        starts = np.ascontiguousarray(X.transpose(1, 2, 3, 0)).reshape(X.shape[1], n, -1)
+        x_end = starts[:, :, nb - first - 1, None]   # start of the last block, then its samples
+        for u in U[(nb - 1) * mb:]:
+            x_end = Ad[rows] @ x_end + Bd[rows] @ u[:, None]
+        for j, d in enumerate(range(g0, min(g0 + group, N))):
+            operand[:n] = starts[j, :, :forced]
             np.matmul(block_map[d], operand, out=Y[:, :forced])
-            np.matmul(block_map[d, :, :n], x[:, forced:nb - first], out=Y[:, forced:])
+            np.matmul(block_map[d, :, :n], starts[j, :, forced:nb - first], out=Y[:, forced:])
             Y.reshape(p, mb, -1)[:, tail:, -1] = 0.0
-            yield g0 + d, first, Y.reshape(p, mb, -1)
+            yield d, first, Y.reshape(p, mb, -1), x_end[j, :, 0]
 
 
 GROUP_FLOATS = 300_000     # block-start states of one group of designs (2.4 MB)
 
 
 def road_inputs(system: LinearSystem, road: RoadInput, force=None) -> np.ndarray:
-    """Input samples (T, m): road velocity per wheel (slope of each segment), then force."""
+    """Input samples (T, m): the road velocity under each wheel, then the actuator force.
+
+    The velocity is the road's own (``road.z_dot``) for a smooth road, else the slope of each
+    segment between samples (see ``RoadInput.smooth``)."""
     n_c = len(system.corners)
     if tuple(road.wheels) != tuple(system.corners):
         raise ValueError(f"road wheels {road.wheels} do not match the model's corners "
                          f"{system.corners}; use quarter_car_road for the quarter car and "
                          "full_car_road for the full car")
-    if np.any(road.z[:, 0] != 0):
-        raise ValueError("the road must start at height 0 under every wheel "
+    if np.any(road.z[:, 0] != 0) or (road.smooth and np.any(road.z_dot[:, 0] != 0)):
+        raise ValueError("the road must start at height 0 and at rest under every wheel "
                          "(the car starts at rest in static equilibrium)")
     T = road.t.size
     U = np.zeros((T, 2 * n_c))
-    U[:-1, :n_c] = (np.diff(road.z, axis=1) / road.dt).T
+    if road.smooth:
+        U[:, :n_c] = road.z_dot.T
+    else:
+        U[:-1, :n_c] = (np.diff(road.z, axis=1) / road.dt).T
     if force is not None:
         f = np.asarray(force, dtype=float)
         if f.ndim == 1:
@@ -267,14 +279,35 @@ def road_inputs(system: LinearSystem, road: RoadInput, force=None) -> np.ndarray
     return U
 
 
-def _stable_discrete(system: LinearSystem, names, U, dt):
-    """Stability of every design, and (Ad, Bd, C, D, U) of the stable ones, restricted to
-    the inputs that are not identically zero (an unused force input costs nothing)."""
+def discrete_problem(system: LinearSystem, road: RoadInput, names, force=None):
+    """Stability of every design, and ``(Ad, Bd, C, D, U)`` of the stable ones for
+    :func:`block_outputs`, without the inputs that stay zero (an unused force costs nothing).
+
+    A smooth road's velocity, linear between samples, becomes states driven by its slopes:
+    with ``A' = [[A, B_road], [0, 0]]`` and the slopes held over each sample, the zero-order
+    hold is exact again (a first-order hold on the velocity); outputs take ``D u`` through the
+    new states and the jerks their ``D_acc u'`` term (``LinearSystem.rates``) on the slopes.
+    The force is held over each sample either way.
+    """
     C, D = system.output_matrices(names)             # checks the names
+    U = road_inputs(system, road, force)
     stable = system.stable()
+    A, B, C, D = system.A[stable], system.B[stable], C[stable], D[stable]
+    if road.smooth:
+        N, n, m = B.shape
+        n_c = len(system.corners)
+        A = np.block([[A, B[:, :, :n_c]], [np.zeros((N, n_c, n + n_c))]])
+        B = np.concatenate([np.concatenate([np.zeros((N, n, n_c)), B[:, :, n_c:]], axis=2),
+                            np.broadcast_to(np.eye(n_c, m), (N, n_c, m))], axis=1)
+        C = np.concatenate([C, D[:, :, :n_c]], axis=2)
+        D = np.concatenate([system.rate_matrix(names)[stable][:, :, :n_c], D[:, :, n_c:]],
+                           axis=2)
+        slopes = np.zeros((U.shape[0], n_c))
+        slopes[:-1] = np.diff(U[:, :n_c], axis=0) / road.dt
+        U = np.concatenate([slopes, U[:, n_c:]], axis=1)
     used = np.flatnonzero(np.any(U != 0, axis=0))
-    Ad, Bd = discretise(system.A[stable], system.B[stable][:, :, used], dt)
-    return stable, (Ad, Bd, C[stable], D[stable][:, :, used], U[:, used])
+    Ad, Bd = discretise(A, B[:, :, used], road.dt)
+    return stable, (Ad, Bd, C, D[:, :, used], U[:, used])
 
 
 def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None) -> SimulationResult:
@@ -286,21 +319,18 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None) ->
     stability rule get zero signals and ``stable`` False.
     """
     names = list(system.outputs) if outputs is None else list(outputs)
-    U = road_inputs(system, road, force)
     N, p, T = system.n_designs, len(names), road.t.size
-    signals = None
+    final = np.zeros((N, system.n_states))
     with single_threaded_blas():
-        stable, arrays = _stable_discrete(system, names, U, road.dt)
+        stable, arrays = discrete_problem(system, road, names, force)
         rows = np.flatnonzero(stable)
-        for d, first, Y in block_outputs(*arrays):
-            if signals is None:                      # whole blocks, cut to T at the end
-                mb = Y.shape[1]
-                signals = np.zeros((N, p, -(-T // mb), mb))
+        mb = block_length(arrays[1].shape[2])
+        signals = np.zeros((N, p, -(-T // mb), mb))  # whole blocks, cut to T at the end
+        for d, first, Y, x_end in block_outputs(*arrays):
             signals[rows[d], :, first:] = Y.transpose(0, 2, 1)
-    if signals is None:
-        return SimulationResult(road.t, names, np.zeros((N, p, T)), stable, road, system)
+            final[rows[d]] = x_end[:system.n_states]
     signals = signals.reshape(N, p, -1)[:, :, :T]
-    return SimulationResult(road.t, names, signals, stable, road, system)
+    return SimulationResult(road.t, names, signals, stable, road, system, final)
 
 
 def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, rms_outputs=None) -> PeakSummary:
@@ -316,17 +346,19 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, rms_outputs=N
     if missing:
         raise ValueError(f"rms_outputs {missing} are not among the outputs {names}")
     rms_rows = [names.index(r) for r in rms_names]
-    U = road_inputs(system, road)
-    peak = np.full((system.n_designs, len(names)), np.inf)
-    sum_sq = np.full((system.n_designs, len(rms_rows)), np.inf)
+    N = system.n_designs
+    peak = np.full((N, len(names)), np.inf)
+    sum_sq = np.full((N, len(rms_rows)), np.inf)
+    final = np.zeros((N, system.n_states))
     with single_threaded_blas():
-        stable, arrays = _stable_discrete(system, names, U, road.dt)
+        stable, arrays = discrete_problem(system, road, names)
         rows = np.flatnonzero(stable)
-        for d, _, Y in block_outputs(*arrays):
+        for d, _, Y, x_end in block_outputs(*arrays):
             Y = Y.reshape(len(names), -1)            # sample order does not matter here
             peak[rows[d]] = np.maximum(Y.max(axis=1, initial=0.0), -Y.min(axis=1, initial=0.0))
             sum_sq[rows[d]] = np.vecdot(Y[rms_rows], Y[rms_rows])
-    return PeakSummary(names, peak, np.sqrt(sum_sq / road.t.size), stable, rms_names)
+            final[rows[d]] = x_end[:system.n_states]
+    return PeakSummary(names, peak, np.sqrt(sum_sq / road.t.size), stable, rms_names, final)
 
 
 def simulate_frame(system: LinearSystem, road: RoadInput, force=None):

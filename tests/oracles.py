@@ -148,3 +148,58 @@ def sample_signals(f, X, road):
     xdot, F = f(X, road.z, slope)
     jerk = f(xdot, slope, np.zeros_like(slope))[0]
     return xdot, jerk, F
+
+
+def road_acceleration(road):
+    """d^2 z / dt^2 under each wheel at the samples, of the road's own (continuous) profile:
+    the right limit at a bump edge, where the curvature jumps (the jerk has a jump there, and
+    the simulation, like this oracle, reports the value just after the sample)."""
+    s = road.settings
+    x = s.speed * (road.t[None, :] - road.delays[:, None])
+    curvature = sum(_cosine_curvature(x - x0, s.length, s.height) for x0 in s.bump_starts)
+    return s.speed ** 2 * curvature
+
+
+def _cosine_curvature(x, length, height):
+    """d^2/dx^2 of H/2 (1 - cos(2 pi x / L)) on 0 <= x < L, else 0 (typed from eq. 2.15)."""
+    inside = (x >= 0) & (x < length)
+    k = 2 * np.pi / length
+    return np.where(inside, 0.5 * height * k ** 2 * np.cos(k * x), 0.0)
+
+
+def integrate_continuous(f, n_states, road):
+    """Radau (rtol 1e-10, atol 1e-13) over the continuous cosine road itself (eq. 2.15 and its
+    slope evaluated at every step, not interpolated between samples), every bump edge of every
+    wheel a step boundary. Returns the states at the samples, (n, T), and the road's height
+    and velocity there, (wheels, T) each."""
+    s = road.settings
+    k = 2 * np.pi / s.length
+
+    def profile(t):
+        x = s.speed * (np.asarray(t)[..., None, None] - road.delays[:, None]) - s.bump_starts
+        inside = (x > 0) & (x < s.length)
+        z = np.where(inside, 0.5 * s.height * (1 - np.cos(k * x)), 0.0).sum(axis=-1)
+        v = np.where(inside, 0.5 * s.height * k * s.speed * np.sin(k * x), 0.0).sum(axis=-1)
+        return z, v
+
+    zero_w, zero_x = np.zeros(len(road.delays)), np.zeros(n_states)
+    J = np.column_stack([f(e, zero_w, zero_w)[0] for e in np.eye(n_states)])
+
+    def rhs(t, x):
+        z, v = profile(t)
+        return J @ x + f(zero_x, z, v)[0]
+
+    edges = (road.delays[:, None] + np.concatenate([s.bump_starts, s.bump_starts + s.length])
+             / s.speed).ravel()
+    edges = np.unique(np.concatenate([[0.0], edges[edges < road.t[-1]], [road.t[-1]]]))
+    X = np.zeros((n_states, road.t.size))
+    x = zero_x.copy()
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        sol = solve_ivp(rhs, (t0, t1), x, method="Radau", rtol=1e-10, atol=1e-13, jac=J,
+                        max_step=0.01, dense_output=True)
+        assert sol.success, sol.message
+        inside = (road.t >= t0) & (road.t <= t1)
+        X[:, inside] = sol.sol(road.t[inside])
+        x = sol.sol(t1)
+    z, v = profile(road.t)
+    return X, z.T, v.T

@@ -56,8 +56,10 @@ ALPHA = 1e4                      # paper Table 1
 TRAVEL, PEAK_ACC, TYRE, WHEEL, JERK, RMS_ACC = 0.127, 4.5, 0.0508, 0.07, 18.0, 0.315
 F_LOW, F_HIGH = 0.8, 1.5
 
-QC_ROAD = quarter_car_road()
-FC_ROAD = full_car_road(wheelbase=FC["a"] + FC["b"])
+# roads linear between their samples (smooth=False), so that the quantities measured here from
+# the simulated states and the road samples use exactly the road the simulation used
+QC_ROAD = dataclasses.replace(quarter_car_road(), smooth=False)
+FC_ROAD = dataclasses.replace(full_car_road(wheelbase=FC["a"] + FC["b"]), smooth=False)
 
 # an active quarter-car design [ks, cs, kp, ki, kd] where every quantity is well away from zero
 QC_DESIGN = np.array([40000.0, 1500.0, 3000.0, 2000.0, 800.0])
@@ -575,8 +577,9 @@ def qc_weights(x, xd, zr, fa):
             ("force_qc", 1 / 400.0 ** 2, fa)]
 
 
-LQR_QC_ROAD = quarter_car_road(horizon=6.0)
-LQR_FC_ROAD = full_car_road(wheelbase=FC["a"] + FC["b"], horizon=7.5)
+LQR_QC_ROAD = dataclasses.replace(quarter_car_road(horizon=6.0), smooth=False)
+LQR_FC_ROAD = dataclasses.replace(full_car_road(wheelbase=FC["a"] + FC["b"], horizon=7.5),
+                                  smooth=False)
 QC_LQR_CASES = {"table3_ga_lqr": (227.13, 1.20, 5878.56),
                 "table3_ga_cb_gains": (12225.0, 22241.0, 841.7),
                 "mid": (5000.0, 500.0, 2000.0)}

@@ -16,7 +16,8 @@ import warnings
 import numpy as np
 import pytest
 
-from oracles import CORNERS, FC, QC, fc_eom, integrate, qc_eom, sample_signals
+from oracles import (CORNERS, FC, QC, fc_eom, integrate, integrate_continuous, qc_eom,
+                     road_acceleration, sample_signals)
 from suspension_helpers import (
     FullCarParameters,
     QuarterCarParameters,
@@ -48,42 +49,56 @@ def max_rel_error(got, want):
     return np.abs(got - want).max() / scale
 
 
-def qc_oracle_case(gains):
-    """Model, oracle EOM, road and the wanted signals of the quarter car."""
-    road = quarter_car_road(ORACLE_ROAD)
+def qc_oracle_case(gains, continuous):
+    """Model, road and the wanted signals of the quarter car from the oracle: Radau on the
+    continuous bump (``continuous``), or on the road linear between its samples."""
     system = quarter_car() if gains is None else quarter_car(kp=gains[0], ki=gains[1],
                                                              kd=gains[2])
     f = qc_eom() if gains is None else qc_eom(kp=gains[0], ki=gains[1], kd=gains[2])
-    _, X = integrate(f, 5, road)
-    xdot, jerk, F = sample_signals(f, X, road)
+    road, X, xdot, jerk, F, zr = _oracle(f, 5, quarter_car_road(ORACLE_ROAD), continuous)
     want = {"zs": X[0], "zs_dot": X[1], "zu": X[2], "zu_dot": X[3],
-            "travel_qc": X[0] - X[2], "tyre_deflection_qc": X[2] - road.z[0],
-            "zs_acc": xdot[1], "zu_acc": xdot[3], "zs_jerk": jerk[1], "zr_qc": road.z[0]}
+            "travel_qc": X[0] - X[2], "tyre_deflection_qc": X[2] - zr[0],
+            "zs_acc": xdot[1], "zu_acc": xdot[3], "zs_jerk": jerk[1], "zu_jerk": jerk[3],
+            "zr_qc": zr[0]}
     if gains is not None:
         want.update(force_qc=F[0], int_travel_qc=X[4])
     return system, road, want
 
 
-def fc_oracle_case(gains):
-    """Model, oracle EOM, road and the wanted signals of the full car."""
-    road = full_car_road(ORACLE_ROAD, wheelbase=FC["a"] + FC["b"])
+def fc_oracle_case(gains, continuous):
+    """Model, road and the wanted signals of the full car (see ``qc_oracle_case``)."""
     system = full_car() if gains is None else full_car(kp=gains[0], ki=gains[1], kd=gains[2])
     f = fc_eom() if gains is None else fc_eom(kp=gains[0], ki=gains[1], kd=gains[2])
-    _, X = integrate(f, 18, road)
-    xdot, jerk, F = sample_signals(f, X, road)
+    road = full_car_road(ORACLE_ROAD, wheelbase=FC["a"] + FC["b"])
+    road, X, xdot, jerk, F, zr = _oracle(f, 18, road, continuous)
     a, b, h = FC["a"], FC["b"], FC["w"] / 2
     Z, th, ph = X[0], X[2], X[4]
     body = {"fl": Z - a * th + h * ph, "fr": Z - a * th - h * ph,
             "rl": Z + b * th + h * ph, "rr": Z + b * th - h * ph}
     want = {"z": Z, "theta": th, "phi": ph, "z_dot": X[1], "z_acc": xdot[1],
-            "theta_acc": xdot[3], "phi_acc": xdot[5], "z_jerk": jerk[1]}
+            "theta_acc": xdot[3], "phi_acc": xdot[5], "z_jerk": jerk[1], "theta_jerk": jerk[3],
+            "phi_jerk": jerk[5]}
     for i, c in enumerate(CORNERS):
         zu = X[6 + 2 * i]
-        want.update({f"zu_{c}": zu, f"zu_{c}_acc": xdot[7 + 2 * i], f"zs_{c}": body[c],
-                     f"travel_{c}": body[c] - zu, f"tyre_deflection_{c}": zu - road.z[i]})
+        want.update({f"zu_{c}": zu, f"zu_{c}_acc": xdot[7 + 2 * i],
+                     f"zu_{c}_jerk": jerk[7 + 2 * i], f"zs_{c}": body[c],
+                     f"travel_{c}": body[c] - zu, f"tyre_deflection_{c}": zu - zr[i]})
         if gains is not None:
             want.update({f"force_{c}": F[i], f"int_travel_{c}": X[14 + i]})
     return system, road, want
+
+
+def _oracle(f, n, road, continuous):
+    """The road as the simulation sees it, the oracle's states and their derivatives."""
+    if continuous:
+        X, zr, zr_dot = integrate_continuous(f, n, road)
+        xdot, F = f(X, zr, zr_dot)
+        jerk = f(xdot, zr_dot, road_acceleration(road))[0]
+        return road, X, xdot, jerk, F, zr
+    road = dataclasses.replace(road, smooth=False)  # linear between samples
+    _, X = integrate(f, n, road)
+    xdot, jerk, F = sample_signals(f, X, road)
+    return road, X, xdot, jerk, F, road.z
 
 
 ORACLE_CASES = {
@@ -98,36 +113,53 @@ ORACLE_CASES = {
 }
 
 
-@pytest.mark.parametrize("case", list(ORACLE_CASES))
-def test_simulation_matches_the_stiff_integrator(case):
-    """Every signal within 1e-3 of its peak of Radau on the same piecewise-linear road (the
-    tolerance covers the oracle's own error on the jerk, which it forms at the samples)."""
-    make, gains = ORACLE_CASES[case]
-    system, road, want = make(gains)
+def assert_signals_match(system, road, want, tolerance):
     assert system.stable()[0]
     res = simulate(system, road)
     errors = {name: max_rel_error(res[name][0], sig) for name, sig in want.items()}
-    bad = {k: v for k, v in errors.items() if not v < 1e-3}
+    bad = {k: v for k, v in errors.items() if not v < tolerance}
     assert not bad, bad
+    return res
+
+
+@pytest.mark.parametrize("case", list(ORACLE_CASES))
+def test_every_signal_matches_the_stiff_integrator_on_the_continuous_bump(case):
+    """Issue 10: every signal, jerk and wheel acceleration included, within 0.1 % of its peak
+    of Radau on the continuous cosine bump (measured: 1.2e-4 at worst, the wheels' jerk; every
+    other signal 1.2e-5 or better), at the default 2 ms step."""
+    make, gains = ORACLE_CASES[case]
+    system, road, want = make(gains, continuous=True)
+    res = assert_signals_match(system, road, want, 1e-3)
     if gains is None:
         for c in system.corners:
             assert np.all(res[f"force_{c}"] == 0)
+
+
+@pytest.mark.parametrize("case", list(ORACLE_CASES))
+def test_a_road_given_by_its_samples_matches_the_stiff_integrator(case):
+    """A road that is not smooth (``smooth=False``: linear between samples, as the cleat) is
+    simulated exactly: within 1e-6 of each peak of Radau on the same piecewise-linear road
+    (measured 1.5e-7 at worst, the jerk, which the oracle forms at the samples)."""
+    make, gains = ORACLE_CASES[case]
+    system, road, want = make(gains, continuous=False)
+    assert_signals_match(system, road, want, 1e-6)
 
 
 # ---------------------------------------------------------------------------------------------
 # the block method is the plain recurrence evaluated in another order
 
 def per_sample_loop(system, road, names):
-    """``x[k+1] = Ad x[k] + Bd u[k]``, ``y[k] = C x[k] + D u[k]``, one sample at a time."""
-    C, D = system.output_matrices(names)
-    U = simulation.road_inputs(system, road)
-    Ad, Bd = simulation.discretise(system.A, system.B, road.dt)
-    x = np.zeros((system.n_designs, system.n_states))
+    """``x[k+1] = Ad x[k] + Bd u[k]``, ``y[k] = C x[k] + D u[k]``, one sample at a time, on
+    the same discrete problem (zero rows for the designs that fail the stability rule)."""
+    stable, (Ad, Bd, C, D, U) = simulation.discrete_problem(system, road, names)
+    x = np.zeros(Ad.shape[:2])
     Y = np.zeros((system.n_designs, len(names), road.t.size))
     for k in range(road.t.size):
-        Y[:, :, k] = np.einsum("npi,ni->np", C, x) + D @ U[k]
+        Y[stable, :, k] = np.einsum("npi,ni->np", C, x) + D @ U[k]
         x = np.einsum("nij,nj->ni", Ad, x) + Bd @ U[k]
-    return Y
+    final = np.zeros((system.n_designs, system.n_states))
+    final[stable] = x[:, :system.n_states]
+    return Y, final
 
 
 def gain_corners(model, high):
@@ -148,8 +180,12 @@ def test_block_method_equals_the_per_sample_loop(model, high, tolerance):
     system, road = gain_corners(model, high)
     names = list(system.outputs)
     res = simulate(system, road, outputs=names)
-    want = per_sample_loop(system, road, names)
+    want, final = per_sample_loop(system, road, names)
     stable = res.stable
+    np.testing.assert_allclose(res.final_state, final, rtol=1e-9,
+                               atol=1e-9 * np.abs(final).max())
+    peaks = simulate_peaks(system, road, names)
+    np.testing.assert_array_equal(peaks.final_state, res.final_state)
     assert stable.sum() >= 4
     scale = np.abs(want[stable]).max(axis=2)
     error = np.abs(res.signals[stable] - want[stable]).max(axis=2)
