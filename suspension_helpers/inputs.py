@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass, field
 
 from .ga import GAOptions
-from .objectives import check_alpha, check_wheel_constraint
+from .objectives import CHOICES, check_alpha, check_choice
 from .parameters import FullCarParameters, QuarterCarParameters, rear_spring_choice
 from .roads import RoadInput, RoadSettings, full_car_road, quarter_car_road
 
@@ -84,8 +84,9 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
         raise ValueError(f"parameter 'log_genes' must be True or False; got {log_genes!r}")
     if "alpha" in values:
         check_alpha(values["alpha"])
-    if "wheel_constraint" in values:
-        check_wheel_constraint(values["wheel_constraint"])
+    for option in ("comfort", "wheel_constraint", "frequencies", "cost_horizon"):
+        if values.get(option) is not None:        # None: each variant's own (objectives)
+            check_choice(option, values[option], CHOICES[option])
     if "rear_spring" in values:
         values = {**values, "rear_spring": rear_spring_choice(values["rear_spring"])}
     return NotebookInputs(params, road, options, log_genes,

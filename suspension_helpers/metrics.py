@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .models import FULL_CAR_CORNERS, quarter_car
 from .parameters import FullCarParameters, QuarterCarParameters
 from .simulation import simulate
 
@@ -97,6 +98,79 @@ def full_car_frequencies(params: FullCarParameters, ksf=None, ksr=None, csf=None
 
 
 # ---------------------------------------------------------------------------------------------
+# frequencies of the closed loop (eigenvalues and eigenvectors of the model itself)
+
+def body_modes(system) -> dict:
+    """Damped frequency (Hz) and damping ratio of the body's modes of the closed loop, per
+    design, as ``{name: (f, zeta)}``: ``"body"`` for the quarter car; ``"heave"``,
+    ``"pitch"`` and ``"roll"`` and the four corners' ride modes ``"fl"`` ... ``"rr"`` for the
+    full car.
+
+    A mode is an eigenvector of the car's own states (``system.mechanical``: PID integrators
+    included, road and filter states left out), one per complex pair or real eigenvalue, with
+    ``f = |Im lambda| / 2 pi`` (0 for a real, overdamped one) and ``zeta = -Re lambda /
+    |lambda|``; its share of a degree of freedom is its kinetic energy there, ``m_j |v_j|^2``
+    over the velocity states. The quarter car's body mode, and the full car's heave, pitch
+    and roll modes, are the modes with the largest share on ``zs``, ``z``, ``theta`` and
+    ``phi``, an oscillating mode with more than half its energy there taking precedence over
+    a real one (the PID's slow integral mode moves the body almost alone, without ringing). A corner's ride mode, the closed-loop counterpart of the paper's front and rear
+    ride frequencies (section 4.2), is the body mode of that corner as a quarter car: its
+    share of the body mass (front ``Ms b / (a + b) / 2``, rear ``Ms a / (a + b) / 2``), its
+    spring, damper and PID, the wheel and the tyre. With zero gains these are the passive
+    car's frequencies, which the paper's formulas estimate (tests/test_metrics.py).
+    """
+    if system.model == "quarter":
+        return {"body": _dominant_modes(system, ["zs"])["zs"]}
+    modes = _dominant_modes(system, ["z", "theta", "phi"])
+    out = {"heave": modes["z"], "pitch": modes["theta"], "roll": modes["phi"]}
+    p, d = system.params, system.designs
+    n = system.n_designs
+    gains = {g: d[g] if g in d else np.zeros((n, 4)) for g in ("kp", "ki", "kd")}
+    for axle, corners, mass in (("f", (0, 1), corner_sprung_masses(p)[0]),
+                                ("r", (2, 3), corner_sprung_masses(p)[1])):
+        corner_car = QuarterCarParameters(ms=mass, mu=p.mu, ks=getattr(p, f"ks{axle}"),
+                                          cs=getattr(p, f"cs{axle}"), kt=p.kt, ct=p.ct)
+        two = lambda v: np.concatenate([v, v])                      # left, then right
+        qc = quarter_car(corner_car, ks=two(d[f"ks{axle}"]), cs=two(d[f"cs{axle}"]),
+                         **{g: np.concatenate([gains[g][:, c] for c in corners])
+                            for g in gains})
+        f, zeta = _dominant_modes(qc, ["zs"])["zs"]
+        for side, c in enumerate(corners):
+            out[FULL_CAR_CORNERS[c]] = (f[side * n:(side + 1) * n], zeta[side * n:(side + 1) * n])
+    return out
+
+
+def _dominant_modes(system, dofs) -> dict:
+    """For each degree of freedom in ``dofs``: (f, zeta) of the mode with the largest share
+    of kinetic energy on it (see :func:`body_modes`)."""
+    idx = np.flatnonzero(system.mechanical)
+    A = system.A[:, idx[:, None], idx[None, :]].copy()
+    read_out = np.nonzero(np.all(A == 0, axis=1))               # Ki = 0: an integrator that
+    A[read_out[0], read_out[1], read_out[1]] = -1.0             # feeds nothing back (no share)
+    lam, V = np.linalg.eig(A)
+    local = {name: i for i, name in enumerate(np.array(system.state_names)[idx])}
+    p = system.params
+    masses = ({"zs": p.ms, "zu": p.mu} if system.model == "quarter" else
+              {"z": p.ms, "theta": p.iyy, "phi": p.ixx,
+               **{f"zu_{c}": p.mu for c in system.corners}})
+    energy = {dof: m * np.abs(V[:, local[dof + "_dot"], :]) ** 2 for dof, m in masses.items()}
+    total = sum(energy.values())
+    frequency = np.abs(lam.imag) / (2 * np.pi)
+    zeta = -lam.real / np.abs(lam)
+    out = {}
+    for dof in dofs:
+        share = np.divide(energy[dof], total, out=np.zeros_like(total), where=total > 0)
+        # an oscillating mode mostly on this freedom wins over a real one (a PID's slow
+        # integral mode moves the body almost alone, but does not make it ring)
+        score = share + ((lam.imag > 0) & (share > 0.5))
+        score[lam.imag < 0] = -1.0                              # one of each conjugate pair
+        k = np.argmax(score, axis=1)[:, None]
+        out[dof] = (np.take_along_axis(frequency, k, axis=1)[:, 0],
+                    np.take_along_axis(zeta, k, axis=1)[:, 0])
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
 # response metrics (vectorised over designs)
 
 def _masked(result, values):
@@ -114,23 +188,56 @@ def rms(result, name):
     return _masked(result, np.sqrt(np.mean(result[name] ** 2, axis=1)))
 
 
-def settling_time(result, name, band: float = SETTLING_BAND):
-    """Time after the end of the last road input until |y| stays within the band, per design.
+SETTLING_LIMIT = 600.0      # s: the longest run settling_time extends a simulation to
+SETTLING_DEFINITIONS = ("start", "end_of_input")
 
-    Band: ``band`` (default 2 %) of the peak |y| over the horizon, around the final value 0
-    (the road returns to its starting level, so every displacement settles to 0). Counted from
-    ``result.road.end_of_input`` (the last wheel leaving the last bump); 0 if the signal is
-    already inside the band then; +inf if it is still outside at the end of the horizon.
+
+def settling_time(result, name, band: float = SETTLING_BAND, since: str = "start"):
+    """Time until |y| stays within ``band`` (2 %) of its peak, per design.
+
+    ``since="start"`` (default): counted from t = 0, the time after which |y| stays inside
+    the band, the last sample outside it plus one step, on a run extended until the signal
+    has settled: a design still outside the band at the end of the horizon is simulated again
+    on the same road with the horizon doubled, up to ``SETTLING_LIMIT`` (600 s), and gets
+    +inf only if it has not settled by then. So a stable design reports neither 0 (it moved)
+    nor inf. This is what the paper's "VST from 25 to 7 s" can be compared with: a time from
+    the start of the run. The band is around the final value 0 (the road returns to its
+    starting level); a signal that never moves (peak below 1e-15) settles at 0.
+
+    ``since="end_of_input"``: the earlier definition, counted from the last wheel leaving
+    the last bump (``road.end_of_input``), on the run as simulated: 0 if the signal is inside
+    the band by then, +inf if it is still outside at the end of the horizon.
+
+    Unstable designs get +inf.
     """
-    y = np.abs(result[name])
-    limit = band * y.max(axis=1, keepdims=True)
-    outside = y > limit
+    if since not in SETTLING_DEFINITIONS:
+        raise ValueError(f"parameter 'since' must be one of {SETTLING_DEFINITIONS}; "
+                         f"got {since!r}")
+    if not (isinstance(band, (int, float)) and 0 < band < 1):
+        raise ValueError(f"parameter 'band' must be a number in (0, 1); got {band!r}")
+    settle = _settling(result.t, result[name], band)
+    if since == "end_of_input":
+        return _masked(result, np.maximum(settle - result.road.end_of_input, 0.0))
+    road = result.road
+    late = np.flatnonzero(np.isinf(settle) & result.stable)
+    while late.size and road.settings is not None and road.settings.horizon < SETTLING_LIMIT:
+        road = road.with_horizon(min(2 * road.settings.horizon, SETTLING_LIMIT))
+        longer = simulate(result.system.subset(late), road, outputs=[name])
+        settle[late] = _settling(road.t, longer[name], band)
+        late = late[np.isinf(settle[late])]
+    return _masked(result, settle)
+
+
+def _settling(t, y, band):
+    """Per row of y (N, T): t of the sample after the last one outside ``band`` of the row's
+    peak |y| (+inf if the last sample is outside; 0 if none is)."""
+    y = np.abs(y)
+    peak = y.max(axis=1, keepdims=True)
+    outside = (y > band * peak) & (peak > 1e-15)
     T = y.shape[1]
     last = T - 1 - np.argmax(outside[:, ::-1], axis=1)
-    t = result.t
-    settle = np.where(outside.any(axis=1), t[np.minimum(last + 1, T - 1)], t[0])
-    settle = np.where(outside[:, -1], np.inf, settle)
-    return _masked(result, np.maximum(settle - result.road.end_of_input, 0.0))
+    settle = np.where(outside.any(axis=1), t[np.minimum(last + 1, T - 1)], 0.0)
+    return np.where(outside[:, -1], np.inf, settle)
 
 
 def response_metrics(result) -> "pandas.DataFrame":

@@ -41,9 +41,10 @@ class LinearSystem:
     ``y = C x + D u``; ``rates`` maps the outputs that also depend on the inputs' rate of change
     (the jerks: ``d/dt (C_acc x + D_acc u) = C_acc (A x + B u) + D_acc u'``) to that row, (N, m).
     The inputs are the road velocity under each wheel followed by an external (open-loop)
-    actuator force per corner. ``mechanical`` marks the states whose eigenvalues decide
-    stability (all states but the road displacements, which only integrate the road velocity
-    input).
+    actuator force per corner. ``mechanical`` marks the car's own states, whose eigenvalues
+    decide stability: all but the road displacements, which only integrate the road velocity
+    input, and the states of comfort-weighting filters (:func:`with_weighting`), which only
+    read the car's motion.
     """
 
     model: str
@@ -57,6 +58,7 @@ class LinearSystem:
     designs: dict[str, np.ndarray] = field(default_factory=dict)
     active: bool = False
     rates: Mapping[str, np.ndarray] = field(default_factory=dict)
+    params: QuarterCarParameters | FullCarParameters | None = None   # the vehicle it was built from
 
     @property
     def n_designs(self) -> int:
@@ -88,19 +90,22 @@ class LinearSystem:
         zero = np.zeros(self.B.shape[::2])
         return np.stack([self.rates.get(n, zero) for n in names], axis=1)
 
+    def subset(self, rows) -> "LinearSystem":
+        """The designs ``rows`` (an index array) alone, as a LinearSystem."""
+        rows = np.asarray(rows, dtype=int)
+        return LinearSystem(
+            self.model, self.A[rows], self.B[rows], self.state_names, self.input_names,
+            OutputRows({k: (lambda k=k: tuple(a[rows] for a in self.outputs[k]))
+                        for k in self.outputs}), self.corners,
+            self.mechanical, {k: v[rows] for k, v in self.designs.items()}, self.active,
+            {k: v[rows] for k, v in self.rates.items()}, self.params)
+
     def design(self, i: int) -> "LinearSystem":
         """The i-th design alone, as a LinearSystem with N = 1 (negative i counts from the end)."""
         n = self.n_designs
         if not -n <= i < n:
             raise IndexError(f"design index {i} out of range for {n} design(s)")
-        i = i % n
-        sl = slice(i, i + 1)
-        return LinearSystem(
-            self.model, self.A[sl], self.B[sl], self.state_names, self.input_names,
-            OutputRows({k: (lambda k=k: tuple(a[sl] for a in self.outputs[k]))
-                        for k in self.outputs}), self.corners,
-            self.mechanical, {k: v[sl] for k, v in self.designs.items()}, self.active,
-            {k: v[sl] for k, v in self.rates.items()})
+        return self.subset([i % n])
 
 
 class OutputRows(Mapping):
@@ -120,6 +125,37 @@ class OutputRows(Mapping):
 
     def __len__(self):
         return len(self._builders)
+
+
+def with_weighting(system: LinearSystem, output: str, kind: str = "Wk") -> LinearSystem:
+    """The system with an ISO 2631-1 frequency weighting (``comfort.weighting_filter``)
+    appended to one of its acceleration outputs: the filter's states ``xf' = Af xf + Bf a``,
+    driven by ``a = C x + D u``, and the weighted output ``f"{output}_{kind}"`` =
+    ``Cf xf + Df a``. The weighted signal is then simulated as exactly as the car itself."""
+    from .comfort import weighting_filter
+
+    if output not in system.outputs:
+        raise ValueError(f"unknown output {output!r}; available: {list(system.outputs)}")
+    Af, Bf, Cf, Df = weighting_filter(kind)
+    Ca, Da = system.outputs[output]
+    N, n, m = system.B.shape
+    nf = Af.shape[0]
+    A = np.zeros((N, n + nf, n + nf))
+    A[:, :n, :n] = system.A
+    A[:, n:, :n] = Bf[None] * Ca[:, None, :]                # Bf (nf, 1) times a's row
+    A[:, n:, n:] = Af
+    B = np.concatenate([system.B, Bf[None] * Da[:, None, :]], axis=1)
+    padding = np.zeros((N, nf))
+    builders = {name: (lambda name=name: (np.hstack([system.outputs[name][0], padding]),
+                                          system.outputs[name][1]))
+                for name in system.outputs}
+    builders[f"{output}_{kind}"] = lambda: (np.hstack([Df[0, 0] * Ca, np.broadcast_to(Cf, (N, nf))]),
+                                            Df[0, 0] * Da)
+    return LinearSystem(system.model, A, B,
+                        system.state_names + [f"{output}_{kind}_filter_{i}" for i in range(nf)],
+                        system.input_names, OutputRows(builders), system.corners,
+                        np.concatenate([system.mechanical, np.zeros(nf, dtype=bool)]),
+                        system.designs, system.active, system.rates, system.params)
 
 
 def stability_eigenvalues(A: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
@@ -188,7 +224,7 @@ def _broadcast_designs(arrays: dict[str, np.ndarray]) -> tuple[int, dict[str, np
 
 
 def _assemble(model, mass, geometry_d, wheel_index, ks, cs, kt, ct, kp, ki, kd,
-              dof_names, corners, active, designs, extra_outputs):
+              dof_names, corners, active, designs, extra_outputs, params):
     """Common state-space assembly for both models.
 
     mass: (n_q,) diagonal mass matrix; geometry_d: (n_c, n_q) travel rows d_i;
@@ -292,7 +328,7 @@ def _assemble(model, mass, geometry_d, wheel_index, ks, cs, kt, ct, kp, ki, kd,
     outputs = OutputRows(builders)
 
     return LinearSystem(model, A, B, state_names, input_names, outputs, tuple(corners),
-                        mechanical, designs, active, rates)
+                        mechanical, designs, active, rates, params)
 
 
 def quarter_car(params: QuarterCarParameters | None = None, *, ks=None, cs=None,
@@ -320,7 +356,7 @@ def quarter_car(params: QuarterCarParameters | None = None, *, ks=None, cs=None,
     return _assemble(
         "quarter", mass, D, np.array([1]), arrays["ks"][:, None], arrays["cs"][:, None],
         p.kt, p.ct, gains["kp"], gains["ki"], gains["kd"], ["zs", "zu"], QUARTER_CAR_CORNERS,
-        active, arrays, {})
+        active, arrays, {}, p)
 
 
 def full_car_geometry(p: FullCarParameters) -> np.ndarray:
@@ -367,4 +403,4 @@ def full_car(params: FullCarParameters | None = None, *, ksf=None, ksr=None, csf
     return _assemble(
         "full", mass, D, np.arange(3, 7), ks, cs, p.kt, p.ct, gains["kp"], gains["ki"],
         gains["kd"], ["z", "theta", "phi", "zu_fl", "zu_fr", "zu_rl", "zu_rr"],
-        FULL_CAR_CORNERS, active, arrays, extra)
+        FULL_CAR_CORNERS, active, arrays, extra, p)

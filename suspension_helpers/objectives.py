@@ -1,15 +1,18 @@
 """The paper's two GA objectives, vectorised over a population of designs.
 
-* GA-LQR (section 4.1, eq. "2.13" of section 4.1): ``J = 1/2 integral(x'Qx + u'Ru) dt`` over the
-  simulated horizon, optimising the PID gains only, with Table 2 springs and dampers.
+* GA-LQR (section 4.1, eq. "2.13" of section 4.1): ``J = 1/2 integral(x'Qx + u'Ru) dt``,
+  optimising the PID gains only, with Table 2 springs and dampers.
   The paper gives Q and R as diagonal with entries "from 10 to 100000" but not their values
   (NOTES section 6). We weight physically meaningful quantities, each normalised by the limit
   the CB objective puts on it (Bryson's rule): sprung acceleration by 0.315 m/s^2 (ISO 2631),
   suspension travel by 0.127 m, tyre deflection by 0.0508 m, actuator force by 400 N (quarter
   car) or 1000 N front / 1500 N rear (full car). So ``Q = diag(1/0.315^2, 1/0.127^2,
   1/0.0508^2) = diag(10.1, 62.0, 387.5)`` on (acceleration, travel, tyre deflection) and
-  ``R = 1/400^2``: entries within the paper's stated range. All are parameters.
-  Since acceleration is ``C x + D u`` of the state, this is still a quadratic form of the state.
+  ``R = 1/400^2``: entries within the paper's stated range. All are parameters. The integral
+  is the rectangle rule on the samples, over the run (``cost_horizon="run"``) or to infinity
+  (``cost_horizon="infinite"``, the paper's own ``integral_0^inf``): the run plus the exact tail
+  ``dt x_T' P x_T``, ``P = sum_j (Ad^j)' Q Ad^j`` (the discrete Lyapunov sum, by doubling,
+  batched over designs), so that a slow mode is paid for.
 
 * GA-CB (sections 4.2, 4.3): ``J = f + alpha * sum_i max(0, g_i)`` with ``f`` the RMS sprung
   (heave) acceleration and the constraints listed in :data:`QUARTER_CAR_CONSTRAINTS` and
@@ -19,16 +22,34 @@
   g19 and g20, printed identical to g15 and g16, are the pitch and roll damped frequencies, as the
   text describes them; a frequency window ``0.8 <= f <= 1.5`` contributes
   ``max(0, 0.8 - f) + max(0, f - 1.5)`` (in Hz); g18 (front above rear) contributes
-  ``max(0, fd_rear - fd_front)``.
-  g5 / g11-g14 as printed, ``|Zu| <= 0.07 m``, cannot hold on a 0.1 m bump (the wheel has to
-  climb it), so every design pays about alpha * 0.03. ``wheel_constraint="printed"`` keeps
-  that (the default, for fidelity); ``"road"`` measures the wheel against the road,
-  ``|Zu - Zr| <= 0.07 m``; ``"off"`` drops it.
-  f is an RMS over the simulated samples, so it depends on the horizon: the horizon is stated
-  with every cost (``road.settings.horizon``).
+  ``max(0, fd_rear - fd_front)``. f (and so g1) is an RMS over the simulated samples, so it
+  depends on the horizon: the horizon is stated with every cost.
 
-An unstable design gets the large finite cost :data:`UNSTABLE_COST` and is marked unstable;
-no NaN or inf reaches the GA.
+Two variants, each a set of the options below (an option given explicitly wins):
+
+=====================  =================================  ===================================
+option                 ``variant="printed"`` (default)    ``variant="physical"``
+=====================  =================================  ===================================
+``comfort``            ``"weighted"``: f and g1 on the ISO 2631-1 Wk-weighted acceleration, as
+                       the paper writes ("weighted RMS ... (ISO 2631)"), in both variants;
+                       ``"unweighted"`` keeps the plain RMS
+``wheel_constraint``   ``"printed"``: g5, g11-g14         ``"road"``: ``|Zu - Zr| <= 0.07 m``
+                       ``|Zu| <= 0.07 m``, which cannot   (``"off"`` drops them)
+                       hold on a 0.1 m bump (every
+                       design pays about alpha * 0.03)
+``frequencies``        ``"passive"``: g6, g15-g20 from    ``"closed_loop"``: the closed loop's
+                       the formulas of section 4.2 on     body, corner, pitch and roll modes
+                       the passive Ks and Cs              (``metrics.body_modes``), which see
+                                                          the PID's stiffness and damping
+``cost_horizon`` (LQR) ``"run"``: the integral over the   ``"infinite"``: the run plus the
+                       simulated horizon                  exact tail
+=====================  =================================  ===================================
+
+Every objective checks its designs against the physical ranges (``parameters.RANGES``) and
+its GA bounds (Table 1, with optional overrides) when it is made, converts a design vector to
+the model's keywords (:meth:`model_keywords`, :meth:`design_vector`), and gives a design that
+fails the stability rule (``models.is_stable``) the large finite cost :data:`UNSTABLE_COST`:
+no NaN or inf cost reaches the GA.
 """
 from __future__ import annotations
 
@@ -37,11 +58,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .ga import GAOptions, GAResult, ga
-from .metrics import full_car_frequencies, quarter_car_frequencies
-from .models import FULL_CAR_CORNERS, full_car, quarter_car
+from .metrics import body_modes, full_car_frequencies, quarter_car_frequencies
+from .models import FULL_CAR_CORNERS, MIN_DECAY_RATE, full_car, quarter_car, with_weighting
 from .parameters import RANGES, FullCarParameters, QuarterCarParameters, range_text
 from .roads import RoadInput, full_car_road, quarter_car_road
-from .simulation import simulate_peaks
+from .simulation import discretise, simulate_peaks
 
 UNSTABLE_COST = 1e12
 
@@ -95,6 +116,14 @@ for _i, _c in enumerate(FULL_CAR_CORNERS):
         f"max |Fa {_c}| - {'1000' if _c[0] == 'f' else '1500'} N")
 
 WHEEL_CONSTRAINTS = ("printed", "road", "off")
+VARIANTS = {
+    "printed": {"comfort": "weighted", "wheel_constraint": "printed", "frequencies": "passive",
+                "cost_horizon": "run"},
+    "physical": {"comfort": "weighted", "wheel_constraint": "road",
+                 "frequencies": "closed_loop", "cost_horizon": "infinite"},
+}
+CHOICES = {"comfort": ("weighted", "unweighted"), "wheel_constraint": WHEEL_CONSTRAINTS,
+           "frequencies": ("passive", "closed_loop"), "cost_horizon": ("run", "infinite")}
 FULL_CAR_GAIN_NAMES = [f"{g}_{c}" for c in FULL_CAR_CORNERS for g in ("kp", "ki", "kd")]
 
 
@@ -106,11 +135,18 @@ def check_alpha(alpha) -> float:
     return float(alpha)
 
 
-def check_wheel_constraint(wheel_constraint) -> str:
-    if wheel_constraint not in WHEEL_CONSTRAINTS:
-        raise ValueError(f"parameter 'wheel_constraint' must be one of {WHEEL_CONSTRAINTS}; "
-                         f"got {wheel_constraint!r}")
-    return wheel_constraint
+def check_choice(name: str, value, allowed) -> str:
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"parameter {name!r} must be one of {tuple(allowed)}; got {value!r}")
+    return value
+
+
+def variant_options(variant: str, **options) -> dict:
+    """The options of ``variant`` (see the module docstring), with those given (not None)
+    replacing them; each checked."""
+    check_choice("variant", variant, VARIANTS)
+    chosen = {**VARIANTS[variant], **{k: v for k, v in options.items() if v is not None}}
+    return {k: check_choice(k, v, CHOICES[k]) for k, v in chosen.items()}
 
 
 def _window(f, low, high):
@@ -280,18 +316,32 @@ class _FullCar(_Objective):
 class _CB:
     """Shared set-up of the two GA-CB objectives."""
 
-    def _init_cb(self, variables, params, road, alpha, wheel_constraint, constraints, bounds,
-                 all_constraints, default_constraints):
+    def _init_cb(self, variables, params, road, alpha, constraints, bounds, all_constraints,
+                 default_constraints, variant, options):
         self.variables = _check_variables(variables, self.allowed)
         self.params = params
         self.road = road
         self.alpha = check_alpha(alpha)
-        self.wheel_constraint = check_wheel_constraint(wheel_constraint)
+        self.variant = variant
+        chosen = variant_options(variant, **options)
+        self.comfort, self.wheel_constraint, self.frequencies = (
+            chosen["comfort"], chosen["wheel_constraint"], chosen["frequencies"])
         self.constraints = list(default_constraints if constraints is None else constraints)
         unknown = [c for c in self.constraints if c not in all_constraints]
         if unknown:
             raise ValueError(f"unknown constraint(s) {unknown}; known: {list(all_constraints)}")
         self._set_bounds(bounds)
+
+    def _peaks(self, system, acceleration, outputs):
+        """simulate_peaks of the outputs, with f: the RMS of the acceleration, Wk-weighted
+        (``comfort="weighted"``, the filter appended to the model) or not."""
+        if self.comfort == "weighted":
+            system = with_weighting(system, acceleration, "Wk")
+            outputs = [f"{acceleration}_Wk"] + outputs
+        else:
+            outputs = [acceleration] + [o for o in outputs if o != acceleration]
+        s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
+        return dict(zip(outputs, s.peak.T)), s.rms[:, 0], s.stable
 
 
 class QuarterCarCB(_CB, _QuarterCar):
@@ -299,30 +349,33 @@ class QuarterCarCB(_CB, _QuarterCar):
 
     Stages of the paper: ``("ks", "cs")`` passive with g1-g5; ``("kp", "ki", "kd")`` PID gains
     with Table 2 springs, g1-g8; all five together, g1-g8. ``constraints`` overrides the list;
-    ``bounds`` overrides Table 1's (see ``_set_bounds``).
+    ``bounds`` overrides Table 1's (see ``_set_bounds``); ``variant`` and the options
+    ``comfort``, ``wheel_constraint``, ``frequencies``: see the module docstring.
     """
 
     def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
-                 road: RoadInput | None = None, alpha: float = 1e4,
-                 wheel_constraint: str = "printed", constraints=None, bounds=None):
+                 road: RoadInput | None = None, alpha: float = 1e4, wheel_constraint=None,
+                 constraints=None, bounds=None, variant="printed", comfort=None,
+                 frequencies=None):
         active = any(kind(v) in ("kp", "ki", "kd") for v in variables)
         self._init_cb(variables, params or QuarterCarParameters.from_table(),
-                      road or quarter_car_road(), alpha, wheel_constraint, constraints, bounds,
+                      road or quarter_car_road(), alpha, constraints, bounds,
                       QUARTER_CAR_CONSTRAINTS,
-                      list(QUARTER_CAR_CONSTRAINTS) if active else ["g1", "g2", "g3", "g4", "g5"])
+                      list(QUARTER_CAR_CONSTRAINTS) if active else ["g1", "g2", "g3", "g4", "g5"],
+                      variant, dict(comfort=comfort, wheel_constraint=wheel_constraint,
+                                    frequencies=frequencies))
 
     def evaluate(self, X) -> Evaluation:
         kw = self.model_keywords(X)
         system = quarter_car(self.params, **kw)
-        outputs = ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "zu", "force_qc"]
-        if self.wheel_constraint != "printed":
-            outputs.remove("zu")                    # "road" reuses the tyre deflection
-        s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
-        peak = dict(zip(outputs, s.peak.T))
-        f = s.rms[:, 0]
         wheel = {"printed": "zu", "road": "tyre_deflection_qc"}.get(self.wheel_constraint)
-        freq = quarter_car_frequencies(self.params, kw.get("ks"), kw.get("cs"))
-        fd = np.broadcast_to(freq["damped_frequency"], (system.n_designs,))
+        outputs = ["zs_acc", "zs_jerk", "travel_qc", "tyre_deflection_qc", "force_qc"]
+        peak, f, stable = self._peaks(system, "zs_acc", outputs + (["zu"] if wheel == "zu" else []))
+        if self.frequencies == "passive":
+            fd = quarter_car_frequencies(self.params, kw.get("ks"), kw.get("cs"))["damped_frequency"]
+        else:
+            fd = body_modes(system)["body"][0]
+        fd = np.broadcast_to(fd, (system.n_designs,))
         L = LIMITS
         g = {
             "g1": f - L["rms_acc"],
@@ -335,7 +388,7 @@ class QuarterCarCB(_CB, _QuarterCar):
             "g7": peak["zs_jerk"] - L["jerk"],
             "g8": peak["force_qc"] - L["force_qc"],
         }
-        return _combine(f, g, self.constraints, self.alpha, s.stable, self.road.settings.horizon)
+        return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
 class FullCarCB(_CB, _FullCar):
@@ -343,17 +396,21 @@ class FullCarCB(_CB, _FullCar):
 
     ``variables`` default: the four springs/dampers then the gains in Table 4's order
     (kp_fl, ki_fl, kd_fl, kp_fr, ...). Without gains it is the passive full-car stage.
-    All of g1-g24 apply (the force constraints are zero for a passive design).
+    All of g1-g24 apply (the force constraints are zero for a passive design). With
+    ``frequencies="closed_loop"``, g15 and g16 hold each front and each rear corner's ride
+    mode to the window (their violations summed), g18 asks each side's front corner to be
+    above its rear one, g19 and g20 take the pitch and roll modes (``metrics.body_modes``).
     """
 
     def __init__(self, variables=None, params=None, road: RoadInput | None = None,
-                 alpha: float = 1e4, wheel_constraint: str = "printed", constraints=None,
-                 bounds=None):
+                 alpha: float = 1e4, wheel_constraint=None, constraints=None, bounds=None,
+                 variant="printed", comfort=None, frequencies=None):
         params = params or FullCarParameters.from_table()
         self._init_cb(self.allowed if variables is None else variables, params,
-                      road or full_car_road(wheelbase=params.wheelbase), alpha,
-                      wheel_constraint, constraints, bounds, FULL_CAR_CONSTRAINTS,
-                      list(FULL_CAR_CONSTRAINTS))
+                      road or full_car_road(wheelbase=params.wheelbase), alpha, constraints,
+                      bounds, FULL_CAR_CONSTRAINTS, list(FULL_CAR_CONSTRAINTS), variant,
+                      dict(comfort=comfort, wheel_constraint=wheel_constraint,
+                           frequencies=frequencies))
 
     def evaluate(self, X) -> Evaluation:
         kw = self.model_keywords(X)
@@ -364,13 +421,8 @@ class FullCarCB(_CB, _FullCar):
                    + [f"tyre_deflection_{c}" for c in c4]
                    + ([f"zu_{c}" for c in c4] if wheel == "zu" else [])   # "road": reused
                    + [f"force_{c}" for c in c4])
-        s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
-        peak = dict(zip(outputs, s.peak.T))
-        f = s.rms[:, 0]
+        peak, f, stable = self._peaks(system, "z_acc", outputs)
         n = system.n_designs
-        fr = full_car_frequencies(self.params, kw.get("ksf"), kw.get("ksr"), kw.get("csf"),
-                                  kw.get("csr"))
-        fr = {k: np.broadcast_to(v, (n,)) for k, v in fr.items()}
         L = LIMITS
         lo, hi = L["freq_low"], L["freq_high"]
         g = {"g1": f - L["rms_acc"]}
@@ -382,13 +434,25 @@ class FullCarCB(_CB, _FullCar):
             limit = L["force_front"] if c[0] == "f" else L["force_rear"]
             g[f"g{21 + i}"] = peak[f"force_{c}"] - limit
         g["g6"] = peak["z_acc"] - L["peak_acc"]
-        g["g15"] = _window(fr["front_damped_frequency"], lo, hi)
-        g["g16"] = _window(fr["rear_damped_frequency"], lo, hi)
         g["g17"] = peak["z_jerk"] - L["jerk"]
-        g["g18"] = np.maximum(0.0, fr["rear_damped_frequency"] - fr["front_damped_frequency"])
-        g["g19"] = _window(fr["pitch_damped_frequency"], lo, hi)
-        g["g20"] = _window(fr["roll_damped_frequency"], lo, hi)
-        return _combine(f, g, self.constraints, self.alpha, s.stable, self.road.settings.horizon)
+        if self.frequencies == "passive":
+            fr = full_car_frequencies(self.params, kw.get("ksf"), kw.get("ksr"), kw.get("csf"),
+                                      kw.get("csr"))
+            fr = {k: np.broadcast_to(v, (n,)) for k, v in fr.items()}
+            g["g15"] = _window(fr["front_damped_frequency"], lo, hi)
+            g["g16"] = _window(fr["rear_damped_frequency"], lo, hi)
+            g["g18"] = np.maximum(0.0, fr["rear_damped_frequency"] - fr["front_damped_frequency"])
+            g["g19"] = _window(fr["pitch_damped_frequency"], lo, hi)
+            g["g20"] = _window(fr["roll_damped_frequency"], lo, hi)
+        else:
+            modes = {name: fd for name, (fd, _) in body_modes(system).items()}
+            g["g15"] = _window(modes["fl"], lo, hi) + _window(modes["fr"], lo, hi)
+            g["g16"] = _window(modes["rl"], lo, hi) + _window(modes["rr"], lo, hi)
+            g["g18"] = (np.maximum(0.0, modes["rl"] - modes["fl"])
+                        + np.maximum(0.0, modes["rr"] - modes["fr"]))
+            g["g19"] = _window(modes["pitch"], lo, hi)
+            g["g20"] = _window(modes["roll"], lo, hi)
+        return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
 def _finite(J):
@@ -428,7 +492,7 @@ def full_car_lqr_weights() -> dict[str, float]:
 class _LQR:
     """Shared set-up and cost of the two GA-LQR objectives (gains only)."""
 
-    def _init_lqr(self, params, road, weights, defaults, bounds):
+    def _init_lqr(self, params, road, weights, defaults, bounds, variant, cost_horizon):
         weights = {} if weights is None else weights
         if not isinstance(weights, dict):
             raise ValueError(f"parameter 'lqr_weights' must be a dict of output name -> "
@@ -444,6 +508,8 @@ class _LQR:
         self.params = params
         self.road = road
         self.weights = {**defaults, **weights}
+        self.variant = variant
+        self.cost_horizon = variant_options(variant, cost_horizon=cost_horizon)["cost_horizon"]
         self._set_bounds(bounds)
 
     def evaluate(self, X) -> Evaluation:
@@ -451,14 +517,39 @@ class _LQR:
         names = list(self.weights)
         s = simulate_peaks(system, self.road, names)
         q = np.array([self.weights[k] for k in names])
-        T = self.road.t.size
+        dt, T = self.road.dt, self.road.t.size
         # J = 1/2 sum_k dt * sum_i q_i y_i[k]^2  (rectangle rule on the samples)
         rms = np.where(s.stable[:, None], s.rms, 0.0)      # unstable rows: inf, not simulated
-        parts = 0.5 * self.road.dt * T * rms ** 2 * q
-        J = _finite(np.where(s.stable, parts.sum(axis=1), UNSTABLE_COST))
+        parts = 0.5 * dt * T * rms ** 2 * q
+        J = parts.sum(axis=1)
+        if self.cost_horizon == "infinite":
+            J = J + 0.5 * dt * lyapunov_tail(system, names, q, s.final_state, dt, s.stable)
+        J = _finite(np.where(s.stable, J, UNSTABLE_COST))
         parts = np.where(s.stable[:, None], parts, UNSTABLE_COST)
         return Evaluation(J, J, parts, [f"J[{k}]" for k in names], s.stable,
                           self.road.settings.horizon)
+
+
+def lyapunov_tail(system, names, weights, x_T, dt, stable) -> np.ndarray:
+    """``x_T' P x_T`` per design, ``P = sum_(j >= 0) (Ad^j)' Q Ad^j`` with ``Q = C' diag(q) C``:
+    the sum of ``sum_i q_i y_i[k]^2`` over every sample from T on, the road having ended (no
+    input). Over the car's own states (the road's are back at 0 at T); the sum by doubling,
+    ``P <- P + M' P M``, ``M <- M^2``, enough times to cover e^-40 of the slowest decay the
+    stability rule allows (``MIN_DECAY_RATE``). Zero for the designs not simulated."""
+    out = np.zeros(system.n_designs)
+    if not stable.any():
+        return out
+    mech = np.flatnonzero(system.mechanical)
+    A = system.A[stable][:, mech[:, None], mech[None, :]]
+    C = system.output_matrices(names)[0][stable][:, :, mech]
+    P = np.einsum("npi,p,npj->nij", C, weights, C)
+    M, _ = discretise(A, np.zeros((A.shape[0], A.shape[1], 0)), dt)
+    for _ in range(int(np.ceil(np.log2(40.0 / (MIN_DECAY_RATE * dt))))):
+        P = P + M.transpose(0, 2, 1) @ P @ M
+        M = M @ M
+    x = x_T[stable][:, mech]
+    out[stable] = np.einsum("ni,nij,nj->n", x, P, x)
+    return out
 
 
 class QuarterCarLQR(_LQR, _QuarterCar):
@@ -466,9 +557,10 @@ class QuarterCarLQR(_LQR, _QuarterCar):
 
     variables = ("kp", "ki", "kd")
 
-    def __init__(self, params=None, road=None, weights=None, bounds=None):
+    def __init__(self, params=None, road=None, weights=None, bounds=None, variant="printed",
+                 cost_horizon=None):
         self._init_lqr(params or QuarterCarParameters.from_table(), road or quarter_car_road(),
-                       weights, QUARTER_CAR_LQR_WEIGHTS, bounds)
+                       weights, QUARTER_CAR_LQR_WEIGHTS, bounds, variant, cost_horizon)
 
 
 class FullCarLQR(_LQR, _FullCar):
@@ -476,10 +568,11 @@ class FullCarLQR(_LQR, _FullCar):
 
     variables = tuple(FULL_CAR_GAIN_NAMES)
 
-    def __init__(self, params=None, road=None, weights=None, bounds=None):
+    def __init__(self, params=None, road=None, weights=None, bounds=None, variant="printed",
+                 cost_horizon=None):
         params = params or FullCarParameters.from_table()
         self._init_lqr(params, road or full_car_road(wheelbase=params.wheelbase), weights,
-                       full_car_lqr_weights(), bounds)
+                       full_car_lqr_weights(), bounds, variant, cost_horizon)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -492,3 +585,13 @@ def published_designs() -> dict:
 
     with open(DATA_DIR / "paper" / "published_designs.json", encoding="utf-8") as handle:
         return json.load(handle)
+
+
+def cross_costs(objectives: dict, designs: dict):
+    """The cost J of every named design (rows) under every named objective (columns), as a
+    pandas DataFrame; a design is a dict of variables (see ``design_vector``)."""
+    import pandas as pd
+
+    return pd.DataFrame({label: {name: float(objective(objective.design_vector(d))[0])
+                                 for name, d in designs.items()}
+                         for label, objective in objectives.items()})

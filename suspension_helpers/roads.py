@@ -168,6 +168,13 @@ class RoadInput:
     def dt(self) -> float:
         return float(self.t[1] - self.t[0])
 
+    def with_horizon(self, horizon: float) -> "RoadInput":
+        """The same road under the same wheels, sampled over another horizon."""
+        if self.settings is None:
+            raise ValueError("this road was given by its samples; it has no settings to "
+                             "resample over another horizon")
+        return _wheel_road(self.settings.replace(horizon=horizon), self.delays, self.wheels)
+
 
 def _wheel_road(settings: RoadSettings, delays, wheels) -> RoadInput:
     t = settings.time()

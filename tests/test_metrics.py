@@ -126,17 +126,23 @@ def test_settling_time_exponential_decay():
     t = np.arange(int(20 / dt) + 1) * dt
     y = np.where(t >= t0, np.exp(-(t - t0) / tau), 0.0)
     res = make_result(y, dt, end_of_input=t0)
+    # from the start (the default): t0 + tau ln 50, wherever the input ends
     ts = metrics.settling_time(res, "y")[0]
+    assert t0 + tau * math.log(50) <= ts <= t0 + tau * math.log(50) + dt + 1e-9
+    later = make_result(y, dt, end_of_input=t0 + 1.0)
+    assert metrics.settling_time(later, "y")[0] == ts
+    # from the end of the input (the earlier definition)
+    ts = metrics.settling_time(res, "y", since="end_of_input")[0]
     want = tau * math.log(50)
     assert want <= ts <= want + dt + 1e-9
-    ts5 = metrics.settling_time(res, "y", band=0.05)[0]
+    ts5 = metrics.settling_time(res, "y", band=0.05, since="end_of_input")[0]
     assert tau * math.log(20) <= ts5 <= tau * math.log(20) + dt + 1e-9
     # counted from the end of the input: a later end shortens it
-    later = make_result(y, dt, end_of_input=t0 + 1.0)
-    assert metrics.settling_time(later, "y")[0] == pytest.approx(ts - 1.0, abs=1e-12)
+    assert metrics.settling_time(later, "y", since="end_of_input")[0] == pytest.approx(
+        ts - 1.0, abs=1e-12)
     # already inside the band when the input ends: 0
     late = make_result(y, dt, end_of_input=t0 + 10 * tau)
-    assert metrics.settling_time(late, "y")[0] == 0.0
+    assert metrics.settling_time(late, "y", since="end_of_input")[0] == 0.0
 
 
 def damped_sine_crossing(sigma, omega, band):
@@ -162,8 +168,9 @@ def test_settling_time_damped_sine():
     crossing, peak = damped_sine_crossing(sigma, omega, 0.02)
     assert np.abs(y).max() == pytest.approx(peak, rel=1e-6)
     res = make_result(np.vstack([y, -2.5 * y]), dt, end_of_input=0.5)
-    ts = metrics.settling_time(res, "y")
-    for value in ts:                                         # scale and sign do not matter
+    for value in metrics.settling_time(res, "y"):           # scale and sign do not matter
+        assert crossing - 1e-6 <= value <= crossing + dt + 1e-6
+    for value in metrics.settling_time(res, "y", since="end_of_input"):
         assert crossing - 0.5 - 1e-6 <= value <= crossing - 0.5 + dt + 1e-6
     assert 2.5 < crossing < 3.5
 
@@ -175,13 +182,14 @@ def test_settling_time_infinite_when_still_outside_and_for_unstable():
     decayed = np.exp(-t) * np.sin(2 * np.pi * t)
     res = make_result(np.vstack([undamped, decayed, decayed]), dt, end_of_input=1.0,
                       stable=[True, True, False])
-    ts = metrics.settling_time(res, "y")
-    assert ts[0] == math.inf
-    assert np.isfinite(ts[1]) and ts[1] > 0
-    assert ts[2] == math.inf
-    # a signal that grows to its peak at the very end is outside at the end too
-    ramp = make_result(t, dt, end_of_input=0.0)
-    assert metrics.settling_time(ramp, "y")[0] == math.inf
+    for since in ("start", "end_of_input"):   # a hand-made result: nothing to extend
+        ts = metrics.settling_time(res, "y", since=since)
+        assert ts[0] == math.inf
+        assert np.isfinite(ts[1]) and ts[1] > 0
+        assert ts[2] == math.inf
+        # a signal that grows to its peak at the very end is outside at the end too
+        ramp = make_result(t, dt, end_of_input=0.0)
+        assert metrics.settling_time(ramp, "y", since=since)[0] == math.inf
 
 
 def test_peak_and_rms_on_known_signals():
@@ -222,21 +230,115 @@ def test_response_metrics_quarter_car():
     assert table.loc[0, "settling_time"] == pytest.approx(metrics.settling_time(res, "zs")[0])
 
 
-def test_settling_time_of_a_simulated_car_by_brute_force():
-    """Definition checked sample by sample: the first sample after which |zs| never again
-    exceeds 2 % of its peak, counted from the time the wheel leaves the last bump."""
-    res = simulate(quarter_car(), quarter_car_road(horizon=15.0))
-    y = np.abs(res["zs"][0])
-    limit = 0.02 * y.max()
-    settle = None
+def brute_force_settling(t, y, band=0.02):
+    """The first sample after which |y| never again exceeds band * its peak, by a loop."""
+    y = np.abs(y)
     for k in range(y.size - 1, -1, -1):
-        if y[k] > limit:
-            settle = res.t[k + 1]
-            break
-    want = max(settle - res.road.end_of_input, 0.0)
+        if y[k] > band * y.max():
+            return t[k + 1]
+    return 0.0
+
+
+def test_settling_time_of_a_simulated_car_by_brute_force():
+    """Definition checked sample by sample: from the start, and (the earlier definition)
+    counted from the time the wheel leaves the last bump."""
+    res = simulate(quarter_car(), quarter_car_road(horizon=15.0))
+    settle = brute_force_settling(res.t, res["zs"][0])
     assert res.road.end_of_input == pytest.approx(5.5)
-    assert metrics.settling_time(res, "zs")[0] == pytest.approx(want, abs=1e-12)
-    assert want > 0.5                                       # the body still rings at 5.5 s
+    assert metrics.settling_time(res, "zs")[0] == pytest.approx(settle, abs=1e-12)
+    assert metrics.settling_time(res, "zs", since="end_of_input")[0] == pytest.approx(
+        settle - res.road.end_of_input, abs=1e-12)
+    assert settle - res.road.end_of_input > 0.5            # the body still rings at 5.5 s
+
+
+def test_settling_time_extends_the_run_until_the_signal_has_settled():
+    """A lightly damped design still outside the band at the end of an 8 s run: the run is
+    extended (the horizon doubled, same road) and the result equals the brute-force
+    settling time on a run long enough from the start; the earlier definition reports inf."""
+    system = quarter_car(cs=[100.0, 1000.0])                 # zeta ~ 0.01 and Table 2
+    short = simulate(system, quarter_car_road(horizon=8.0), outputs=["zs_acc"])
+    assert metrics.settling_time(short, "zs_acc", since="end_of_input")[0] == math.inf
+    long = simulate(system, quarter_car_road(horizon=64.0), outputs=["zs_acc"])
+    want = [brute_force_settling(long.t, long["zs_acc"][i]) for i in range(2)]
+    assert 8.0 < want[1] < want[0] < 64.0                   # both needed the extension
+    np.testing.assert_allclose(metrics.settling_time(short, "zs_acc"), want, rtol=0,
+                               atol=1e-9)
+
+
+def test_settling_time_stops_at_its_limit():
+    """A body damped at zeta ~ 1e-4 (time constant about 20 minutes, stable by the rule)
+    rings on after the bump at a fair share of its peak acceleration: the run is extended
+    to SETTLING_LIMIT, then the settling time is +inf."""
+    system = quarter_car(cs=1.0, params=QuarterCarParameters.from_table(ct=0.0))
+    assert system.stable()[0]
+    res = simulate(system, quarter_car_road(horizon=8.0), outputs=["zs_acc"])
+    assert metrics.settling_time(res, "zs_acc")[0] == math.inf
+    assert metrics.SETTLING_LIMIT == 600.0
+
+
+@pytest.mark.parametrize("kwargs, pattern", [
+    (dict(since="end"), r"parameter 'since' must be one of \('start', 'end_of_input'\); "
+                        r"got 'end'"),
+    (dict(band=0.0), r"parameter 'band' must be a number in \(0, 1\); got 0.0"),
+    (dict(band=1.5), r"parameter 'band' must be a number in \(0, 1\)"),
+])
+def test_settling_time_bad_definitions(kwargs, pattern):
+    res = simulate(quarter_car(), quarter_car_road())
+    with pytest.raises(ValueError, match=pattern):
+        metrics.settling_time(res, "zs", **kwargs)
+
+
+# ---------------------------------------------------------------------------------------------
+# frequencies of the closed loop
+
+def test_closed_loop_body_mode_of_the_passive_quarter_car_is_the_papers_frequency():
+    """With zero gains the closed loop's body mode is the paper's damped ride frequency
+    (section 4.2, the tyre in series) to 1 % (measured 0.65 %: the formula neglects the
+    wheel's own motion); with Kp only, it follows the stiffness Ks + Kp (to 2 %, measured
+    1.7 % at Kp = 150000, where the wheel mode comes nearer)."""
+    p = QuarterCarParameters.from_table()
+    kp = np.array([0.0, 20000.0, 50000.0, 150000.0])
+    f, zeta = metrics.body_modes(quarter_car(p, kp=kp, ki=0.0, kd=0.0))["body"]
+    passive = metrics.body_modes(quarter_car(p))["body"][0][0]
+    assert f[0] == pytest.approx(passive, rel=1e-12)        # Ki = 0: a read-out integrator
+    want = [float(metrics.quarter_car_frequencies(p, ks=p.ks + k)["damped_frequency"])
+            for k in kp]
+    assert f[0] == pytest.approx(want[0], rel=0.01)
+    np.testing.assert_allclose(f, want, rtol=0.02)
+    assert np.all(np.diff(f) > 0) and np.all(np.diff(zeta) < 0)   # stiffer, less damped
+
+
+def test_closed_loop_corner_modes_of_the_passive_full_car_are_the_papers_frequencies():
+    """Each corner's ride mode with zero gains: the paper's front and rear frequencies (axle
+    share of the body mass, tyre in series) to 2 % (measured 0.6-1.5 %), both rear springs."""
+    for rear in ("3800", "38000"):
+        p = FullCarParameters.from_table(rear_spring=rear)
+        modes = metrics.body_modes(full_car(p))
+        formula = metrics.full_car_frequencies(p)
+        for c, axle in (("fl", "front"), ("fr", "front"), ("rl", "rear"), ("rr", "rear")):
+            assert modes[c][0][0] == pytest.approx(
+                float(formula[f"{axle}_damped_frequency"]), rel=0.02), (rear, c)
+
+
+def test_closed_loop_pitch_and_roll_of_a_decoupled_passive_car():
+    """With RRf a = RRr b heave and pitch decouple, and with a stiff tyre the ride rates are
+    the springs: the pitch and roll modes are then the single-mode formulas of
+    ``metrics.full_car_frequencies`` (undamped, to 1 %)."""
+    base = FullCarParameters.from_table(kt=2e6, ct=0.0)
+    ksf = 35000.0
+    rrf = ksf * base.kt / (ksf + base.kt)
+    rrr = rrf * base.a / base.b
+    p = base.replace(ksf=ksf, ksr=rrr * base.kt / (base.kt - rrr), csf=0.0, csr=0.0)
+    modes = metrics.body_modes(full_car(p))
+    formula = metrics.full_car_frequencies(p)
+    for mode in ("pitch", "roll"):
+        f, zeta = modes[mode]
+        assert zeta[0] == pytest.approx(0.0, abs=1e-9)
+        assert f[0] == pytest.approx(float(formula[f"{mode}_frequency"]), rel=0.01), mode
+    assert modes["heave"][0][0] == pytest.approx(float(formula["front_frequency"] if
+                                                     "front_frequency" in formula else
+                                                     formula["front_ride_frequency"]),
+                                                 rel=0.01)
 
 
 def test_response_metrics_full_car_columns():

@@ -226,7 +226,7 @@ def test_quarter_car_constraint_switches_at_threshold(monkeypatch, qc_measured, 
     assert measured > 0
 
     def make():
-        return QuarterCarCB(road=QC_ROAD, alpha=ALPHA, constraints=[gname])
+        return QuarterCarCB(comfort="unweighted", road=QC_ROAD, alpha=ALPHA, constraints=[gname])
 
     ev = assert_switch(make, QC_DESIGN[None], gname, measured,
                        lambda v: monkeypatch.setitem(O.LIMITS, limit_key, v), sign)
@@ -235,7 +235,7 @@ def test_quarter_car_constraint_switches_at_threshold(monkeypatch, qc_measured, 
 
 def test_quarter_car_constraints_at_default_limits_match_measurement(qc_measured):
     """All of g1-g8 with the paper's limits, against the quantities measured here."""
-    ev = QuarterCarCB(road=QC_ROAD).evaluate(QC_DESIGN)
+    ev = QuarterCarCB(comfort="unweighted", road=QC_ROAD).evaluate(QC_DESIGN)
     m = qc_measured
     want = {"g1": m["rms_acc"] - RMS_ACC, "g2": m["travel"] - TRAVEL,
             "g3": m["peak_acc"] - PEAK_ACC, "g4": m["tyre"] - TYRE, "g5": m["wheel"] - WHEEL,
@@ -256,7 +256,7 @@ def test_quarter_car_g6_frequency_window_edges(edge, cs, side):
     fd = damped_frequency(ks, cs, QC["ms"], QC["kt"])
     np.testing.assert_allclose(fd, target, rtol=1e-12)
     X = np.array([[ks, cs, 2000.0, 100.0, 500.0]])
-    ev = QuarterCarCB(road=QC_ROAD, alpha=ALPHA, constraints=["g6"]).evaluate(X)
+    ev = QuarterCarCB(comfort="unweighted", road=QC_ROAD, alpha=ALPHA, constraints=["g6"]).evaluate(X)
     g6 = col(ev, "g6")[0]
     if side > 0:
         assert g6 == 0.0
@@ -292,7 +292,7 @@ def test_full_car_constraint_switches_at_threshold(monkeypatch, fc_measured, gna
     assert measured > 0
 
     def make():
-        return FullCarCB(road=FC_ROAD, alpha=ALPHA, constraints=[gname])
+        return FullCarCB(comfort="unweighted", road=FC_ROAD, alpha=ALPHA, constraints=[gname])
 
     ev = assert_switch(make, FC_DESIGN[None], gname, measured,
                        lambda v: monkeypatch.setitem(O.LIMITS, limit_key, v), sign)
@@ -301,7 +301,7 @@ def test_full_car_constraint_switches_at_threshold(monkeypatch, fc_measured, gna
 
 def test_full_car_constraints_at_default_limits_match_measurement(fc_measured):
     """All 24 with the paper's limits (1000 N front, 1500 N rear), against measurement here."""
-    ev = FullCarCB(road=FC_ROAD).evaluate(FC_DESIGN)
+    ev = FullCarCB(comfort="unweighted", road=FC_ROAD).evaluate(FC_DESIGN)
     m = fc_measured
     fr = fc_frequencies(*FC_DESIGN[:4])
 
@@ -328,12 +328,12 @@ def test_full_car_constraints_at_default_limits_match_measurement(fc_measured):
 
 def test_full_car_force_limits_front_and_rear_are_separate(monkeypatch, fc_measured):
     """Moving the front limit moves g21/g22 only; the rear limit g23/g24 only."""
-    base = FullCarCB(road=FC_ROAD).evaluate(FC_DESIGN)
+    base = FullCarCB(comfort="unweighted", road=FC_ROAD).evaluate(FC_DESIGN)
     monkeypatch.setitem(O.LIMITS, "force_front", 1000.0 - 7.0)
-    front = FullCarCB(road=FC_ROAD).evaluate(FC_DESIGN)
+    front = FullCarCB(comfort="unweighted", road=FC_ROAD).evaluate(FC_DESIGN)
     monkeypatch.setitem(O.LIMITS, "force_front", 1000.0)
     monkeypatch.setitem(O.LIMITS, "force_rear", 1500.0 - 11.0)
-    rear = FullCarCB(road=FC_ROAD).evaluate(FC_DESIGN)
+    rear = FullCarCB(comfort="unweighted", road=FC_ROAD).evaluate(FC_DESIGN)
     for name, d_front, d_rear in (("g21", 7, 0), ("g22", 7, 0), ("g23", 0, 11), ("g24", 0, 11)):
         np.testing.assert_allclose(col(front, name) - col(base, name), d_front, atol=1e-9)
         np.testing.assert_allclose(col(rear, name) - col(base, name), d_rear, atol=1e-9)
@@ -358,7 +358,7 @@ def test_full_car_ride_frequency_window_edges(side, gname, axle, edge):
     X = (_fc_passive(ks, REAR[0], cs, REAR[1]) if axle == "front"
          else _fc_passive(35000.0, ks, 1000.0, cs))
     np.testing.assert_allclose(fc_frequencies(*X[0])[axle], target, rtol=1e-12)
-    ev = FullCarCB(("ksf", "ksr", "csf", "csr"), road=FC_ROAD, alpha=ALPHA,
+    ev = FullCarCB(("ksf", "ksr", "csf", "csr"), comfort="unweighted", road=FC_ROAD, alpha=ALPHA,
                    constraints=[gname]).evaluate(X)
     g = col(ev, gname)[0]
     if side > 0:
@@ -378,7 +378,7 @@ def test_full_car_g18_front_above_rear(side):
     X = _fc_passive(ksf, REAR[0], 1200.0, REAR[1])
     fr = fc_frequencies(*X[0])
     assert (fr["front"] > fr["rear"]) == (side > 0)
-    ev = FullCarCB(("ksf", "ksr", "csf", "csr"), road=FC_ROAD, alpha=ALPHA,
+    ev = FullCarCB(("ksf", "ksr", "csf", "csr"), comfort="unweighted", road=FC_ROAD, alpha=ALPHA,
                    constraints=["g18"]).evaluate(X)
     g = col(ev, "g18")[0]
     if side > 0:
@@ -402,7 +402,7 @@ def test_full_car_pitch_roll_windows(monkeypatch, side, gname, mode, edge_key):
     monkeypatch.setitem(O.LIMITS, edge_key, edge)
     other = "freq_low" if edge_key == "freq_high" else "freq_high"
     monkeypatch.setitem(O.LIMITS, other, 0.0 if other == "freq_low" else 1e3)
-    ev = FullCarCB(road=FC_ROAD, alpha=ALPHA, constraints=[gname]).evaluate(X)
+    ev = FullCarCB(comfort="unweighted", road=FC_ROAD, alpha=ALPHA, constraints=[gname]).evaluate(X)
     g = col(ev, gname)[0]
     if side > 0:
         assert g == 0.0 and ev.J[0] == ev.f[0]
@@ -417,12 +417,12 @@ def test_full_car_pitch_roll_windows(monkeypatch, side, gname, mode, edge_key):
 
 def _random_qc(n, seed):
     rng = np.random.default_rng(seed)
-    lo, hi = QuarterCarCB().bounds()
+    lo, hi = QuarterCarCB(comfort="unweighted").bounds()
     return lo + (hi - lo) * rng.random((n, 5))
 
 
 def test_quarter_car_bounds_are_table_1():
-    lo, hi = QuarterCarCB().bounds()
+    lo, hi = QuarterCarCB(comfort="unweighted").bounds()
     np.testing.assert_array_equal(lo, [15000, 400, 1, 1, 1])
     np.testing.assert_array_equal(hi, [80000, 5500, 150000, 150000, 150000])
 
@@ -430,13 +430,13 @@ def test_quarter_car_bounds_are_table_1():
 @pytest.mark.parametrize("alpha", [1e4, 8000.0, 0.5])
 def test_cost_is_f_plus_alpha_times_violations(alpha):
     X = _random_qc(6, 11)
-    ev = QuarterCarCB(road=QC_ROAD, alpha=alpha).evaluate(X)
+    ev = QuarterCarCB(comfort="unweighted", road=QC_ROAD, alpha=alpha).evaluate(X)
     assert ev.stable.all()
     want = ev.f + alpha * np.clip(ev.g, 0, None).sum(axis=1)
     np.testing.assert_allclose(ev.J, want, rtol=1e-12)
     assert np.all(ev.J > ev.f)                # the printed g5 always binds
     Xf = np.vstack([FC_DESIGN, FC_DESIGN * np.array([1.1] * 4 + [0.7] * 12)])
-    evf = FullCarCB(road=FC_ROAD, alpha=alpha).evaluate(Xf)
+    evf = FullCarCB(comfort="unweighted", road=FC_ROAD, alpha=alpha).evaluate(Xf)
     np.testing.assert_allclose(evf.J, evf.f + alpha * np.clip(evf.g, 0, None).sum(axis=1),
                                rtol=1e-12)
 
@@ -444,7 +444,7 @@ def test_cost_is_f_plus_alpha_times_violations(alpha):
 def test_random_designs_constraints_match_measurement():
     """g1-g8 of random designs against the quantities measured here (not the code's own)."""
     X = _random_qc(3, 5)
-    ev = QuarterCarCB(road=QC_ROAD).evaluate(X)
+    ev = QuarterCarCB(comfort="unweighted", road=QC_ROAD).evaluate(X)
     for i, x in enumerate(X):
         m = qc_measure(x)
         fd = damped_frequency(x[0], x[1], QC["ms"], QC["kt"])
@@ -460,19 +460,19 @@ def test_random_designs_constraints_match_measurement():
 
 def test_alpha_scales_the_penalty_and_zero_alpha_gives_f():
     X = _random_qc(4, 2)
-    e1 = QuarterCarCB(road=QC_ROAD, alpha=1e4).evaluate(X)
-    e2 = QuarterCarCB(road=QC_ROAD, alpha=3e4).evaluate(X)
-    e0 = QuarterCarCB(road=QC_ROAD, alpha=0.0).evaluate(X)
+    e1 = QuarterCarCB(comfort="unweighted", road=QC_ROAD, alpha=1e4).evaluate(X)
+    e2 = QuarterCarCB(comfort="unweighted", road=QC_ROAD, alpha=3e4).evaluate(X)
+    e0 = QuarterCarCB(comfort="unweighted", road=QC_ROAD, alpha=0.0).evaluate(X)
     np.testing.assert_array_equal(e1.f, e2.f)
     np.testing.assert_allclose(e2.J - e2.f, 3 * (e1.J - e1.f), rtol=1e-10)
     np.testing.assert_array_equal(e0.J, e0.f)
     np.testing.assert_array_equal(e0.f, e1.f)
-    ef = FullCarCB(road=FC_ROAD, alpha=0.0).evaluate(FC_DESIGN)
+    ef = FullCarCB(comfort="unweighted", road=FC_ROAD, alpha=0.0).evaluate(FC_DESIGN)
     np.testing.assert_array_equal(ef.J, ef.f)
 
 
 def test_stage_constraint_sets():
-    passive = QuarterCarCB(("ks", "cs"), road=QC_ROAD)
+    passive = QuarterCarCB(("ks", "cs"), comfort="unweighted", road=QC_ROAD)
     ev = passive.evaluate([[35000.0, 1000.0]])
     assert ev.constraint_names == ["g1", "g2", "g3", "g4", "g5"]
     assert ev.g.shape == (1, 5)
@@ -481,19 +481,19 @@ def test_stage_constraint_sets():
     np.testing.assert_allclose(ev.g[0], [m["rms_acc"] - RMS_ACC, m["travel"] - TRAVEL,
                                          m["peak_acc"] - PEAK_ACC, m["tyre"] - TYRE,
                                          m["wheel"] - WHEEL], rtol=1e-9, atol=1e-12)
-    gains = QuarterCarCB(("kp", "ki", "kd"), road=QC_ROAD)
+    gains = QuarterCarCB(("kp", "ki", "kd"), comfort="unweighted", road=QC_ROAD)
     ev = gains.evaluate([[227.13, 1.2, 5878.56]])
     assert ev.constraint_names == [f"g{i}" for i in range(1, 9)]
     # the gains stage keeps Table 2's springs and dampers
     m = qc_measure((QC["ks"], QC["cs"], 227.13, 1.2, 5878.56))
     np.testing.assert_allclose(col(ev, "g2")[0], m["travel"] - TRAVEL, rtol=1e-9)
     np.testing.assert_allclose(col(ev, "g8")[0], m["force"] - 400.0, rtol=1e-9)
-    assert QuarterCarCB(road=QC_ROAD).evaluate(QC_DESIGN).constraint_names == [
+    assert QuarterCarCB(comfort="unweighted", road=QC_ROAD).evaluate(QC_DESIGN).constraint_names == [
         f"g{i}" for i in range(1, 9)]
-    full = FullCarCB(road=FC_ROAD).evaluate(FC_DESIGN)
+    full = FullCarCB(comfort="unweighted", road=FC_ROAD).evaluate(FC_DESIGN)
     assert sorted(full.constraint_names) == sorted(f"g{i}" for i in range(1, 25))
     assert full.g.shape == (1, 24)
-    fp = FullCarCB(("ksf", "ksr", "csf", "csr"), road=FC_ROAD).evaluate([[35000, 38000, 1000,
+    fp = FullCarCB(("ksf", "ksr", "csf", "csr"), comfort="unweighted", road=FC_ROAD).evaluate([[35000, 38000, 1000,
                                                                           1100]])
     assert len(fp.constraint_names) == 24
     # a passive car has no actuator force: g21-g24 sit at minus their limits
@@ -506,9 +506,9 @@ def test_stage_constraint_sets():
 
 def test_wheel_constraint_printed_road_off():
     X = _random_qc(4, 8)
-    printed = QuarterCarCB(road=QC_ROAD).evaluate(X)
-    road = QuarterCarCB(road=QC_ROAD, wheel_constraint="road").evaluate(X)
-    off = QuarterCarCB(road=QC_ROAD, wheel_constraint="off").evaluate(X)
+    printed = QuarterCarCB(comfort="unweighted", road=QC_ROAD).evaluate(X)
+    road = QuarterCarCB(comfort="unweighted", road=QC_ROAD, wheel_constraint="road").evaluate(X)
+    off = QuarterCarCB(comfort="unweighted", road=QC_ROAD, wheel_constraint="off").evaluate(X)
     zr_max = np.abs(QC_ROAD.z).max()
     for i, x in enumerate(X):
         m = qc_measure(x)
@@ -527,17 +527,17 @@ def test_wheel_constraint_printed_road_off():
 
 def test_wheel_constraint_off_never_binds(monkeypatch):
     monkeypatch.setitem(O.LIMITS, "wheel", 1e-6)
-    ev = QuarterCarCB(road=QC_ROAD, wheel_constraint="off", constraints=["g5"]).evaluate(
+    ev = QuarterCarCB(comfort="unweighted", road=QC_ROAD, wheel_constraint="off", constraints=["g5"]).evaluate(
         QC_DESIGN)
     assert col(ev, "g5")[0] <= 0 and ev.J[0] == ev.f[0]
-    evf = FullCarCB(road=FC_ROAD, wheel_constraint="off",
+    evf = FullCarCB(comfort="unweighted", road=FC_ROAD, wheel_constraint="off",
                     constraints=["g11", "g12", "g13", "g14"]).evaluate(FC_DESIGN)
     assert np.all(evf.g <= 0) and evf.J[0] == evf.f[0]
 
 
 def test_full_car_wheel_constraints(fc_measured):
-    printed = FullCarCB(road=FC_ROAD).evaluate(FC_DESIGN)
-    road = FullCarCB(road=FC_ROAD, wheel_constraint="road").evaluate(FC_DESIGN)
+    printed = FullCarCB(comfort="unweighted", road=FC_ROAD).evaluate(FC_DESIGN)
+    road = FullCarCB(comfort="unweighted", road=FC_ROAD, wheel_constraint="road").evaluate(FC_DESIGN)
     for i in range(4):
         np.testing.assert_allclose(col(printed, f"g{11 + i}")[0],
                                    fc_measured["wheel"][i] - WHEEL, rtol=1e-9)
@@ -547,7 +547,7 @@ def test_full_car_wheel_constraints(fc_measured):
 
 
 @pytest.mark.parametrize("cls", [QuarterCarCB, FullCarCB])
-@pytest.mark.parametrize("bad", ["Printed", "none", "", None])
+@pytest.mark.parametrize("bad", ["Printed", "none", "", 3])
 def test_bad_wheel_constraint_is_rejected(cls, bad):
     with pytest.raises(ValueError, match="wheel_constraint"):
         cls(wheel_constraint=bad)
@@ -699,7 +699,7 @@ def _no_warnings(fn):
 @pytest.mark.parametrize("wheel", ["printed", "off"])
 def test_quarter_car_cb_mixed_population(wheel):
     X = np.vstack([QC_DESIGN, QC_UNSTABLE, _random_qc(2, 4)])
-    obj = QuarterCarCB(road=QC_ROAD, wheel_constraint=wheel)
+    obj = QuarterCarCB(comfort="unweighted", road=QC_ROAD, wheel_constraint=wheel)
     ev = _no_warnings(lambda: obj.evaluate(X))
     np.testing.assert_array_equal(ev.stable, [True, False, True, True])
     assert ev.J[1] == UNSTABLE_COST and np.all(np.isfinite(ev.J))
@@ -712,7 +712,7 @@ def test_quarter_car_cb_mixed_population(wheel):
 
 def test_full_car_cb_and_lqr_mixed_population():
     X = np.vstack([FC_DESIGN, FC_UNSTABLE])
-    ev = _no_warnings(lambda: FullCarCB(road=FC_ROAD).evaluate(X))
+    ev = _no_warnings(lambda: FullCarCB(comfort="unweighted", road=FC_ROAD).evaluate(X))
     np.testing.assert_array_equal(ev.stable, [True, False])
     assert ev.J[1] == UNSTABLE_COST and np.isfinite(ev.J).all() and np.isfinite(ev.g).all()
     # GA-LQR on the gains alone (Table 2 springs): the published GA-CB gains, and the unstable
@@ -744,7 +744,7 @@ def test_quarter_car_lqr_mixed_population():
 
 def test_constructed_positive_eigenvalue_is_unstable(monkeypatch):
     """A system whose A has a positive real eigenvalue by construction (dataclasses.replace)."""
-    obj = QuarterCarCB(("ks", "cs"), road=QC_ROAD)
+    obj = QuarterCarCB(("ks", "cs"), comfort="unweighted", road=QC_ROAD)
 
     def divergent(*args, **kwargs):
         sys_ = quarter_car(*args, **kwargs)
@@ -766,7 +766,7 @@ def test_constructed_positive_eigenvalue_is_unstable(monkeypatch):
 # UNSTABLE_COST, but the warning escapes.
 def test_zero_alpha_with_unstable_design_does_not_warn():
     X = np.vstack([QC_UNSTABLE, QC_DESIGN])
-    ev = _no_warnings(lambda: QuarterCarCB(road=QC_ROAD, alpha=0.0).evaluate(X))
+    ev = _no_warnings(lambda: QuarterCarCB(comfort="unweighted", road=QC_ROAD, alpha=0.0).evaluate(X))
     assert ev.J[0] == UNSTABLE_COST and ev.J[1] == ev.f[1]
 
 
@@ -798,12 +798,12 @@ def test_published_designs_as_printed():
 
 def test_design_vector_orders_by_objective_variables():
     d = published_designs()
-    obj = QuarterCarCB(("kd", "ks", "ki"))
+    obj = QuarterCarCB(("kd", "ks", "ki"), comfort="unweighted")
     np.testing.assert_array_equal(obj.design_vector({k: d["quarter_car"]["ga_cb"][k]
                                                      for k in ("ks", "ki", "kd")}),
                                   [841.7, 73462, 22241])
     # names a design leaves out: the vehicle's springs and dampers, zero gains
-    obj = QuarterCarCB()
+    obj = QuarterCarCB(comfort="unweighted")
     x = obj.design_vector(d["quarter_car"]["ga_lqr"])
     np.testing.assert_array_equal(x, [35000, 1000, 227.13, 1.20, 5878.56])
     np.testing.assert_array_equal(obj.design_vector({}), [35000, 1000, 0, 0, 0])
@@ -816,7 +816,7 @@ def test_design_vector_orders_by_objective_variables():
 
 def test_design_vector_rejects_unknown_names_and_values_out_of_range():
     with pytest.raises(ValueError, match=r"design names unknown variable\(s\) \['ksf'\]"):
-        QuarterCarCB().design_vector({"ksf": 1.0})
+        QuarterCarCB(comfort="unweighted").design_vector({"ksf": 1.0})
     with pytest.raises(ValueError, match=r"unknown variable\(s\) \['ks'\]"):
         QuarterCarLQR().design_vector({"ks": 35000.0, "kp": 1.0})
     with pytest.raises(ValueError, match=r"design variable 'kp' must be in \[0, 1e6\] N/m; "
@@ -826,13 +826,13 @@ def test_design_vector_rejects_unknown_names_and_values_out_of_range():
 
 def test_model_keywords_and_system_of_a_design_vector():
     d = published_designs()["full_car"]["ga_cb"]
-    obj = FullCarCB()
+    obj = FullCarCB(comfort="unweighted")
     kw = obj.model_keywords(obj.design_vector(d))
     np.testing.assert_array_equal(kw["kp"], [[d[f"kp_{c}"] for c in CORNERS]])
     np.testing.assert_array_equal(kw["ksr"], [d["ksr"]])
     direct = full_car(**kw)
     np.testing.assert_array_equal(obj.system(obj.design_vector(d)).A, direct.A)
-    gains_only = FullCarCB(("kd_rr",)).model_keywords([[5.0]])
+    gains_only = FullCarCB(("kd_rr",), comfort="unweighted").model_keywords([[5.0]])
     np.testing.assert_array_equal(gains_only["kd"], [[0, 0, 0, 5.0]])
     assert set(gains_only) == {"kp", "ki", "kd"}
 
@@ -842,7 +842,7 @@ def test_paper_quarter_car_cb_design_pays_g6():
     fd = damped_frequency(73462.0, 2578.0, QC["ms"], QC["kt"])
     assert fd > F_HIGH
     assert 1.8 < fd < 1.9
-    obj = QuarterCarCB(road=QC_ROAD)
+    obj = QuarterCarCB(comfort="unweighted", road=QC_ROAD)
     ev = obj.evaluate(obj.design_vector(d))
     np.testing.assert_allclose(col(ev, "g6")[0], fd - F_HIGH, rtol=1e-12)
     assert ev.J[0] - ev.f[0] >= ALPHA * (fd - F_HIGH) * (1 - 1e-12)
@@ -855,12 +855,12 @@ def test_paper_quarter_car_cb_design_pays_g6():
                                np.zeros((2, 6))], ids=["cols", "1d", "3d", "extra"])
 def test_wrong_population_shape(X):
     with pytest.raises(ValueError, match=r"shape \(N, 5\)"):
-        QuarterCarCB(road=QC_ROAD).evaluate(X)
+        QuarterCarCB(comfort="unweighted", road=QC_ROAD).evaluate(X)
 
 
 @pytest.mark.parametrize("make,n", [(lambda: QuarterCarLQR(road=LQR_QC_ROAD), 3),
                                     (lambda: FullCarLQR(road=FC_ROAD), 12),
-                                    (lambda: FullCarCB(road=FC_ROAD), 16)],
+                                    (lambda: FullCarCB(comfort="unweighted", road=FC_ROAD), 16)],
                          ids=["qc_lqr", "fc_lqr", "fc_cb"])
 def test_wrong_population_shape_other_objectives(make, n):
     with pytest.raises(ValueError, match=rf"shape \(N, {n}\)"):
@@ -872,7 +872,7 @@ def test_non_finite_design_is_rejected(bad):
     X = np.vstack([QC_DESIGN, QC_DESIGN])
     X[1, 3] = bad
     with pytest.raises(ValueError, match=r"design variable 'ki' must be in \[0, 1e6\]"):
-        QuarterCarCB(road=QC_ROAD).evaluate(X)
+        QuarterCarCB(comfort="unweighted", road=QC_ROAD).evaluate(X)
     with pytest.raises(ValueError, match=r"design variable 'ki' must be in"):
         QuarterCarLQR(road=LQR_QC_ROAD).evaluate([[1.0, bad, 1.0]])
 
@@ -892,15 +892,15 @@ def test_gains_beyond_the_range_are_rejected_not_scored(make):
 
 def test_unknown_and_duplicate_variables():
     with pytest.raises(ValueError, match="variables.*'kq'"):
-        QuarterCarCB(("ks", "kq"))
+        QuarterCarCB(("ks", "kq"), comfort="unweighted")
     with pytest.raises(ValueError, match="distinct.*'kp', 'kp'"):
-        QuarterCarCB(("kp", "kp"))
+        QuarterCarCB(("kp", "kp"), comfort="unweighted")
     with pytest.raises(ValueError, match="variables"):
-        QuarterCarCB(())
+        QuarterCarCB((), comfort="unweighted")
     with pytest.raises(ValueError, match="variables.*'ksx'"):
-        FullCarCB(("ksf", "ksx"))
+        FullCarCB(("ksf", "ksx"), comfort="unweighted")
     with pytest.raises(ValueError, match="distinct"):
-        FullCarCB(("ksf", "ksf"))
+        FullCarCB(("ksf", "ksf"), comfort="unweighted")
 
 
 # Regression (fixed; FullCarCB.__init__): a duplicated variable is reported as
@@ -909,7 +909,7 @@ def test_unknown_and_duplicate_variables():
 # variables were given. (QuarterCarCB prints the variables it got.)
 def test_full_car_duplicate_variable_message_names_the_duplicate():
     with pytest.raises(ValueError) as info:
-        FullCarCB(("ksf", "kp_fl", "kp_fl"))
+        FullCarCB(("ksf", "kp_fl", "kp_fl"), comfort="unweighted")
     assert "kp_fl" in str(info.value).split("; got")[-1]
 
 
@@ -922,9 +922,9 @@ def test_bad_alpha(cls, alpha):
 
 def test_unknown_constraint_names():
     with pytest.raises(ValueError, match=r"unknown constraint.*'g9'"):
-        QuarterCarCB(constraints=["g1", "g9"])
+        QuarterCarCB(comfort="unweighted", constraints=["g1", "g9"])
     with pytest.raises(ValueError, match=r"unknown constraint.*'g25'"):
-        FullCarCB(constraints=["g25"])
+        FullCarCB(comfort="unweighted", constraints=["g25"])
 
 
 def test_lqr_weight_validation():
@@ -953,7 +953,7 @@ def test_lqr_weight_validation():
 ])
 def test_bad_bounds_are_rejected_when_the_objective_is_made(bounds, pattern):
     with pytest.raises(ValueError, match=pattern):
-        QuarterCarCB(bounds=bounds)
+        QuarterCarCB(comfort="unweighted", bounds=bounds)
 
 
 def test_bounds_override_by_kind_and_by_name():
@@ -962,3 +962,111 @@ def test_bounds_override_by_kind_and_by_name():
     assert [lo[names.index(f"ki_{c}")] for c in CORNERS] == [1, 1, 1, 2]
     assert [hi[names.index(f"ki_{c}")] for c in CORNERS] == [500, 500, 500, 600]
     assert hi[names.index("kp_fl")] == 150000
+
+
+# ---------------------------------------------------------------------------------------------
+# 7. the objectives that mean what the paper says (issue 10): weighted comfort, closed-loop
+#    frequencies, the horizon-free LQR cost, the two variants
+
+def test_weighted_comfort_is_the_iso_weighted_rms_of_the_acceleration():
+    """f (and g1) default to the RMS of the Wk-weighted acceleration: the ISO filter appended
+    to the model. Checked against ``comfort.filter_signal`` applied to the simulated
+    acceleration samples (a first-order hold on them, so not exact between samples: agreement
+    to 1e-4, measured 3e-6); ``comfort="unweighted"`` is the plain RMS."""
+    from suspension_helpers import comfort, metrics
+
+    for obj, unweighted, name in ((QuarterCarCB(), QuarterCarCB(comfort="unweighted"), "zs_acc"),
+                                  (FullCarCB(), FullCarCB(comfort="unweighted"), "z_acc")):
+        X = np.vstack([obj.design_vector({}), obj.design_vector(
+            published_designs()["quarter_car" if name == "zs_acc" else "full_car"]["ga_cb"])])
+        res = simulate(obj.system(X), obj.road, outputs=[name])
+        weighted = comfort.rms(comfort.filter_signal("Wk", res[name], obj.road.dt))
+        np.testing.assert_allclose(obj.evaluate(X).f, weighted, rtol=1e-4)
+        np.testing.assert_allclose(unweighted.evaluate(X).f, metrics.rms(res, name), rtol=1e-12)
+        assert np.all(weighted < 0.6 * metrics.rms(res, name))   # the slow bump is weighted down
+
+
+def test_closed_loop_frequencies_see_the_pid():
+    """``frequencies="closed_loop"``: g6 is the window on the closed loop's body mode; for a
+    passive design it is near the printed formula's, with a stiff PID (Kp 150000) the body
+    mode moves out of the window, which the printed formula (on the passive Ks) cannot see."""
+    from suspension_helpers import metrics
+
+    closed = QuarterCarCB(frequencies="closed_loop", constraints=["g6"], alpha=1.0)
+    printed = QuarterCarCB(constraints=["g6"], alpha=1.0)
+    X = np.array([[35000.0, 1000.0, 0.0, 0.0, 0.0], [35000.0, 1000.0, 150000.0, 1.0, 1.0]])
+    f_body = metrics.body_modes(closed.system(X))["body"][0]
+    np.testing.assert_allclose(col(closed.evaluate(X), "g6"),
+                               np.maximum(0, 0.8 - f_body) + np.maximum(0, f_body - 1.5))
+    assert col(printed.evaluate(X), "g6")[1] == 0.0          # the passive Ks is in the window
+    assert col(closed.evaluate(X), "g6")[1] > 0.9             # the closed loop is at 2.47 Hz
+    full = FullCarCB(frequencies="closed_loop", constraints=["g15", "g16", "g18", "g19", "g20"],
+                     alpha=1.0)
+    Xf = full.design_vector(FC_PUBLISHED_CB)[None]
+    modes = {k: v[0] for k, v in metrics.body_modes(full.system(Xf)).items()}
+    window = lambda f: max(0, 0.8 - f[0]) + max(0, f[0] - 1.5)   # noqa: E731
+    ev = full.evaluate(Xf)
+    assert col(ev, "g15")[0] == pytest.approx(window(modes["fl"]) + window(modes["fr"]))
+    assert col(ev, "g16")[0] == pytest.approx(window(modes["rl"]) + window(modes["rr"]))
+    assert col(ev, "g18")[0] == pytest.approx(max(0, modes["rl"][0] - modes["fl"][0])
+                                              + max(0, modes["rr"][0] - modes["fr"][0]))
+    assert col(ev, "g19")[0] == pytest.approx(window(modes["pitch"]))
+    assert col(ev, "g20")[0] == pytest.approx(window(modes["roll"]))
+
+
+@pytest.mark.parametrize("make, design", [
+    (QuarterCarLQR, {"kp": 5000.0, "ki": 500.0, "kd": 2000.0}),
+    (QuarterCarLQR, {"kp": 12225.0, "ki": 22241.0, "kd": 841.7}),
+    (FullCarLQR, published_designs()["full_car"]["ga_lqr"]),
+])
+def test_horizon_free_lqr_cost_equals_a_long_simulation(make, design):
+    """``cost_horizon="infinite"``: the run's cost plus the exact tail ``dt x_T' P x_T`` equals
+    the cost summed over a 200 s run (the modes of these designs have decayed by then) to
+    1e-6; the tail is what the 10 s cost leaves out."""
+    short = make(cost_horizon="infinite")
+    x = short.design_vector(design)
+    settings = short.road.settings.replace(horizon=200.0)
+    road = (quarter_car_road(settings) if make is QuarterCarLQR
+            else full_car_road(settings, wheelbase=FC["a"] + FC["b"]))
+    long = make(road=road)
+    assert short(x)[0] == pytest.approx(long(x)[0], rel=1e-6)
+    assert make()(x)[0] < short(x)[0]                          # the tail is positive
+
+
+def test_the_tail_pays_for_a_slow_mode():
+    """An integral gain on its lower bound and little else leaves a slow mode; over the
+    horizon the cost barely sees it, the horizon-free cost does."""
+    x = np.array([[1.0, 1.0, 12008.7], [1.0, 1.0, 1.0]])
+    run, infinite = QuarterCarLQR().evaluate(x).J, QuarterCarLQR(cost_horizon="infinite").evaluate(x).J
+    assert np.all(infinite >= run)
+    assert infinite[1] - run[1] > 10 * (infinite[0] - run[0])
+
+
+def test_variants_set_the_options_and_explicit_options_win():
+    printed, physical = QuarterCarCB(), QuarterCarCB(variant="physical")
+    assert (printed.comfort, printed.wheel_constraint, printed.frequencies) == (
+        "weighted", "printed", "passive")
+    assert (physical.comfort, physical.wheel_constraint, physical.frequencies) == (
+        "weighted", "road", "closed_loop")
+    mixed = FullCarCB(variant="physical", wheel_constraint="printed", comfort="unweighted")
+    assert (mixed.comfort, mixed.wheel_constraint, mixed.frequencies) == (
+        "unweighted", "printed", "closed_loop")
+    assert QuarterCarLQR().cost_horizon == "run"
+    assert FullCarLQR(variant="physical").cost_horizon == "infinite"
+    assert O.VARIANTS["printed"]["comfort"] == O.VARIANTS["physical"]["comfort"] == "weighted"
+
+
+@pytest.mark.parametrize("make, kwargs, pattern", [
+    (QuarterCarCB, dict(variant="paper"), r"parameter 'variant' must be one of \('printed', "
+                                          r"'physical'\); got 'paper'"),
+    (FullCarCB, dict(comfort="Wd"), r"parameter 'comfort' must be one of \('weighted', "
+                                    r"'unweighted'\); got 'Wd'"),
+    (QuarterCarCB, dict(frequencies="open_loop"), r"parameter 'frequencies' must be one of "
+                                                  r"\('passive', 'closed_loop'\)"),
+    (QuarterCarLQR, dict(cost_horizon=10.0), r"parameter 'cost_horizon' must be one of "
+                                             r"\('run', 'infinite'\); got 10.0"),
+    (FullCarLQR, dict(variant=None), r"parameter 'variant' must be one of"),
+])
+def test_bad_variant_and_option_names(make, kwargs, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        make(**kwargs)
