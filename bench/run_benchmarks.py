@@ -6,6 +6,9 @@
    hold, the same discretisation) over the designs on the same time grid, run on a subset and
    scaled to 100. Also printed: the largest difference between the two, relative to each
    signal's peak.
+   Also timed: the same call on the road taken as samples (``smooth=False``, the velocity
+   held over each sample, as before issue 10): the cost of the first-order hold that brings
+   every signal within 0.1 % of the continuous bump.
 2. GA: a paper-size GA-CB run (population 100, 50 generations, 5100 evaluations) for the
    quarter car (5 variables) and the full car (16). Baseline: evaluating the same number of
    designs one at a time as a MATLAB ``ga`` + ``lsim`` user does: build the design's model,
@@ -28,6 +31,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy is imported; see above
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import dataclasses  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
 
@@ -97,10 +101,13 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
     system = random_population(model, 100, rng)
     outputs = cb_outputs(model)
     idx = np.flatnonzero(system.stable())
-    shared = lsim_inputs(system, road, outputs)
+    sampled = dataclasses.replace(road, smooth=False)          # as lsim takes a road
+    shared = lsim_inputs(system, sampled, outputs)
     calls = {"simulate": lambda: sh.simulate(system, road, outputs=outputs),   # as the GA-CB
              "simulate_peaks": lambda: sh.simulate_peaks(system, road, outputs,  # objective
-                                                         rms_outputs=outputs[:1])}
+                                                         rms_outputs=outputs[:1]),
+             "sampled road": lambda: sh.simulate_peaks(system, sampled, outputs,
+                                                       rms_outputs=outputs[:1])}
     ours = {name: [] for name in calls}
     baseline, reference = [], {}                            # per round: lsim loop, scaled to 100
     for r in range(rounds):                                 # interleaved, so drifts cancel
@@ -112,7 +119,7 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
         baseline.append(statistics.median(per_design) * 100)
         for name, call in calls.items():
             ours[name].append(median_time(call, 3))
-    result = sh.simulate(system, road, outputs=outputs)
+    result = sh.simulate(system, sampled, outputs=outputs)
     err = max(np.max(np.abs(result.signals[i] - ref)) for i, ref in reference.items())
     rel = max(np.max(np.abs(result.signals[i] - ref) / np.maximum(np.abs(ref).max(axis=1,
               keepdims=True), 1e-300)) for i, ref in reference.items())
@@ -127,7 +134,11 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
         ratios[name] = ratio
         print(f"  {name} ({label}): {statistics.median(ours[name]):.4f} s -> {ratio:5.1f} x "
               f"faster ({low:.0f}-{high:.0f} over the rounds)")
-    print(f"  max |ours - lsim| / signal peak: {rel:.2e} (absolute {err:.2e})")
+    smooth = statistics.median(a / b for a, b in zip(ours["simulate_peaks"], ours["sampled road"]))
+    print(f"  the first-order hold on the road velocity costs {smooth:.2f} x the time of the "
+          f"road taken as samples ({statistics.median(ours['sampled road']):.4f} s)")
+    print(f"  max |ours - lsim| / signal peak (the road as samples, as lsim takes it): "
+          f"{rel:.2e} (absolute {err:.2e})")
     return ratios
 
 
