@@ -47,8 +47,10 @@ study: venv
 references: venv
 	$(HEADLESS) $(VPY) -m suspension_helpers.study --update-references
 
+# Jupyter refuses to start as root without --allow-root (containers often run as root);
+# it is passed only when the effective uid is 0.
 lab: venv
-	cd notebooks && ../$(VENV)/bin/jupyter lab
+	cd notebooks && if [ "$$(id -u)" -eq 0 ]; then set -- --allow-root; fi && exec "$(abspath $(VENV))/bin/jupyter" lab "$$@"
 
 bench: venv
 	$(VPY) bench/run_benchmarks.py

@@ -9,6 +9,7 @@ from .parameters import FullCarParameters, QuarterCarParameters
 from .models import full_car, quarter_car
 from .roads import RoadSettings, cosine_bump, full_car_road, quarter_car_road, rectangular_cleat
 from .simulation import UnstableDesignError, simulate, simulate_frame, simulate_peaks
+from . import frequency
 
 __version__ = "0.1.0"
 

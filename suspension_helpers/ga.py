@@ -56,7 +56,8 @@ class GAResult:
     fitness; with ``elite_count >= 1`` and a deterministic fitness this is
     also the best member of the final population (MATLAB's return value).
     ``best_per_generation`` / ``mean_per_generation`` have
-    ``n_generations + 1`` entries: index 0 is the initial population.
+    ``n_generations + 1`` entries: index 0 is the initial population;
+    ``score_history`` holds every generation's scores, (n_generations + 1, population).
     """
 
     x: np.ndarray
@@ -70,6 +71,7 @@ class GAResult:
     scores: np.ndarray
     seed: int | None
     options: dict = field(default_factory=dict)
+    score_history: np.ndarray | None = None
 
 
 # --------------------------------------------------------------------------
@@ -442,6 +444,7 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
 
     best_hist: list[float] = []
     mean_hist: list[float] = []
+    history: list[np.ndarray] = []
     best_f, best_x = np.inf, None
     n_evals = 0
     width = max(3, len(str(max_generations)))
@@ -454,6 +457,7 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
         best, mean = _summary(scores)
         best_hist.append(best)
         mean_hist.append(mean)
+        history.append(scores)
         if best < best_f:
             best_f = best
             best_x = x_user[int(_order(scores)[0])].copy()
@@ -516,4 +520,5 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
         mean_per_generation=np.asarray(mean_hist),
         n_evaluations=n_evals, n_generations=gen, stop_reason=stop_reason,
         population=population, scores=scores,
-        seed=int(seed) if _is_int(seed) else None, options=options)
+        seed=int(seed) if _is_int(seed) else None, options=options,
+        score_history=np.array(history))

@@ -241,57 +241,77 @@ def _settling(t, y, band):
 
 
 def response_metrics(result) -> "pandas.DataFrame":
-    """Table of the standard metrics, one row per design (quarter or full car)."""
+    """Table of the standard metrics, one row per design (quarter or full car), SI units
+    (angles in rad; ``report.readable`` shows them with names, units and angles in degrees).
+
+    With the Wk-weighted body acceleration among the outputs (``models.with_weighting``) the
+    table adds its RMS ``a_w``, MTVV and VDV (ISO 2631-1, ``comfort``).
+    """
     import pandas as pd
 
+    from . import comfort
+
     corners = result.system.corners
+    body = "zs" if result.system.model == "quarter" else "z"
+    cols = {
+        "rms_sprung_acc": rms(result, f"{body}_acc"),
+        "peak_sprung_acc": peak(result, f"{body}_acc"),
+        "peak_jerk": peak(result, f"{body}_jerk"),
+        "peak_sprung_disp": peak(result, body),
+    }
+    weighted = f"{body}_acc_Wk"
+    if weighted in result.names:
+        signal = result[weighted]
+        cols["a_w"] = _masked(result, comfort.rms(signal))
+        cols["mtvv"] = _masked(result, comfort.mtvv(signal, result.road.dt))
+        cols["vdv"] = _masked(result, comfort.vdv(signal, result.road.dt))
     if result.system.model == "quarter":
-        cols = {
-            "rms_sprung_acc": rms(result, "zs_acc"),
-            "peak_sprung_acc": peak(result, "zs_acc"),
-            "peak_jerk": peak(result, "zs_jerk"),
-            "peak_sprung_disp": peak(result, "zs"),
+        cols.update({
             "peak_travel": peak(result, "travel_qc"),
             "peak_tyre_deflection": peak(result, "tyre_deflection_qc"),
             "peak_unsprung_disp": peak(result, "zu"),
+            "rms_unsprung_acc": rms(result, "zu_acc"),
             "peak_force": peak(result, "force_qc"),
             "settling_time": settling_time(result, "zs"),
-        }
+        })
     else:
-        cols = {
-            "rms_sprung_acc": rms(result, "z_acc"),
-            "peak_sprung_acc": peak(result, "z_acc"),
-            "peak_jerk": peak(result, "z_jerk"),
-            "peak_sprung_disp": peak(result, "z"),
+        cols.update({
             "peak_pitch": peak(result, "theta"),
             "peak_roll": peak(result, "phi"),
+            "peak_pitch_rate": peak(result, "theta_dot"),
             "rms_pitch_acc": rms(result, "theta_acc"),
             "rms_roll_acc": rms(result, "phi_acc"),
-        }
+        })
+        for kind, name in (("travel", "travel_{}"), ("tyre_deflection", "tyre_deflection_{}"),
+                           ("unsprung_disp", "zu_{}"), ("force", "force_{}")):
+            for c in corners:
+                cols[f"peak_{kind}_{c}"] = peak(result, name.format(c))
         for c in corners:
-            cols[f"peak_travel_{c}"] = peak(result, f"travel_{c}")
-        for c in corners:
-            cols[f"peak_tyre_deflection_{c}"] = peak(result, f"tyre_deflection_{c}")
-        for c in corners:
-            cols[f"peak_unsprung_disp_{c}"] = peak(result, f"zu_{c}")
-        for c in corners:
-            cols[f"peak_force_{c}"] = peak(result, f"force_{c}")
+            cols[f"rms_unsprung_acc_{c}"] = rms(result, f"zu_{c}_acc")
         cols["settling_time"] = settling_time(result, "z")
         cols["settling_time_pitch"] = settling_time(result, "theta")
         cols["settling_time_roll"] = settling_time(result, "phi")
+        cols["settling_time_pitch_acc"] = settling_time(result, "theta_acc")
     frame = pd.DataFrame(cols)
     frame.insert(0, "stable", result.stable)
     return frame
 
 
 def compare_designs(objective, designs: dict) -> "pandas.DataFrame":
-    """:func:`response_metrics` of named designs on the objective's road, one row each.
+    """:func:`response_metrics` of named designs on the objective's road, one row each, with
+    the ISO 2631-1 comfort measures of the body's Wk-weighted acceleration.
 
     ``designs`` maps a label to a design as a dict of the objective's variables; variables a
     design does not name take the vehicle's value (springs, dampers) or 0 (gains), so ``{}``
     is the passive car of Table 2.
     """
+    from .models import with_weighting
+
     X = np.array([objective.design_vector(d) for d in designs.values()])
-    table = response_metrics(simulate(objective.system(X), objective.road))
+    system = objective.system(X)
+    body = "zs_acc" if system.model == "quarter" else "z_acc"
+    weighted = with_weighting(system, body, "Wk")
+    result = simulate(weighted, objective.road, outputs=[*system.outputs, f"{body}_Wk"])
+    table = response_metrics(result)
     table.index = list(designs)
     return table

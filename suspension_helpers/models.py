@@ -1,7 +1,7 @@
 """Quarter-car (2 DOF) and full-car (7 DOF) models as linear state-space systems.
 
 Both models are assembled from their suspension corners rather than typed entry by entry
-(NOTES section 1). A corner joins a point of the body to one wheel; its suspension travel is
+(docs/decisions.md §1). A corner joins a point of the body to one wheel; its suspension travel is
 ``s = (body point displacement) - (wheel displacement) = d @ q`` with ``q`` the generalised
 coordinates. The spring ``ks`` and damper ``cs`` of the corner add ``ks * d d^T`` and
 ``cs * d d^T`` to the stiffness and damping matrices, and an actuator force ``Fa`` (positive
@@ -12,7 +12,7 @@ State vector, in the paper's order (eq. 2.3 and 2.10): positions and velocities 
 then the road displacement under each wheel (the road velocities are inputs, eq. 2.7), then,
 for an active suspension, one integral-of-travel state per corner (the PID's integrator).
 
-Active suspension (paper section 3, NOTES section 4): one PID per corner on the suspension
+Active suspension (paper section 3, docs/decisions.md §4): one PID per corner on the suspension
 travel with setpoint 0, ``Fa = -(Kp s + Ki integral(s) dt + Kd ds/dt)``. Since ``s`` and
 ``ds/dt`` are combinations of states, the closed loop is linear and time-invariant. Passive is
 the same model without the actuator (all gains zero, no integral states).

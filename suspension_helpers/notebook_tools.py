@@ -29,7 +29,7 @@ from typing import Any
 
 PARAMETERS_TAG = "parameters"
 RESULTS_FILE = "results.json"
-FIGURE_DPI = 100
+FIGURE_DPI = 150
 
 # Notebook-level metadata kept by strip_outputs(); everything else is dropped.
 KEPT_KERNELSPEC_KEYS = ("display_name", "language", "name")
@@ -163,16 +163,19 @@ def run_metadata() -> dict[str, Any]:
     return meta
 
 
-def ga_summary(objective, run) -> dict[str, Any]:
-    """What results.json records of one GA run: the optimum by variable name, its cost, and
-    the run's history and stop reason."""
+def ga_summary(objective, run, unstable: float = 1e12) -> dict[str, Any]:
+    """What results.json records of one GA run: the optimum by variable name, its cost, the
+    run's history (best, and median of the stable designs, per generation) and stop reason."""
+    import numpy
+
+    stable = numpy.where(run.score_history < unstable, run.score_history, numpy.nan)
     return {
         "optimised": objective.as_dict(run.x),
         "cost": run.fun,
         "n_evaluations": run.n_evaluations,
         "stop_reason": run.stop_reason,
         "best_per_generation": run.best_per_generation,
-        "mean_per_generation": run.mean_per_generation,
+        "median_of_stable_per_generation": numpy.nanmedian(stable, axis=1),
     }
 
 
@@ -238,12 +241,19 @@ def read_results(output_dir) -> dict[str, Any] | None:
 # --------------------------------------------------------------------------
 # figures
 # --------------------------------------------------------------------------
-def save_figure(fig, output_dir, name: str) -> Path:
-    """Save *fig* as ``output_dir/<name>.png`` and return the path.
+def save_figure(fig, output_dir, name: str, alt: str = ""):
+    """Save *fig* as ``output_dir/<name>.png`` (150 dpi) and return it for display with the
+    alternative text ``alt``; the figure is closed, so it is shown once, as this image.
 
     Fixed dpi and no "Software" tag, so the same figure gives the same bytes
     with the pinned matplotlib (matplotlib writes no date into PNGs).
     """
+    import base64
+    from html import escape
+
+    import matplotlib.pyplot as plt
+    from IPython.display import HTML
+
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     stem = name[:-4] if name.lower().endswith(".png") else name
@@ -251,7 +261,11 @@ def save_figure(fig, output_dir, name: str) -> Path:
         raise ValueError(f"figure name must be a plain file name, got {name!r}")
     path = out / f"{stem}.png"
     fig.savefig(path, dpi=FIGURE_DPI, format="png", metadata={"Software": None})
-    return path
+    width = int(round(fig.get_figwidth() * 100))       # shown at the size of 100 dpi
+    plt.close(fig)
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return HTML(f'<img src="data:image/png;base64,{data}" alt="{escape(alt or stem)}" '
+                f'width="{width}" style="max-width: 100%">')
 
 
 # --------------------------------------------------------------------------

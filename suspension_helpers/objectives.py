@@ -3,7 +3,7 @@
 * GA-LQR (section 4.1, eq. "2.13" of section 4.1): ``J = 1/2 integral(x'Qx + u'Ru) dt``,
   optimising the PID gains only, with Table 2 springs and dampers.
   The paper gives Q and R as diagonal with entries "from 10 to 100000" but not their values
-  (NOTES section 6). We weight physically meaningful quantities, each normalised by the limit
+  (docs/decisions.md §6). We weight physically meaningful quantities, each normalised by the limit
   the CB objective puts on it (Bryson's rule): sprung acceleration by 0.315 m/s^2 (ISO 2631),
   suspension travel by 0.127 m, tyre deflection by 0.0508 m, actuator force by 400 N (quarter
   car) or 1000 N front / 1500 N rear (full car). So ``Q = diag(1/0.315^2, 1/0.127^2,
@@ -16,7 +16,7 @@
 
 * GA-CB (sections 4.2, 4.3): ``J = f + alpha * sum_i max(0, g_i)`` with ``f`` the RMS sprung
   (heave) acceleration and the constraints listed in :data:`QUARTER_CAR_CONSTRAINTS` and
-  :data:`FULL_CAR_CONSTRAINTS`. Interpretations of the paper's gaps (NOTES section 6):
+  :data:`FULL_CAR_CONSTRAINTS`. Interpretations of the paper's gaps (docs/decisions.md §6):
   g4 of the quarter car is the peak tyre deflection |Zu - Zr|; the full car's missing g7-g10 are
   the tyre deflection of each wheel (0.0508 m); g17 is the jerk (printed as |Z''| - 18);
   g19 and g20, printed identical to g15 and g16, are the pitch and roll damped frequencies, as the
@@ -66,7 +66,7 @@ from .simulation import discretise, simulate_peaks
 
 UNSTABLE_COST = 1e12
 
-# paper Table 1; the full car uses the same bound per kind of variable (NOTES section 5)
+# paper Table 1; the full car uses the same bound per kind of variable (docs/decisions.md §5)
 BOUNDS = {"ks": (15000.0, 80000.0), "cs": (400.0, 5500.0), "kp": (1.0, 150000.0),
           "ki": (1.0, 150000.0), "kd": (1.0, 150000.0)}
 

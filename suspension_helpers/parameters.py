@@ -8,7 +8,7 @@ The same ranges bound the design variables (springs, dampers, PID gains) whereve
 enter: the model builders, the objectives and the GA bounds.
 
 The paper prints the rear spring stiffness of the full car as Ksr = 3800 N/m, a tenth of the
-front value and probably a dropped zero (NOTES section 2). The printed value is the default;
+front value and probably a dropped zero (docs/decisions.md §2). The printed value is the default;
 ``FullCarParameters.from_table(rear_spring="38000")`` selects the alternative.
 """
 from __future__ import annotations
@@ -186,7 +186,7 @@ class FullCarParameters(_Parameters):
         """Table 2 values, with optional overrides.
 
         ``rear_spring`` chooses Ksr: ``"3800"`` (the paper's printed value, default) or
-        ``"38000"`` (the evidently intended value, NOTES section 2). An explicit ``ksr=``
+        ``"38000"`` (the evidently intended value, docs/decisions.md §2). An explicit ``ksr=``
         override wins over both.
         """
         chosen = {"ksr": REAR_SPRING_CHOICES[rear_spring_choice(rear_spring)]}

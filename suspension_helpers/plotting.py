@@ -22,8 +22,8 @@ STYLE = {
     "axes.grid": True,
     "grid.alpha": 0.35,
     "lines.linewidth": 1.2,
-    "figure.dpi": 100,
-    "savefig.dpi": 100,
+    "figure.dpi": 150,
+    "savefig.dpi": 150,
     "figure.constrained_layout.use": True,
     "axes.prop_cycle": matplotlib.cycler(color=["#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                                                 "#ff7f0e", "#8c564b"]),
@@ -38,8 +38,15 @@ CORNER_LABELS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr
 
 
 def use_style() -> None:
-    """Apply the study's fixed matplotlib style."""
+    """Apply the study's fixed matplotlib style, and show whole tables (no truncated cells)."""
+    import pandas as pd
+
     matplotlib.rcParams.update(STYLE)
+    pd.set_option("display.precision", 4)
+    pd.set_option("display.max_colwidth", None)
+    pd.set_option("display.max_rows", 200)
+    pd.set_option("display.max_columns", 50)
+    pd.set_option("display.width", 200)
 
 
 def _pair(ax, t, passive, active, labels):
@@ -118,17 +125,63 @@ def full_car_figures(passive, active=None, labels=("passive", "active"), title="
     return body, wheels
 
 
-def convergence_figure(results: dict, title="GA convergence"):
-    """Best and mean cost per generation, one line pair per GA run (log scale)."""
-    fig, ax = plt.subplots(figsize=(6.5, 3.6))
+def convergence_figure(results: dict, title="GA convergence", unstable=1e12):
+    """Per GA run: (a) how far the best cost of each generation lies above the run's final
+    best, relative, log scale (so a 3 % improvement is as visible as a factor of 100; the line
+    ends where the final best is reached); (b) the median cost of the generation's stable
+    designs (those below ``unstable``, the objectives' cost of a design that fails the
+    stability rule), log scale. Under a penalised objective the population often splits into
+    designs that meet the constraints and designs that pay a penalty; the median then jumps
+    between the two groups."""
+    fig, (best_ax, median_ax) = plt.subplots(1, 2, figsize=(9, 3.6))
     for k, (name, res) in enumerate(results.items()):
-        color = f"C{k}"
         gens = np.arange(res.best_per_generation.size)
-        ax.semilogy(gens, res.best_per_generation, color=color, label=f"{name}: best")
-        ax.semilogy(gens, res.mean_per_generation, color=color, linestyle=":",
-                    label=f"{name}: mean")
-    ax.set_xlabel("generation")
-    ax.set_ylabel("cost J")
-    ax.set_title(title)
-    ax.legend(loc="upper right")
+        best = res.best_per_generation
+        above = (best - best[-1]) / abs(best[-1])
+        best_ax.semilogy(gens, np.where(above > 0, above, np.nan), color=f"C{k}",
+                         marker=".", markersize=3, label=f"{name} (final {best[-1]:.4g})")
+        scores = np.where(res.score_history < unstable, res.score_history, np.nan)
+        median_ax.semilogy(gens, np.nanmedian(scores, axis=1), color=f"C{k}", label=name)
+    best_ax.set_ylabel("(best - final best) / final best")
+    best_ax.set_title("(a) best of each generation, above the final best")
+    median_ax.set_ylabel("cost J")
+    median_ax.set_title("(b) median of the stable designs")
+    for ax in (best_ax, median_ax):
+        ax.set_xlabel("generation")
+        ax.legend(loc="best", fontsize=7)
+    fig.suptitle(title)
+    return fig
+
+
+def transmissibility_figure(f, responses: dict, invariant=None, title=""):
+    """Transmissibility from road displacement, 0.1-30 Hz, log-log: one row per wheel, one
+    column per quantity (weighted body acceleration, travel, tyre deflection).
+
+    ``responses``: {wheel: {design label: {quantity: magnitude (len(f),)}}}, as from
+    ``frequency.transmissibility`` per design. ``invariant``: the passive quarter car's
+    invariant points (``frequency.invariant_points``), marked where their quantity is drawn.
+    """
+    wheels = list(responses)
+    quantities = ("body acceleration", "travel", "tyre deflection")
+    units = {"body acceleration": "(m/s²)/m, Wk-weighted", "travel": "m/m",
+             "tyre deflection": "m/m"}
+    fig, axes = plt.subplots(len(wheels), 3, figsize=(10, 2.6 * len(wheels) + 0.6),
+                             squeeze=False, sharex=True)
+    for row, wheel in enumerate(wheels):
+        for col, quantity in enumerate(quantities):
+            ax = axes[row, col]
+            for k, (label, curves) in enumerate(responses[wheel].items()):
+                ax.loglog(f, curves[quantity], color=f"C{k % 6}",
+                          linestyle="-" if k < 6 else "--", label=label)
+            if invariant and quantity in invariant:
+                fi, value = invariant[quantity]
+                ax.axvline(fi, color="0.5", linewidth=0.8, linestyle=":")
+                ax.plot([fi], [value], "ko", markersize=4, label=f"invariant point {fi:.2f} Hz")
+            ax.set_title(f"{quantity}, {CORNER_LABELS.get(wheel, wheel)}")
+            ax.set_ylabel(units[quantity])
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency [Hz]")
+    axes[0, 0].legend(loc="lower left", fontsize=6)
+    if title:
+        fig.suptitle(title)
     return fig

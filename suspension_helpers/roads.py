@@ -4,9 +4,9 @@ Profiles are functions of the distance ``x`` travelled (m). A wheel at constant 
 that reaches the start of the road at time ``delay`` sees ``z(t) = profile(v * (t - delay))``.
 On the full car the right wheels are delayed against the left ones (to excite roll) and the
 rear axle sees the front's profile delayed by the wheelbase over the speed, ``(a + b) / v``
-(paper section 5.3, NOTES section 3).
+(paper section 5.3, docs/decisions.md §3).
 
-Defaults (NOTES section 3; the paper gives only H = 0.10 m). The paper reports, for its
+Defaults (docs/decisions.md §3; the paper gives only H = 0.10 m). The paper reports, for its
 CB-optimised quarter car, peak travel near 0.02 m and peak sprung acceleration below 1 m/s^2;
 a 0.1 m bump crossed in 0.5 s gives the Table 2 passive car peak accelerations near 10 m/s^2,
 so the paper's bumps were crossed slowly. We take a 5 m long bump at 2.5 m/s (a 2 s crossing),

@@ -5,10 +5,16 @@
 
 Each ``notebooks/NN_name.ipynb`` is executed with papermill into
 ``<name>.ipynb`` and rendered to ``<name>.html`` (full) and
-``<name>_review.html`` (no code cells). ``OUTPUT_DIR/index.html`` links them
-all with each notebook's status, finish time, run time and headline results
-(read from ``OUTPUT_DIR/<name>/results.json``). A failing notebook is reported
-and the others still run; the exit status is non-zero if any failed.
+``<name>_review.html`` (no code cells). Both reports open offline (the
+require.js and MathJax tags nbconvert loads from a CDN are removed) and start
+with a link back to ``../index.html`` and a line naming the notebook, its
+status and its finish time. ``OUTPUT_DIR/index.html`` links them all with
+each notebook's status, finish time, run time, headline results, headline
+finding (the first of results.json's ``"findings"``) and how many of the
+paper's claims it reproduced (results.json's ``"claims"``: "2 of 3 reproduced
+(1 partly)"). A failing notebook is reported and the others still run; the
+exit status is non-zero if any failed. ``--list`` shows the selected
+notebooks' parameters with default, type and allowed values.
 
 A notebook's folder always holds exactly one run, its last. The notebook runs
 in a fresh temporary folder ``OUTPUT_DIR/.<name>.running-XXXXXXXX/``
@@ -24,7 +30,10 @@ papermill's metadata, paths a cell printed) are rewritten to the final
 folder, which is where those files are once the notebook has finished.
 
 Faults. Before anything runs, and with exit status 2 and one ``error:`` line:
-an unknown notebook or parameter, a ``-f`` file that is missing, not YAML or
+an unknown notebook or parameter (with the closest known name: "did you mean
+'road_speed'?"), a value of the wrong type for its notebook (checked against
+the default's literal type in the parameters cell, see
+:func:`check_parameter`), a ``-f`` file that is missing, not YAML or
 not a mapping, a ``NN_name.ipynb`` that is not a readable notebook (other
 files in the notebook folder are ignored), and an ``OUTPUT_DIR`` that is a
 file or cannot be written. If ``OUTPUT_DIR/<name>`` is a file, that notebook
@@ -45,14 +54,21 @@ name::
 
 Precedence: file (all notebooks) < file (notebook section) < ``-p``.
 A parameter is passed only to the notebooks whose ``parameters`` cell
-defines it; one that no selected notebook defines is an error.
+defines it; one that no selected notebook defines is an error. The value that
+reaches a notebook must have its default's type: an int where the default is
+an int (a bool is none), an int or a float where it is a float, a mapping or a
+list where it is one; a parameter with a fixed set of values (the objectives'
+``CHOICES``, ``rear_spring``) must take one of them, or None if its default
+is None; a None default without such a set takes anything.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import ast
 import datetime as _dt
+import difflib
 import filecmp
 from html import escape
 import json
@@ -71,7 +87,7 @@ from urllib.parse import quote
 
 import yaml
 
-from suspension_helpers.notebook_tools import RESULTS_FILE, parameter_names
+from suspension_helpers.notebook_tools import RESULTS_FILE, _assignments, parameters_cells
 
 NOTEBOOK_PATTERN = re.compile(r"^(?P<number>\d+)_(?P<rest>.+)\.ipynb$")
 SECTION_PATTERN = re.compile(r"^\d+_")
@@ -105,6 +121,8 @@ class Notebook:
     number: str  # "03"
     path: Path
     parameters: list[str]
+    # name -> the literal of its parameters cell (a _NotALiteral if it is none)
+    defaults: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -145,14 +163,24 @@ def discover_notebooks(notebook_dir: Path | str | None = None) -> list[Notebook]
     for path in sorted(folder.glob("*.ipynb")):
         match = NOTEBOOK_PATTERN.match(path.name)
         if match:
-            found.append(
-                Notebook(path.stem, match["number"], path.resolve(), _read_parameter_names(path))
-            )
+            defaults = _read_parameters(path)
+            found.append(Notebook(path.stem, match["number"], path.resolve(), list(defaults), defaults))
     return found
 
 
-def _read_parameter_names(path: Path) -> list[str]:
-    """The names in notebook *path*'s parameters cell; StudyError if it is no notebook."""
+class _NotALiteral:
+    """The default of a parameter whose value in the parameters cell is no literal."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def __repr__(self) -> str:
+        return self.source
+
+
+def _read_parameters(path: Path) -> dict[str, Any]:
+    """``{name: default}`` of notebook *path*'s parameters cell, in order; StudyError if it
+    is no notebook. A value that is no literal is kept as a :class:`_NotALiteral`."""
     import nbformat
 
     try:
@@ -170,12 +198,25 @@ def _read_parameter_names(path: Path) -> list[str]:
         nbformat.validate(nb)
     except Exception as exc:  # noqa: BLE001 - nbformat raises many kinds (ValidationError, TypeError, ...)
         raise StudyError(f"{path} is not a valid notebook: {_one_line(exc)}") from None
+    defaults: dict[str, Any] = {}
     try:
-        return parameter_names(nb)
+        for cell in parameters_cells(nb):
+            for name, node in _assignments(cell.source):
+                defaults[name] = _literal(node)
     except SyntaxError as exc:
         raise StudyError(
             f"{path}: its parameters cell is not valid Python (line {exc.lineno}: {exc.msg})"
         ) from None
+    return defaults
+
+
+def _literal(node: ast.expr | None) -> Any:
+    if node is None:  # a = b, c = ...: no value of its own
+        return _NotALiteral("?")
+    try:
+        return ast.literal_eval(node)
+    except (ValueError, TypeError, SyntaxError, MemoryError, RecursionError):
+        return _NotALiteral(ast.unparse(node))
 
 
 def _one_line(exc: BaseException) -> str:
@@ -186,8 +227,39 @@ def _one_line(exc: BaseException) -> str:
     return lines[0] if lines else type(exc).__name__
 
 
+def _did_you_mean(word: str, candidates: Sequence[str]) -> str | None:
+    """The candidate closest to *word* (difflib), or None if none is close."""
+    close = difflib.get_close_matches(word, list(candidates), n=1)
+    return close[0] if close else None
+
+
+def _closest_notebook(key: str, available: Sequence[Notebook]) -> str | None:
+    """The notebook name closest to *key*: by whole name, else by the name without its number
+    (so ``ga_cb_quater_car`` finds ``03_ga_cb_quarter_car``)."""
+    names = [nb.name for nb in available]
+    match = _did_you_mean(key, names)
+    if match is None:
+        rests = {SECTION_PATTERN.sub("", nb.name, count=1): nb.name for nb in available}
+        rest = _did_you_mean(SECTION_PATTERN.sub("", key, count=1), list(rests))
+        match = rests[rest] if rest is not None else None
+    return match
+
+
+def _unknown_notebook(problem: str, key: str, available: Sequence[Notebook]) -> str:
+    """*problem* (about the name *key*), the closest notebook name and the available ones:
+    ``unknown notebook '03_ga_cb'; did you mean '03_ga_cb_quarter_car'? (available: ...)``."""
+    match = _closest_notebook(key, available)
+    hint = f"; did you mean {match!r}?" if match else ""
+    listing = ", ".join(nb.name for nb in available) or "none"
+    return f"{problem}{hint} (available: {listing})"
+
+
 def select_notebooks(available: Sequence[Notebook], selectors: Sequence[str] | None) -> list[Notebook]:
-    """Notebooks chosen by number ("01", "1") or name (with or without .ipynb)."""
+    """Notebooks chosen by number ("01", "1") or name (with or without .ipynb).
+
+    An unknown selector is a StudyError (one line) that suggests the closest name and lists
+    the available ones.
+    """
     if not selectors:
         return list(available)
     chosen: list[Notebook] = []
@@ -200,16 +272,149 @@ def select_notebooks(available: Sequence[Notebook], selectors: Sequence[str] | N
             if key == nb.name or key == nb.number or (key.isdigit() and int(key) == int(nb.number))
         ]
         if not matches:
-            unknown.append(str(selector))
+            unknown.append(_unknown_notebook(f"unknown notebook {key!r}", key, available))
         for nb in matches:
             if nb not in chosen:
                 chosen.append(nb)
     if unknown:
-        listing = "\n".join(f"  {nb.name}" for nb in available) or "  (none)"
-        raise StudyError(
-            f"unknown notebook(s): {', '.join(unknown)}\navailable notebooks:\n{listing}"
-        )
+        raise StudyError("; ".join(unknown))
     return sorted(chosen, key=lambda nb: nb.name)
+
+
+# --------------------------------------------------------------------------
+# what each parameter accepts
+# --------------------------------------------------------------------------
+def _allowed_values(name: str) -> tuple[tuple, str] | None:
+    """``(allowed values, note)`` of a parameter whose values are a fixed set, else None.
+
+    The sets are the owners' own: ``objectives.CHOICES`` (comfort, wheel_constraint,
+    frequencies, cost_horizon; there a default of None means each variant's own),
+    ``parameters.REAR_SPRING_CHOICES`` and ``roads.SHAPES`` (``road_shape``).
+    """
+    from suspension_helpers.objectives import CHOICES
+    from suspension_helpers.parameters import REAR_SPRING_CHOICES
+    from suspension_helpers.roads import SHAPES
+
+    if name in CHOICES:
+        return tuple(CHOICES[name]), "None: each variant's own"
+    if name == "rear_spring":
+        return tuple(REAR_SPRING_CHOICES), "in N/m, also given as the numbers 3800 or 38000"
+    if name == "road_shape":
+        return tuple(SHAPES), ""
+    return None
+
+
+def _normalised_choice(name: str, value: Any) -> tuple[bool, Any]:
+    """(value is allowed, the value to pass) for a parameter with a fixed set."""
+    allowed, _ = _allowed_values(name)
+    if name == "rear_spring":  # its owner also takes the numbers 3800 and 38000
+        from suspension_helpers.parameters import rear_spring_choice
+
+        try:
+            return True, rear_spring_choice(value)
+        except ValueError:
+            return False, value
+    return (isinstance(value, str) and value in allowed), value
+
+
+def _value_range(name: str) -> str | None:
+    """``[low, high] unit`` of a road setting (``roads.ROAD_RANGES``), by notebook name."""
+    from suspension_helpers.inputs import ROAD_PARAMETERS
+    from suspension_helpers.roads import ROAD_RANGES
+
+    key = ROAD_PARAMETERS.get(name)
+    if key not in ROAD_RANGES:
+        return None
+    low, high, unit = ROAD_RANGES[key]
+    return f"[{low:g}, {high:g}] {unit}"
+
+
+def _type_name(value: Any) -> str:
+    return "None" if value is None else type(value).__name__
+
+
+def _fits_type(default: Any, value: Any) -> bool:
+    """Whether *value* has the type of the literal *default* (int is fine for a float; a
+    bool is no number; a None default takes anything)."""
+    if default is None or isinstance(default, _NotALiteral):
+        return True
+    if isinstance(default, bool) or isinstance(value, bool):
+        return isinstance(default, bool) and isinstance(value, bool)
+    if isinstance(default, float):
+        return isinstance(value, (int, float))
+    if isinstance(default, (list, tuple)):
+        return isinstance(value, (list, tuple))
+    return isinstance(value, type(default))
+
+
+_EXPECTED = {bool: "a bool (true or false)", int: "an int", float: "a number (int or float)",
+             str: "a string", dict: "a mapping (dict)", list: "a list", tuple: "a list"}
+
+
+def _expected(name: str, default: Any) -> str:
+    """What parameter *name* with literal *default* accepts, for an error message."""
+    choices = _allowed_values(name)
+    if choices is not None:
+        listed = ", ".join(repr(c) for c in choices[0])
+        return f"one of {listed}" + (" or None" if default is None else "")
+    return _EXPECTED.get(type(default), f"a {_type_name(default)}")
+
+
+def check_parameter(notebook: Notebook, name: str, value: Any) -> tuple[Any, str | None]:
+    """``(value to pass, problem)`` for overriding *name* of *notebook* with *value*.
+
+    The value must have the type of the default in the parameters cell (see
+    :func:`_fits_type`) and, for a parameter with a fixed set of values, be one of them
+    (None too if the default is None). *problem* is None if it is fine.
+    """
+    default = notebook.defaults.get(name)
+    choices = _allowed_values(name)
+    if choices is not None and not isinstance(default, _NotALiteral):
+        if value is None and default is None:
+            return value, None
+        ok, value = _normalised_choice(name, value)
+        if ok:
+            return value, None
+    elif _fits_type(default, value):
+        return value, None
+    return value, f"must be {_expected(name, default)} (its default is {default!r})"
+
+
+def describe_parameter(name: str, default: Any) -> str:
+    """``seed = 2024  (int)``: a parameter's default, type and allowed values, for --list."""
+    if isinstance(default, _NotALiteral):
+        return f"{name} = {default!r}  (not a literal: not checked)"
+    details = [_type_name(default)]
+    notes = []
+    choices = _allowed_values(name)
+    if choices is not None:
+        allowed, note = choices
+        text = "one of " + ", ".join(repr(c) for c in allowed)
+        if default is None:
+            details = [f"None or {text}"]
+        else:
+            details.append(text)
+        if note and (default is None or name == "rear_spring"):
+            notes.append(note)
+    value_range = _value_range(name)
+    if value_range:
+        details.append(f"in {value_range}")
+    if name == "vehicle":
+        notes.append("Table 2 overrides by name, each within parameters.RANGES")
+    if name == "output_dir":
+        notes.append("set by the runner: use -o")
+    return f"{name} = {default!r}  ({'; '.join([', '.join(details), *notes])})"
+
+
+def list_notebooks(selected: Sequence[Notebook]) -> str:
+    """The ``--list`` text: each notebook and its parameters (default, type, allowed values)."""
+    lines = []
+    for nb in selected:
+        lines.append(nb.name)
+        lines.extend(f"    {describe_parameter(k, v)}" for k, v in nb.defaults.items())
+        if not nb.defaults:
+            lines.append("    (no parameters)")
+    return "\n".join(lines)
 
 
 class _Loader(yaml.SafeLoader):
@@ -265,7 +470,10 @@ def resolve_parameters(
 
     *overrides* is one mapping or a list of mappings applied in order (later
     wins). In each, a key that names a notebook holds that notebook's own
-    overrides (which beat the same mapping's global ones).
+    overrides (which beat the same mapping's global ones). Each value that
+    reaches a notebook must fit its parameter (:func:`check_parameter`). The
+    StudyError is one line: its problems joined by "; ", an unknown name with
+    the closest known one.
     """
     if overrides is None:
         layers: list[Mapping[str, Any]] = []
@@ -289,21 +497,21 @@ def resolve_parameters(
                     continue
                 sections[key] = value
             elif SECTION_PATTERN.match(key):
-                errors.append(
-                    f"section {key!r} names no notebook (available: {', '.join(by_name) or 'none'})"
-                )
+                errors.append(_unknown_notebook(f"section {key!r} names no notebook", key, available))
             else:
                 global_values[key] = value
                 globals_seen[key] = None
         for name, section in sections.items():
             for param in section:
+                param = str(param)
                 if param == "output_dir":
                     errors.append(f"{name}: output_dir is set by the runner; use -o/--output-dir")
                 elif param not in by_name[name].parameters:
-                    errors.append(
-                        f"{name} has no parameter {param!r} "
-                        f"(its parameters: {', '.join(by_name[name].parameters) or 'none'})"
-                    )
+                    own = [p for p in by_name[name].parameters if p != "output_dir"]
+                    match = _did_you_mean(param, own)
+                    hint = (f"; did you mean {match!r}?" if match
+                            else f" (its parameters: {', '.join(own) or 'none'})")
+                    errors.append(f"{name} has no parameter {param!r}{hint}")
         for nb in selected:
             for param, value in global_values.items():
                 if param in nb.parameters and param != "output_dir":
@@ -316,15 +524,36 @@ def resolve_parameters(
         if param == "output_dir":
             errors.append("output_dir is set by the runner; use -o/--output-dir")
         elif not any(param in nb.parameters for nb in selected):
-            accepted = "\n".join(
-                f"  {nb.name}: {', '.join(nb.parameters) or '(no parameters)'}" for nb in selected
-            )
-            errors.append(
-                f"no selected notebook has a parameter {param!r}; parameters by notebook:\n{accepted}"
-            )
+            errors.append(_unknown_parameter(param, selected, available))
+
+    # the values that reach each notebook (after precedence) against its parameters cell
+    wrong: dict[tuple[str, str, str], list[str]] = {}
+    for nb in selected:
+        for param, value in resolved[nb.name].items():
+            value, problem = check_parameter(nb, param, value)
+            if problem is None:
+                resolved[nb.name][param] = value
+            else:
+                shown = f"{value!r} ({_type_name(value)})"
+                wrong.setdefault((param, problem, shown), []).append(nb.name)
+    for (param, problem, shown), names in wrong.items():
+        errors.append(f"{', '.join(names)}: parameter {param!r} {problem}; got {shown}")
     if errors:
-        raise StudyError("\n".join(errors))
+        raise StudyError("; ".join(errors))
     return resolved
+
+
+def _unknown_parameter(param: str, selected: Sequence[Notebook], available: Sequence[Notebook]) -> str:
+    """The error for a global override no selected notebook defines, with a hint."""
+    text = f"no selected notebook has a parameter {param!r}"
+    elsewhere = [nb.name for nb in available if param in nb.parameters and nb not in selected]
+    if elsewhere:
+        return f"{text} (it is a parameter of {', '.join(elsewhere)}; select with -n)"
+    known = list(dict.fromkeys(p for nb in selected for p in nb.parameters if p != "output_dir"))
+    match = _did_you_mean(param, known)
+    if match:
+        return f"{text}; did you mean {match!r}?"
+    return f"{text} (their parameters: {', '.join(known) or 'none'})"
 
 
 # --------------------------------------------------------------------------
@@ -402,12 +631,24 @@ def _kernel_manager_class() -> type:
     return KernelManager
 
 
-def render_html(executed: Path, out_dir: Path, name: str, notebook_dir: Path) -> tuple[Path, Path]:
+def render_html(
+    executed: Path,
+    out_dir: Path,
+    name: str,
+    notebook_dir: Path,
+    finished: str | None = None,
+    status: str | None = None,
+) -> tuple[Path, Path]:
     """``<name>.html`` (full) and ``<name>_review.html`` (no code) from *executed*.
 
     Figures are inline PNG outputs, which nbconvert writes as data: URIs, so
     both files are self-contained; images referenced from markdown cells are
-    embedded too when they lie under the notebooks folder.
+    embedded too when they lie under the notebooks folder. nbconvert's page
+    loads require.js and MathJax from a CDN: those tags are removed
+    (:func:`offline_html`), so a report opens offline (the notebooks' maths is
+    plain text). Each report starts with a link back to the study's index
+    (``../index.html``), one to the other report, and a line naming the
+    notebook, its *status* and its *finished* time (:func:`_report_banner`).
     """
     import nbformat
     from nbconvert import HTMLExporter
@@ -415,10 +656,11 @@ def render_html(executed: Path, out_dir: Path, name: str, notebook_dir: Path) ->
     nb = nbformat.read(executed, as_version=4)
     full_path = out_dir / f"{name}.html"
     review_path = out_dir / f"{name}_review.html"
-    for path, title, options in (
-        (full_path, name, {}),
+    for path, other, title, options in (
+        (full_path, (review_path, "review report (no code)"), name, {}),
         (
             review_path,
+            (full_path, "full report (with code)"),
             f"{name} (review)",
             {"exclude_input": True, "exclude_input_prompt": True, "exclude_output_prompt": True},
         ),
@@ -427,8 +669,63 @@ def render_html(executed: Path, out_dir: Path, name: str, notebook_dir: Path) ->
         body, _ = exporter.from_notebook_node(
             nb, resources={"metadata": {"name": title, "path": str(notebook_dir)}}
         )
-        path.write_text(body, encoding="utf-8")
+        banner = _report_banner(name, finished, status, other)
+        path.write_text(_insert_after_body_tag(offline_html(body), banner), encoding="utf-8")
     return full_path, review_path
+
+
+# a tag that makes the browser fetch a script or a stylesheet from another host
+_EXTERNAL = r"""\s(?:src|href)\s*=\s*["']?(?:https?:)?//"""
+_EXTERNAL_SCRIPT = re.compile(rf"<script\b[^>]*{_EXTERNAL}[^>]*>.*?</script\s*>\s*", re.I | re.S)
+_EXTERNAL_LINK = re.compile(rf"<link\b[^>]*{_EXTERNAL}[^>]*>\s*", re.I)
+_SCRIPT = re.compile(r"<script\b([^>]*)>(.*?)</script\s*>\s*", re.I | re.S)
+_REMOTE_IMPORT = re.compile(r"""\bimport\s*\(\s*["'](?:https?:)?//""")
+
+
+def offline_html(page: str) -> str:
+    """*page* without the tags that would load anything from another host.
+
+    Removed: ``<script src="http...">`` (require.js, MathJax) and ``<link
+    href="http...">`` tags; MathJax's configuration script, which has nothing
+    to configure without MathJax; and inline scripts that import a module
+    from another host (nbconvert's mermaid loader, which would fetch it for a
+    diagram). Hyperlinks (``<a href>``) and embedded images stay.
+    """
+    page = _EXTERNAL_SCRIPT.sub("", page)
+    page = _EXTERNAL_LINK.sub("", page)
+
+    def inline(match: re.Match) -> str:
+        attributes, code = match[1], match[2]
+        if "text/x-mathjax-config" in attributes.lower() or _REMOTE_IMPORT.search(code):
+            return ""
+        return match[0]
+
+    return _SCRIPT.sub(inline, page)
+
+
+def _report_banner(name: str, finished: str | None, status: str | None,
+                   other: tuple[Path, str] | None = None) -> str:
+    """The top of a report: back to ``../index.html`` (and to the other report), and a line
+    naming the notebook, its status and when it finished."""
+    links = ['<a href="../index.html">&larr; study index</a>']
+    if other is not None:
+        links.append(f'<a href="{quote(other[0].name)}">{escape(other[1])}</a>')
+    state = f" &mdash; {escape(status)}" if status else ""
+    when = f", finished {escape(finished)} (UTC)" if finished else ""
+    return (
+        '<nav class="study-report" style="font-family: sans-serif; font-size: 0.95em; '
+        'padding: 0.5em 1em; margin-bottom: 1em; border-bottom: 1px solid #ccc; background: #f6f6f6">\n'
+        f'<div>{" &middot; ".join(links)}</div>\n'
+        f'<div>notebook <strong>{escape(name)}</strong>{state}{when}</div>\n'
+        "</nav>\n"
+    )
+
+
+def _insert_after_body_tag(page: str, html: str) -> str:
+    match = re.search(r"<body\b[^>]*>\s*", page, re.I)
+    if match is None:
+        return html + page
+    return page[: match.end()] + html + page[match.end():]
 
 
 def _describe_cell(exc) -> str:
@@ -503,12 +800,14 @@ def run_notebook(
     except KeyboardInterrupt:
         run.status, run.error, run.cell = "failed", INTERRUPTED, None
     run.seconds = time.perf_counter() - start
+    run.finished = _utc_now()  # shown in its reports and in the index
 
     if executed.is_file():
         _point_to_final_folder(executed, work_dir, final_dir)
         if html and not run.interrupted:
             try:
-                render_html(executed, work_dir, name, notebook.path.parent)
+                render_html(executed, work_dir, name, notebook.path.parent,
+                            finished=run.finished, status=run.status)
             except Exception as exc:  # noqa: BLE001
                 _fail(run, f"HTML export failed: {type(exc).__name__}: {exc}")
             except KeyboardInterrupt:
@@ -522,7 +821,6 @@ def run_notebook(
         _collect_outputs(run, work_dir)
     else:
         _collect_outputs(run, final_dir)
-    run.finished = _utc_now()
     return run
 
 
@@ -702,10 +1000,12 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun]) -> Path:
     rows = []
     for name, rec in records.items():
         headline_html = "<em>no results.json</em>"
+        claims_html = "&mdash;"
         if rec.get("results"):
             try:
                 data = json.loads((output_root / rec["results"]).read_text(encoding="utf-8"))
-                headline_html = _headline_table(data.get("headline"))
+                headline_html = _finding(data.get("findings")) + _headline_table(data.get("headline"))
+                claims_html = _claims_summary(data.get("claims"))
             except (OSError, json.JSONDecodeError, AttributeError):
                 headline_html = "<em>results.json unreadable</em>"
         elif (output_root / name / RESULTS_FILE).is_file():
@@ -725,7 +1025,7 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun]) -> Path:
             f'<tr{earlier}><td>{escape(name)}</td>'
             f'<td class="{escape(rec["status"])}">{status}</td>'
             f'<td class="num">{rec["seconds"]:.1f}</td><td>{escape(rec["finished"])}</td>'
-            f"<td>{escape(params)}</td><td>{links}</td><td>{headline_html}</td></tr>"
+            f"<td>{escape(params)}</td><td>{links}</td><td>{claims_html}</td><td>{headline_html}</td></tr>"
         )
     page = _INDEX_TEMPLATE.format(generated=_utc_now(), rows="\n".join(rows))
     index = output_root / "index.html"
@@ -748,6 +1048,44 @@ def _headline_table(headline: Any) -> str:
         for k, v in headline.items()
     )
     return f'<table class="headline">{cells}</table>'
+
+
+CLAIM_VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")
+
+
+def claims_count(claims: Any) -> dict[str, int] | None:
+    """``{verdict: count}`` over results.json's ``"claims"`` (dicts with a ``"verdict"`` in
+    :data:`CLAIM_VERDICTS`), plus ``"total"`` and ``"unrecognised"`` (items without a known
+    verdict); None if there is no list of claims."""
+    if not isinstance(claims, list) or not claims:
+        return None
+    counts = dict.fromkeys(CLAIM_VERDICTS, 0)
+    counts["unrecognised"] = 0
+    for claim in claims:
+        verdict = claim.get("verdict") if isinstance(claim, dict) else None
+        counts[verdict if verdict in CLAIM_VERDICTS else "unrecognised"] += 1
+    counts["total"] = len(claims)
+    return counts
+
+
+def _claims_summary(claims: Any) -> str:
+    """``2 of 3 reproduced (1 partly)``, for the index (``—`` if there are no claims)."""
+    counts = claims_count(claims)
+    if counts is None:
+        return "&mdash;"
+    details = [f"{counts['partly']} partly"]
+    for key in ("not testable", "unrecognised"):
+        if counts[key]:
+            details.append(f"{counts[key]} {key}")
+    text = f"{counts['reproduced']} of {counts['total']} reproduced ({', '.join(details)})"
+    return f'<span class="claims">{escape(text)}</span>'
+
+
+def _finding(findings: Any) -> str:
+    """The first sentence of results.json's ``"findings"``, as the notebook's headline finding."""
+    if isinstance(findings, list) and findings and isinstance(findings[0], str) and findings[0].strip():
+        return f'<p class="finding">{escape(findings[0].strip())}</p>'
+    return ""
 
 
 def _format_value(value: Any) -> str:
@@ -773,6 +1111,8 @@ td.ok {{ color: #060; }}
 td.failed {{ color: #b00; font-weight: bold; }}
 div.error {{ font-weight: normal; font-family: monospace; }}
 tr.earlier {{ color: #777; }}
+p.finding {{ margin: 0 0 0.4em 0; max-width: 40em; font-style: italic; }}
+span.claims {{ white-space: nowrap; }}
 </style>
 </head>
 <body>
@@ -780,7 +1120,7 @@ tr.earlier {{ color: #777; }}
 <p>Generated {generated} (UTC) by <code>python -m suspension_helpers.study</code>.
 Grey rows come from earlier runs into this folder.</p>
 <table>
-<tr><th>Notebook</th><th>Status</th><th>Seconds</th><th>Finished (UTC)</th><th>Parameters</th><th>Reports</th><th>Headline results</th></tr>
+<tr><th>Notebook</th><th>Status</th><th>Seconds</th><th>Finished (UTC)</th><th>Parameters</th><th>Reports</th><th>Paper's claims</th><th>Headline results</th></tr>
 {rows}
 </table>
 </body>
@@ -813,9 +1153,12 @@ def update_references(runs: Sequence[NotebookRun], repo_root: Path | str | None 
     if problems:
         raise StudyError("not updating references:\n  " + "\n  ".join(problems))
 
+    # Decide every change first and only then touch the files, so that an error on the way
+    # (an unreadable figure, say) leaves the references as they were.
     changes: list[str] = []
+    copies: list[tuple[Path, Path]] = []
+    removals: list[Path] = []
     ref_dir = root / "data" / "reference"
-    ref_dir.mkdir(parents=True, exist_ok=True)
     for run in runs:
         src = Path(run.paths["results"])
         dest = ref_dir / f"{run.name}.json"
@@ -823,28 +1166,31 @@ def update_references(runs: Sequence[NotebookRun], repo_root: Path | str | None 
         if dest.is_file():
             old = json.loads(dest.read_text(encoding="utf-8"))
             if _without_run_metadata(old) != _without_run_metadata(new):
-                shutil.copyfile(src, dest)
+                copies.append((src, dest))
                 changes.append(f"updated {dest.relative_to(root)}{_headline_diff(old, new)}")
         else:
-            shutil.copyfile(src, dest)
+            copies.append((src, dest))
             changes.append(f"added {dest.relative_to(root)}")
 
         figures = {Path(p).name: Path(p) for p in run.paths.get("figures", [])}
         fig_dir = root / "figures" / run.name
         existing = {p.name: p for p in fig_dir.glob("*.png")} if fig_dir.is_dir() else {}
         for fname in sorted(set(existing) - set(figures)):
-            existing[fname].unlink()
+            removals.append(existing[fname])
             changes.append(f"removed {(fig_dir / fname).relative_to(root)}")
-        if figures:
-            fig_dir.mkdir(parents=True, exist_ok=True)
         for fname, src_png in sorted(figures.items()):
             dest_png = fig_dir / fname
             if fname not in existing:
-                shutil.copyfile(src_png, dest_png)
+                copies.append((src_png, dest_png))
                 changes.append(f"added {dest_png.relative_to(root)}")
             elif _figure_changed(src_png, dest_png):
-                shutil.copyfile(src_png, dest_png)
+                copies.append((src_png, dest_png))
                 changes.append(f"updated {dest_png.relative_to(root)}")
+    for path in removals:
+        path.unlink()
+    for src, dest in copies:
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src, dest)
     return changes
 
 
@@ -857,8 +1203,11 @@ def _figure_changed(new: Path, old: Path) -> bool:
     40 times larger), so that an unchanged figure is not rewritten."""
     if filecmp.cmp(new, old, shallow=False):
         return False
+    from matplotlib.image import imread
     from matplotlib.testing.compare import compare_images
 
+    if imread(new).shape != imread(old).shape:      # another size (dpi): changed
+        return True
     return compare_images(str(old), str(new), tol=FIGURE_UNCHANGED_RMS, in_decorator=True) is not None
 
 
@@ -920,7 +1269,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-html", action="store_true", help="skip the HTML reports")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     parser.add_argument(
-        "--list", action="store_true", help="list the notebooks and their parameters, run nothing"
+        "--list", action="store_true",
+        help="list the notebooks (those of -n, default all) and their parameters with default, "
+        "type and allowed values; run nothing"
     )
     return parser
 
@@ -930,13 +1281,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     index = (Path(args.output_dir).resolve() if args.output_dir else REPO_ROOT / "output") / "index.html"
     try:
         if args.list:
-            from suspension_helpers.notebook_tools import parameter_defaults
-
-            for nb in discover_notebooks(args.notebook_dir):
-                defaults = parameter_defaults(nb.path)
-                print(nb.name)
-                for k, v in defaults.items():
-                    print(f"    {k} = {v!r}")
+            print(list_notebooks(select_notebooks(discover_notebooks(args.notebook_dir), args.notebook)))
             return 0
         layers: list[Mapping[str, Any]] = []
         if args.parameters_file is not None:

@@ -3,7 +3,7 @@ integrator at tight tolerance. Nothing here imports the package's models or simu
 
 * ``QC``, ``FC``: Table 2, typed from the paper (Ksr as printed).
 * :func:`qc_eom`: eq. (2.1); :func:`fc_eom`: eq. (2.9) line by line with the typo of eq. (2.11)
-  corrected (NOTES section 1); both with the PID force of NOTES section 4,
+  corrected (docs/decisions.md §1); both with the PID force of docs/decisions.md §4,
   ``Fa = -(Kp s + Ki int(s) + Kd s')``, ``s = Zs - Zu``, acting +Fa on the body corner and -Fa
   on the wheel. Each returns ``f(x, zr, zr_dot) -> (x', Fa)``, vectorised over trailing axes
   (``x`` (n, ...), ``zr`` (wheels, ...)).

@@ -47,7 +47,7 @@ def test_frequency_formulas_vectorised_and_overdamped():
     np.testing.assert_allclose(out["ride_rate"], rr, rtol=1e-15)
     np.testing.assert_allclose(out["ride_frequency"], np.sqrt(rr / 375) / (2 * np.pi),
                                rtol=1e-15)
-    # NOTES section 7: Table 5's Ks = 73462 gives a ride frequency near 1.89 Hz
+    # docs/decisions.md §7: Table 5's Ks = 73462 gives a ride frequency near 1.89 Hz
     assert out["ride_frequency"][2] == pytest.approx(1.89, abs=0.01)
     # critically damped and beyond: no oscillation
     assert metrics.damped_frequency(1.4, 1.0) == 0.0
@@ -59,7 +59,7 @@ def test_frequency_formulas_vectorised_and_overdamped():
 def test_full_car_frequencies_with_axle_load_share(rear_spring, f_rear):
     p = FullCarParameters.from_table(rear_spring=rear_spring)
     out = metrics.full_car_frequencies(p)
-    mf = 1500 * 1.7 / 3.1 / 2                               # 411.29 kg, NOTES section 2
+    mf = 1500 * 1.7 / 3.1 / 2                               # 411.29 kg, docs/decisions.md §2
     mr = 1500 * 1.4 / 3.1 / 2                               # 338.71 kg
     assert metrics.corner_sprung_masses(p) == pytest.approx((mf, mr), rel=1e-15)
     assert mf == pytest.approx(411.29, abs=0.01) and mr == pytest.approx(338.71, abs=0.01)
@@ -68,7 +68,7 @@ def test_full_car_frequencies_with_axle_load_share(rear_spring, f_rear):
     rrr = ksr * 190000 / (ksr + 190000)
     assert out["front_ride_rate"] == pytest.approx(rrf, rel=1e-14)
     assert out["rear_ride_rate"] == pytest.approx(rrr, rel=1e-14)
-    assert out["front_ride_frequency"] == pytest.approx(1.3492, abs=1e-4)   # NOTES: ~1.35
+    assert out["front_ride_frequency"] == pytest.approx(1.3492, abs=1e-4)   # docs/decisions.md §2: ~1.35
     assert out["rear_ride_frequency"] == pytest.approx(f_rear, abs=1e-4)    # ~0.53 / ~1.54
     assert out["front_damping_ratio"] == pytest.approx(1000 / math.sqrt(4 * 35000 * mf),
                                                        rel=1e-13)

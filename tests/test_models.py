@@ -1,9 +1,9 @@
 """Tests for suspension_helpers.models against the paper's equations, typed here.
 
-* eq. (2.7) and (2.11) entry by entry (2.11 with the typo corrected, NOTES section 1: the x14dot
+* eq. (2.7) and (2.11) entry by entry (2.11 with the typo corrected, docs/decisions.md §1: the x14dot
   line has ``+b*Ksr*x3 + b*Csr*x4`` and x4dot has ``+b*Ksr*x11``), with distinct front and rear
   values so that sign and index errors show;
-* the PID terms of NOTES section 4 (Fa = -(Kp s + Ki int s + Kd s'), +Fa on the body corner,
+* the PID terms of docs/decisions.md §4 (Fa = -(Kp s + Ki int s + Kd s'), +Fa on the body corner,
   -Fa on the wheel), typed by hand;
 * undamped natural frequencies (analytic for the quarter car, M^-1 K from eq. 2.9 for the
   full car);
@@ -80,7 +80,7 @@ def paper_fc_matrices(p):
     for c, (vel_row, road_row) in enumerate(((8, 15), (10, 16), (12, 17), (14, 18)), start=1):
         B[vel_row, c] = Ct / Mu
         B[road_row, c] = 1.0
-    # actuator force per corner (columns 5..8), NOTES section 4: +Fa on the body corner
+    # actuator force per corner (columns 5..8), docs/decisions.md §4: +Fa on the body corner
     # (eq. 2.12 lever arms), -Fa on the wheel
     pitch_arm = {1: -a, 2: -a, 3: b, 4: b}
     roll_arm = {1: w / 2, 2: -w / 2, 3: w / 2, 4: -w / 2}

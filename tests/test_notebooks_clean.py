@@ -157,3 +157,28 @@ def test_strip_check_passes_clean_notebook(tmp_path, make_notebook):
     assert tool.main(["--check", str(clean)]) == 0
     assert tool.main([str(clean)]) == 0
     assert clean.read_bytes() == before, "stripping a clean notebook must not rewrite it"
+
+
+def parameter_values(path: Path) -> dict:
+    """The literal values of a notebook's parameters cell."""
+    cell = next(c for c in load(path)["cells"] if "parameters" in tags(c))
+    source = "".join(cell["source"]) if isinstance(cell["source"], list) else cell["source"]
+    values = {}
+    for node in ast.parse(source).body:
+        target = node.targets[0] if isinstance(node, ast.Assign) else node.target
+        values[target.id] = ast.literal_eval(node.value)
+    return values
+
+
+@pytest.mark.parametrize("path", NOTEBOOK_PARAMS)
+def test_parameter_defaults_match_the_report_table(path):
+    """The parameters table marks a value 'changed' against report.DEFAULTS: every
+    notebook's own default must be the value held there."""
+    from suspension_helpers.report import DEFAULTS
+
+    for name, value in parameter_values(path).items():
+        if name == "output_dir":
+            continue
+        assert name in DEFAULTS, f"{path.name}: parameter {name!r} missing from report.DEFAULTS"
+        assert value == DEFAULTS[name], (
+            f"{path.name}: {name} = {value!r} but report.DEFAULTS holds {DEFAULTS[name]!r}")

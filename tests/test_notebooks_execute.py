@@ -23,7 +23,8 @@ import pytest
 pytestmark = pytest.mark.notebooks
 
 NOTEBOOKS = ["01_passive_quarter_car", "02_ga_lqr_quarter_car", "03_ga_cb_quarter_car",
-             "04_passive_full_car", "05_ga_lqr_full_car", "06_ga_cb_full_car"]
+             "04_passive_full_car", "05_ga_lqr_full_car", "06_ga_cb_full_car",
+             "07_designs_compared"]
 RTOL = 1e-9
 FIGURE_TOL = 2.0
 REPO = Path(__file__).resolve().parents[1]
@@ -55,7 +56,7 @@ def _compare(actual, expected, where):
         assert actual == expected, f"{where}: {actual!r} != reference {expected!r}"
 
 
-def test_all_six_notebooks_present():
+def test_all_notebooks_present():
     assert sorted(p.stem for p in (REPO / "notebooks").glob("*.ipynb")) == NOTEBOOKS
 
 
@@ -68,7 +69,8 @@ def test_notebook_runs_and_matches_reference(study, name):
     reference_file = REPO / "data" / "reference" / f"{name}.json"
     assert reference_file.exists(), f"missing {reference_file}: run `make references`"
     reference = json.loads(reference_file.read_text())
-    for key in ("optimised", "cost", "paper_cost", "constraints", "metrics", "headline"):
+    for key in ("optimised", "cost", "paper_cost", "constraints", "metrics", "headline",
+                "claims"):
         if key in reference:
             _compare(results[key], reference[key], f"{name}.{key}")
     assert results["parameters"] == reference["parameters"]
@@ -144,3 +146,62 @@ def test_rear_spring_given_as_a_number_runs_notebook_04(tmp_path):
     results = json.loads((tmp_path / run.name / "results.json").read_text())
     assert results["parameters"]["rear_spring"] == "38000"
     assert results["vehicle"]["ksr"] == 38000.0
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_every_notebook_states_the_papers_claims_with_verdicts(study, name):
+    """results.json holds the notebook's claims: id, a quote, the paper's figure, ours under
+    each variant, a verdict and its reason; and findings, sentences made from the results."""
+    from suspension_helpers.claims import VERDICTS
+
+    out, _ = study
+    results = json.loads((out / name / "results.json").read_text())
+    assert results["claims"], name
+    for claim in results["claims"]:
+        assert set(claim) >= {"id", "claim", "paper", "ours", "verdict", "reason"}, claim
+        assert claim["verdict"] in VERDICTS and claim["reason"] and claim["ours"]
+    assert len({c["id"] for c in results["claims"]}) == len(results["claims"])
+    assert results["findings"] and all(isinstance(f, str) and f for f in results["findings"])
+
+
+def test_the_study_covers_the_papers_claims(study):
+    """About 35 claims of the paper, across the notebooks, and the index counts them."""
+    out, _ = study
+    total = sum(len(json.loads((out / n / "results.json").read_text())["claims"])
+                for n in NOTEBOOKS)
+    assert total >= 35
+    index = (out / "index.html").read_text(encoding="utf-8")
+    assert "reproduced" in index
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_review_reports_read_well_offline(study, name):
+    """No paths, object reprs or raw parameter objects; no external script or stylesheet;
+    the run's parameters at the top; figures with alternative text."""
+    import re
+
+    out, _ = study
+    review = (out / name / f"{name}_review.html").read_text(encoding="utf-8")
+    for bad in ("PosixPath", "object at 0x", "QuarterCarParameters(", "FullCarParameters(",
+                "RoadSettings(", "NotebookInputs(", "GAOptions("):
+        assert bad not in review, bad
+    assert not re.search(r"<script[^>]+src=[\"']https?:", review)
+    assert not re.search(r"<link[^>]+href=[\"']https?:", review)
+    assert "changed" in review                               # the parameters table
+    images = re.findall(r"<img [^>]*>", review)
+    assert images and all('alt="' in img and 'alt=""' not in img for img in images)
+
+
+def test_a_rerun_with_other_road_parameters_reads_true(tmp_path):
+    """Notebook 01 at road_speed 5: the review report states this run's values (the crossing
+    time, the settling times), not the defaults'."""
+    from suspension_helpers.study import run_study
+
+    (run,) = run_study(["01"], overrides={"road_speed": 5.0}, output_dir=tmp_path, quiet=True)
+    assert run.ok, run.error
+    results = json.loads((tmp_path / run.name / "results.json").read_text())
+    review = (tmp_path / run.name / f"{run.name}_review.html").read_text(encoding="utf-8")
+    assert "a 1.00 s crossing" in review and "a 2.00 s crossing" not in review
+    settle = results["metrics"]["settling_time"]
+    assert f"{settle:.2f} s" in review or f"{settle:.1f} s" in review
+    assert results["claims"][0]["ours"]["passive"] == f"{settle:.2f} s"

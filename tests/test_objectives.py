@@ -4,7 +4,7 @@ The oracles are written here, not read from the package:
 
 * Table 2 typed from the paper; the equations of motion typed from eq. (2.1) (quarter car) and
   from the corner form of eq. (2.9) (full car, body corner displacements of eq. 2.12) with the
-  PID force of NOTES section 4, ``Fa = -(Kp s + Ki int(s) + Kd s')``, s = Zs - Zu, acting +Fa
+  PID force of docs/decisions.md §4, ``Fa = -(Kp s + Ki int(s) + Kd s')``, s = Zs - Zu, acting +Fa
   on the body corner and -Fa on the wheel;
 * the paper's frequency formulas of section 4.2 (and the pitch/roll estimates documented in
   ``metrics``) typed here;

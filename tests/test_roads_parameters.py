@@ -22,7 +22,7 @@ CORNERS = ("fl", "fr", "rl", "rr")
 
 
 # ---------------------------------------------------------------------------------------------
-# parameters: Table 2 (NOTES section 2)
+# parameters: Table 2 (docs/decisions.md §2)
 
 def test_quarter_car_table_values():
     p = QuarterCarParameters.from_table()

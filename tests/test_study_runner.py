@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from suspension_helpers import study
-from suspension_helpers.notebook_tools import parameter_names, save_figure, write_results
+from suspension_helpers.notebook_tools import FIGURE_DPI, parameter_names, save_figure, write_results
 
 CODE_TOKEN = "code_only_token_4711"
+FINDING = "The line rises twice as fast as x."
 REPO = Path(__file__).resolve().parents[1]
 
 GOOD = [
@@ -23,21 +27,26 @@ GOOD = [
     ("code", 'output_dir = "."\nx = 1', ["parameters"]),
     (
         "code",
-        "import sys\n"
+        "import os, sys\n"
         "import matplotlib.pyplot as plt\n"
         "from suspension_helpers.notebook_tools import save_figure, write_results\n"
         f"{CODE_TOKEN} = 2 * x\n"
         "fig, ax = plt.subplots(figsize=(3, 2))\n"
         "ax.plot([0, 1], [0, x])\n"
-        'save_figure(fig, output_dir, "line")\n'
+        'figure = save_figure(fig, output_dir, "line")\n'
         'print("figures go to", output_dir)\n'
-        "plt.show()",
+        "plt.show()\n"
+        "# shown by plt.show(), or by displaying what save_figure returns if that is no path\n"
+        "figure if not isinstance(figure, os.PathLike) else None",
     ),
     (
         "code",
         'write_results(output_dir, "01_good", {\n'
         f'    "headline": {{"x": x, "twice x": {CODE_TOKEN}}},\n'
         '    "kernel_prefix": sys.prefix,\n'
+        '    "claims": [{"claim": "a", "verdict": "reproduced"}, {"claim": "b", "verdict": "partly"},\n'
+        '               {"claim": "c", "verdict": "reproduced"}],\n'
+        f'    "findings": ["{FINDING}", "A second finding, not on the index."],\n'
         "})",
     ),
 ]
@@ -155,7 +164,49 @@ def test_html_reports(study_run):
     assert CODE_TOKEN not in review, "the review report must not show code"
     assert "Good notebook" in review, "markdown stays in the review report"
     for page in (full, review):
-        assert "data:image/png;base64," in page, "the inline figure must be embedded"
+        # nbconvert's own CSS holds a PNG data URI too: look for the figure's <img>
+        assert re.search(r'<img\b[^>]*src="data:image/png;base64,', page), "the inline figure must be embedded"
+
+
+EXTERNAL_LOAD = re.compile(r"""<(?:script|link)\b[^>]*\s(?:src|href)\s*=\s*["']?(?:https?:)?//""", re.I)
+
+
+@pytest.mark.notebooks
+def test_html_reports_open_offline_and_link_back_to_the_index(study_run):
+    out, runs = study_run
+    for name in ("01_good", "02_bad"):
+        for page_name, other in ((f"{name}.html", f"{name}_review.html"), (f"{name}_review.html", f"{name}.html")):
+            page = (out / name / page_name).read_text()
+            assert 'src="http' not in page and 'href="http' not in page, page_name
+            assert not EXTERNAL_LOAD.search(page), page_name
+            assert "text/x-mathjax-config" not in page and "MathJax.js" not in page and "require.min.js" not in page
+            # at the top of the body: back to the index, to the other report, notebook and finish time
+            body = page[page.index("<body"):]
+            top = body[: body.index("</nav>")]
+            assert 'href="../index.html"' in top and f'href="{other}"' in top, top
+            assert f"<strong>{name}</strong>" in top and f"finished {runs[name].finished} (UTC)" in top, top
+            assert runs[name].status in top
+            assert (out / name / "../index.html").resolve() == (out / "index.html").resolve()
+
+
+def test_offline_html_removes_only_what_loads_from_elsewhere():
+    page = """<html><head>
+<script src="https://cdnjs.cloudflare.com/ajax/libs/require.js/2.1.10/require.min.js"></script>
+<script type="text/javascript" src='//cdn.example.org/x.js'> </script>
+<link rel="stylesheet" href="https://fonts.example.org/a.css">
+<link rel="stylesheet" href="local.css">
+<script src="https://cdnjs.cloudflare.com/ajax/libs/mathjax/2.7.7/latest.js?config=TeX-AMS_CHTML-full,Safe"> </script>
+<script type="text/x-mathjax-config">init_mathjax = function() { MathJax.Hub.Config({}); }</script>
+<script type="module">const m = (await import("https://cdn.example.org/mermaid.mjs")).default;</script>
+<script>var kept_inline = 1;</script>
+</head><body><p><a href="https://example.org/paper">the paper</a> <img src="https://example.org/i.png"></p></body></html>"""
+    cleaned = study.offline_html(page)
+    assert not EXTERNAL_LOAD.search(cleaned), cleaned
+    for gone in ("require.min.js", "x.js", "a.css", "mathjax", "mermaid"):
+        assert gone not in cleaned.lower(), gone
+    for kept in ('href="local.css"', "var kept_inline = 1;", '<a href="https://example.org/paper">',
+                 '<img src="https://example.org/i.png">'):
+        assert kept in cleaned, kept
 
 
 @pytest.mark.notebooks
@@ -184,6 +235,8 @@ def test_index(study_run):
     assert 'href="01_good/01_good_review.html"' in index
     assert 'href="02_bad/02_bad.html"' in index
     assert "twice x" in index and "failed" in index and "x must be positive" in index
+    assert "2 of 3 reproduced (1 partly)" in index
+    assert FINDING in index and "A second finding" not in index
     manifest = json.loads((out / study.MANIFEST_FILE).read_text())
     assert manifest["01_good"]["status"] == "ok" and manifest["02_bad"]["status"] == "failed"
     assert manifest["01_good"]["finished"] == runs["01_good"].finished
@@ -202,6 +255,30 @@ def test_index_records_each_notebooks_own_finish_time(tmp_path):
     assert manifest["02_b"]["finished"] == "2024-05-01T10:07:30+00:00"
     assert "2024-05-01T10:00:00+00:00" in index and "2024-05-01T10:07:30+00:00" in index
     assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", study.MANIFEST_FILE]
+
+
+def test_index_shows_claims_and_the_first_finding(tmp_path):
+    results = {
+        "01_claims": {"headline": {"a": 1.0}, "findings": ["Ride comfort improves by a third.", "More."],
+                      "claims": [{"verdict": "reproduced"}, {"verdict": "not reproduced"},
+                                 {"verdict": "partly"}, {"verdict": "not testable"}, {"verdict": "reproduced"}]},
+        "02_plain": {"headline": {"b": 2.0}},
+        "03_odd": {"headline": {"c": 3.0}, "findings": [], "claims": [{"verdict": "maybe"}, "text", {"verdict": "partly"}]},
+    }
+    runs = []
+    for name, data in results.items():
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.json").write_text(json.dumps(data))
+        runs.append(study.NotebookRun(name, "ok", 1.0, finished="2024-05-01T10:00:00+00:00",
+                                      paths={"results": tmp_path / name / "results.json"}))
+    index = study.write_index(tmp_path, runs).read_text()
+    rows = {name: next(line for line in index.splitlines() if f"<td>{name}</td>" in line) for name in results}
+    assert "2 of 5 reproduced (1 partly, 1 not testable)" in rows["01_claims"]
+    assert '<p class="finding">Ride comfort improves by a third.</p>' in rows["01_claims"]
+    assert "More." not in index
+    assert "reproduced" not in rows["02_plain"] and "finding" not in rows["02_plain"]
+    assert "0 of 3 reproduced (1 partly, 2 unrecognised)" in rows["03_odd"]
+    assert "finding" not in rows["03_odd"]
 
 
 @pytest.mark.notebooks
@@ -428,6 +505,196 @@ def test_update_references_refuses_overrides(notebook_dir, capsys):
 
 
 # --------------------------------------------------------------------------
+# parameter types, suggestions, --list: all decided before any kernel starts
+# --------------------------------------------------------------------------
+TYPED = [
+    ("code",
+     'output_dir = "."\nseed = 2024\nalpha = 10000.0\nlog_genes = False\ncomfort = "weighted"\n'
+     'wheel_constraint = None\nrear_spring = "3800"\nroad_speed = 2.5\nvehicle = {}\n'
+     'weights = [1, 2]\nlabel = "plain"\nanything = None',
+     ["parameters"]),
+    ("code", 'raise RuntimeError("typed notebooks are never run")'),
+]
+OTHER = [
+    ("code", 'output_dir = "."\nseed = 1\nroad_height = 0.1', ["parameters"]),
+    ("code", 'raise RuntimeError("typed notebooks are never run")'),
+]
+
+
+@pytest.fixture(scope="module")
+def typed_dir(tmp_path_factory, make_notebook):
+    folder = tmp_path_factory.mktemp("typed")
+    make_notebook(folder / "01_typed.ipynb", TYPED)
+    make_notebook(folder / "02_other.ipynb", OTHER)
+    return folder
+
+
+def refused_before_running(capsys, folder, tmp_path, *args):
+    """Run the CLI in-process; return its one error line after checking exit status 2, that it
+    took under 2 s (no kernel started) and that no output folder was created."""
+    out = tmp_path / "out"
+    start = time.perf_counter()
+    code = study.main(["--notebook-dir", str(folder), "-o", str(out), "-q", *map(str, args)])
+    elapsed = time.perf_counter() - start
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert elapsed < 2.0, f"took {elapsed:.1f} s: a kernel was started?"
+    assert not out.exists(), "nothing may run or be written"
+    assert_one_error_line(err)
+    return err.strip()
+
+
+def test_list_honours_selection_and_shows_types_and_allowed_values(typed_dir, capsys):
+    assert study.main(["--notebook-dir", str(typed_dir), "--list", "-n", "01"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "01_typed" and "02_other" not in lines
+    for expected in (
+        "    seed = 2024  (int)",
+        "    alpha = 10000.0  (float)",
+        "    log_genes = False  (bool)",
+        "    comfort = 'weighted'  (str, one of 'weighted', 'unweighted')",
+        "    wheel_constraint = None  (None or one of 'printed', 'road', 'off'; None: each variant's own)",
+        "    road_speed = 2.5  (float, in [0.1, 70] m/s)",
+        "    weights = [1, 2]  (list)",
+        "    label = 'plain'  (str)",
+        "    anything = None  (None)",
+    ):
+        assert expected in lines, (expected, lines)
+    assert any(line.startswith("    rear_spring = '3800'  (str, one of '3800', '38000'") for line in lines), lines
+    assert any(line.startswith("    vehicle = {}  (dict") for line in lines), lines
+    assert study.main(["--notebook-dir", str(typed_dir), "--list"]) == 0
+    listed = capsys.readouterr().out.splitlines()
+    assert "01_typed" in listed and "02_other" in listed
+    assert "    road_height = 0.1  (float, in [0.001, 0.5] m)" in listed
+
+
+def test_list_of_an_unknown_notebook_is_an_error(typed_dir, capsys):
+    assert study.main(["--notebook-dir", str(typed_dir), "--list", "-n", "01_typd"]) == 2
+    assert_one_error_line(capsys.readouterr().err, "unknown notebook '01_typd'; did you mean '01_typed'?")
+
+
+@pytest.mark.parametrize(
+    "name, text, message",
+    [
+        ("seed", "7.5", "01_typed: parameter 'seed' must be an int (its default is 2024); got 7.5 (float)"),
+        ("seed", "true", "01_typed: parameter 'seed' must be an int (its default is 2024); got True (bool)"),
+        ("alpha", "yes", "01_typed: parameter 'alpha' must be a number (int or float) (its default is 10000.0); "
+                         "got True (bool)"),
+        ("alpha", "lots", "parameter 'alpha' must be a number (int or float) (its default is 10000.0); got 'lots' (str)"),
+        ("log_genes", "1", "01_typed: parameter 'log_genes' must be a bool (true or false) (its default is False); "
+                           "got 1 (int)"),
+        ("vehicle", "3", "01_typed: parameter 'vehicle' must be a mapping (dict) (its default is {}); got 3 (int)"),
+        ("weights", "{a: 1}", "01_typed: parameter 'weights' must be a list (its default is [1, 2]); got {'a': 1} (dict)"),
+        ("label", "7", "01_typed: parameter 'label' must be a string (its default is 'plain'); got 7 (int)"),
+        ("wheel_constraint", "roads", "01_typed: parameter 'wheel_constraint' must be one of 'printed', 'road', 'off' "
+                                      "or None (its default is None); got 'roads' (str)"),
+        ("comfort", "null", "01_typed: parameter 'comfort' must be one of 'weighted', 'unweighted' "
+                            "(its default is 'weighted'); got None (None)"),
+        ("rear_spring", "380", "01_typed: parameter 'rear_spring' must be one of '3800', '38000'"),
+    ],
+)
+def test_wrong_parameter_type_is_rejected_before_running(typed_dir, tmp_path, capsys, name, text, message):
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-n", "01", "-p", name, text)
+    assert message in line, line
+
+
+def test_wrong_type_names_every_notebook_it_reaches(typed_dir, tmp_path, capsys):
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-p", "seed", "1.5")
+    assert line == "error: 01_typed: parameter 'seed' must be an int (its default is 2024); got 1.5 (float); " \
+                   "02_other: parameter 'seed' must be an int (its default is 1); got 1.5 (float)"
+
+
+def test_wrong_type_in_a_parameter_file_section_is_rejected_before_running(typed_dir, tmp_path, capsys):
+    params = tmp_path / "params.yaml"
+    params.write_text("02_other:\n  road_height: high\n")
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-f", params)
+    assert "02_other: parameter 'road_height' must be a number (int or float) (its default is 0.1); " \
+           "got 'high' (str)" in line
+
+
+def test_accepted_types(typed_dir):
+    available = study.discover_notebooks(typed_dir)
+    typed = [nb for nb in available if nb.name == "01_typed"]
+    assert typed[0].defaults["seed"] == 2024 and typed[0].defaults["wheel_constraint"] is None
+    resolved = study.resolve_parameters(typed, available, [
+        {"seed": "not an int", "alpha": True},   # a later layer wins: only the final value is checked
+        {"seed": 7, "alpha": 3, "road_speed": 1, "log_genes": True, "comfort": "unweighted",
+         "wheel_constraint": None, "rear_spring": 38000, "vehicle": {"ms": 300}, "weights": [],
+         "label": "other", "anything": {"x": [1]}},
+    ])["01_typed"]
+    assert resolved == {"seed": 7, "alpha": 3, "road_speed": 1, "log_genes": True, "comfort": "unweighted",
+                        "wheel_constraint": None, "rear_spring": "38000", "vehicle": {"ms": 300}, "weights": [],
+                        "label": "other", "anything": {"x": [1]}}
+    assert type(resolved["alpha"]) is int, "an int is passed as it is where a float is expected"
+    assert study.resolve_parameters(typed, available, {"wheel_constraint": "road"})["01_typed"] == {
+        "wheel_constraint": "road"}
+
+
+def test_unknown_parameter_suggests_the_closest(typed_dir, tmp_path, capsys):
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-p", "road_sped", "1")
+    assert line == "error: no selected notebook has a parameter 'road_sped'; did you mean 'road_speed'?"
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-p", "zzz", "1", "-n", "02")
+    assert line == "error: no selected notebook has a parameter 'zzz' (their parameters: seed, road_height)"
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-p", "road_speed", "1", "-n", "02")
+    assert line == ("error: no selected notebook has a parameter 'road_speed' "
+                    "(it is a parameter of 01_typed; select with -n)")
+
+
+def test_unknown_notebook_suggests_the_closest(typed_dir, tmp_path, capsys):
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-n", "01_typd")
+    assert line == "error: unknown notebook '01_typd'; did you mean '01_typed'? (available: 01_typed, 02_other)"
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-n", "othr")
+    assert "unknown notebook 'othr'; did you mean '02_other'?" in line
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-n", "9")
+    assert line == "error: unknown notebook '9' (available: 01_typed, 02_other)"
+
+
+def test_unknown_names_in_a_parameter_file_suggest_the_closest(typed_dir, tmp_path, capsys):
+    params = tmp_path / "params.yaml"
+    params.write_text("01_typd:\n  seed: 3\n")
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-f", params)
+    assert "section '01_typd' names no notebook; did you mean '01_typed'? (available: 01_typed, 02_other)" in line
+    params.write_text("02_other:\n  sed: 3\n")
+    line = refused_before_running(capsys, typed_dir, tmp_path, "-f", params)
+    assert line == "error: 02_other has no parameter 'sed'; did you mean 'seed'?"
+
+
+# --------------------------------------------------------------------------
+# make lab
+# --------------------------------------------------------------------------
+def _make_lab(fake_venv: Path, as_user: int | None = None):
+    command = ["make", "--no-print-directory", "lab", f"VENV={fake_venv}", "PYTHON=/bin/false", "VPY=/bin/false"]
+    if as_user is not None:
+        command = ["setpriv", f"--reuid={as_user}", f"--regid={as_user}", "--clear-groups", *command]
+    return subprocess.run(command, capture_output=True, text=True, timeout=60, cwd=REPO)
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="needs make")
+def test_make_lab_allows_root_only_as_root():
+    with tempfile.TemporaryDirectory() as folder:
+        fake_venv = Path(folder)
+        fake_venv.chmod(0o755)
+        (fake_venv / "bin").mkdir(mode=0o755)
+        jupyter = fake_venv / "bin" / "jupyter"
+        jupyter.write_text('#!/bin/sh\necho "ARGS:$*"\necho "CWD:$(pwd)"\n')
+        jupyter.chmod(0o755)
+        # an up-to-date stamp, so `venv` installs nothing (and could not: PYTHON/VPY are false)
+        stamp = fake_venv / ".installed"
+        stamp.touch()
+        newest = max(time.time(), *((REPO / f).stat().st_mtime for f in ("requirements.txt", "pyproject.toml")))
+        os.utime(stamp, (newest + 1, newest + 1))
+
+        result = _make_lab(fake_venv)
+        assert result.returncode == 0, result
+        expected = "ARGS:lab --allow-root" if os.geteuid() == 0 else "ARGS:lab"
+        assert expected in result.stdout.splitlines() and f"CWD:{REPO / 'notebooks'}" in result.stdout
+        if os.geteuid() == 0 and shutil.which("setpriv"):
+            result = _make_lab(fake_venv, as_user=65534)
+            if result.returncode == 0:  # nobody may not be able to read the checkout
+                assert "ARGS:lab" in result.stdout.splitlines(), result
+
+
+# --------------------------------------------------------------------------
 # parameters: values, files, precedence
 # --------------------------------------------------------------------------
 @pytest.mark.parametrize(
@@ -498,6 +765,32 @@ def test_update_references(study_run, tmp_path):
     (changed,) = study.update_references([runs["01_good"]], repo_root=tmp_path)
     assert changed.startswith("updated data/reference/01_good.json") and "x: 0 -> 1" in changed
 
+    # a figure of another size (a new dpi) is an update, not an error
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(1, 1))
+    ax.plot([0, 1])
+    fig.savefig(tmp_path / "figures" / "01_good" / "line.png", dpi=50)
+    plt.close(fig)
+    assert study.update_references([runs["01_good"]], repo_root=tmp_path) == [
+        "updated figures/01_good/line.png"]
+    assert (tmp_path / "figures" / "01_good" / "line.png").read_bytes() == (out / "01_good" / "line.png").read_bytes()
+
+
+@pytest.mark.notebooks
+def test_update_references_changes_nothing_when_a_figure_cannot_be_read(study_run, tmp_path):
+    out, runs = study_run
+    study.update_references([runs["01_good"]], repo_root=tmp_path)
+    ref = tmp_path / "data" / "reference" / "01_good.json"
+    data = json.loads(ref.read_text())
+    data["headline"]["x"] = 0
+    ref.write_text(json.dumps(data))
+    before = ref.read_bytes()
+    (tmp_path / "figures" / "01_good" / "line.png").write_bytes(b"not a png")
+    with pytest.raises(Exception):
+        study.update_references([runs["01_good"]], repo_root=tmp_path)
+    assert ref.read_bytes() == before, "the results were copied before the figures were checked"
+
 
 # --------------------------------------------------------------------------
 # notebook_tools
@@ -528,14 +821,17 @@ def test_save_figure_is_reproducible(tmp_path):
 
     fig, ax = plt.subplots(figsize=(2, 2))
     ax.plot([0, 1], [1, 0])
-    first = save_figure(fig, tmp_path / "a", "fig").read_bytes()
-    second = save_figure(fig, tmp_path / "b", "fig.png").read_bytes()
-    plt.close(fig)
+    save_figure(fig, tmp_path / "a", "fig")
+    fig, ax = plt.subplots(figsize=(2, 2))  # the same figure again (save_figure may close it)
+    ax.plot([0, 1], [1, 0])
+    save_figure(fig, tmp_path / "b", "fig.png")
+    plt.close("all")
+    first, second = ((tmp_path / d / "fig.png").read_bytes() for d in ("a", "b"))
     assert first == second
     assert first.startswith(b"\x89PNG") and b"Software" not in first and b"matplotlib" not in first.lower()
     from matplotlib.image import imread
 
-    assert imread(tmp_path / "a" / "fig.png").shape[:2] == (200, 200)  # 2 in at dpi=100
+    assert imread(tmp_path / "a" / "fig.png").shape[:2] == (2 * FIGURE_DPI, 2 * FIGURE_DPI)  # 2 in
 
 
 def test_parameter_names(tmp_path, make_notebook):

@@ -1,0 +1,192 @@
+"""What the notebooks show a reader: readable tables, the run's parameters, and sentences
+generated from the computed values (so that a re-run with other parameters never contradicts
+its own numbers).
+
+* :func:`readable`: a metrics table (``metrics.response_metrics``) with names, units and
+  angles in degrees, the unit every table and figure of the study uses.
+* :func:`parameters_table`: the run's parameters, those that differ from the study's defaults
+  (:data:`DEFAULTS`, the notebooks' own parameter cells; a test checks they agree) marked.
+* :func:`worse_than_passive`, :func:`on_bounds`: findings as sentences.
+* :func:`markdown`: sentences as Markdown output of a code cell.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# The default of every notebook parameter, as the notebooks' parameters cells hold them
+# (tests/test_notebooks_clean.py checks each notebook against this table).
+DEFAULTS = {
+    "seed": 2024, "population_size": 100, "generations": 50, "elite_count": 5,
+    "crossover_fraction": 0.8, "log_genes": False, "alpha": 10000.0, "comfort": "weighted",
+    "wheel_constraint": None, "bounds": {}, "lqr_weights": {}, "road_height": 0.10,
+    "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5, "road_start": 1.25,
+    "left_right_delay": 0.25, "horizon": 10.0, "dt": 0.002, "rear_spring": "3800",
+    "vehicle": {}, "designs_from": "references",
+}
+
+# metric column -> (label, unit, factor from SI); angles shown in degrees everywhere
+_DEG = 180.0 / math.pi
+METRICS = {
+    "stable": ("stable", "", None),
+    "rms_sprung_acc": ("RMS body acceleration", "m/s²", 1.0),
+    "peak_sprung_acc": ("peak body acceleration", "m/s²", 1.0),
+    "peak_jerk": ("peak body jerk", "m/s³", 1.0),
+    "peak_sprung_disp": ("peak body displacement", "m", 1.0),
+    "a_w": ("Wk-weighted RMS acceleration a_w", "m/s²", 1.0),
+    "mtvv": ("MTVV (1 s running RMS, max)", "m/s²", 1.0),
+    "vdv": ("VDV", "m/s^1.75", 1.0),
+    "peak_travel": ("peak suspension travel", "m", 1.0),
+    "peak_tyre_deflection": ("peak tyre deflection", "m", 1.0),
+    "peak_unsprung_disp": ("peak wheel displacement", "m", 1.0),
+    "rms_unsprung_acc": ("RMS wheel acceleration", "m/s²", 1.0),
+    "peak_force": ("peak actuator force", "N", 1.0),
+    "settling_time": ("settling time (body, from the start)", "s", 1.0),
+    "peak_pitch": ("peak pitch", "deg", _DEG),
+    "peak_roll": ("peak roll", "deg", _DEG),
+    "peak_pitch_rate": ("peak pitch rate", "deg/s", _DEG),
+    "rms_pitch_acc": ("RMS pitch acceleration", "deg/s²", _DEG),
+    "rms_roll_acc": ("RMS roll acceleration", "deg/s²", _DEG),
+    "settling_time_pitch": ("settling time (pitch, from the start)", "s", 1.0),
+    "settling_time_roll": ("settling time (roll, from the start)", "s", 1.0),
+    "settling_time_pitch_acc": ("settling time (pitch acceleration, from the start)", "s", 1.0),
+}
+CORNER_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
+UNITS = {"ks": "N/m", "cs": "N s/m", "kp": "N/m", "ki": "N/(m s)", "kd": "N s/m"}
+
+
+def metric_label(column: str) -> tuple[str, str, float | None]:
+    """(readable name, unit, factor from SI) of a metrics column, corners spelled out."""
+    if column in METRICS:
+        return METRICS[column]
+    base, corner = column.rsplit("_", 1)
+    label, unit, factor = METRICS[base]
+    return f"{label}, {CORNER_NAMES[corner]}", unit, factor
+
+
+def readable(table):
+    """A metrics table (designs as rows) as designs in columns and readable metric rows
+    with their units, angles in degrees."""
+    import pandas as pd
+
+    rows = {}
+    for column in table.columns:
+        label, unit, factor = metric_label(column)
+        name = f"{label} [{unit}]" if unit else label
+        rows[name] = table[column] if factor is None else table[column].astype(float) * factor
+    return pd.DataFrame(rows).T
+
+
+def parameters_table(inputs):
+    """The run's parameters (``NotebookInputs.values``) beside the study's defaults; the
+    column ``changed`` marks those this run set otherwise."""
+    import pandas as pd
+
+    rows = {}
+    for name, value in inputs.values.items():
+        default = DEFAULTS.get(name, value)
+        rows[name] = {"value": _text(value), "default": _text(default),
+                      "changed": "yes" if value != default else ""}
+    return pd.DataFrame(rows).T
+
+
+def _text(value) -> str:
+    if isinstance(value, float):
+        return f"{value:g}"
+    if value is None:
+        return "each variant's own"
+    if isinstance(value, dict) and not value:
+        return "none"
+    return str(value)
+
+
+def worse_than_passive(table, passive: str, active: str, tolerance: float = 0.01) -> list[str]:
+    """Sentences naming every metric on which design ``active`` is worse (larger) than
+    ``passive`` by more than ``tolerance``, with both values and the factor. A metrics table
+    as from ``metrics.compare_designs`` (designs as rows)."""
+    sentences = []
+    for column in table.columns:
+        if column == "stable" or column.startswith("peak_force"):
+            continue                              # a passive car has no actuator
+        p, a = float(table.loc[passive, column]), float(table.loc[active, column])
+        if not (np.isfinite(p) and np.isfinite(a)) or p <= 0 or a <= p * (1 + tolerance):
+            continue
+        label, unit, factor = metric_label(column)
+        factor = 1.0 if factor is None else factor
+        sentences.append(f"{label}: {a * factor:.4g} {unit} against {p * factor:.4g} {unit} "
+                         f"passive ({a / p:.2f} times)")
+    if not sentences:
+        return [f"{active} is no worse than {passive} on any reported metric."]
+    return [f"{active} is worse than {passive} on {len(sentences)} reported "
+            f"metric{'s' if len(sentences) > 1 else ''}: " + "; ".join(sentences) + "."]
+
+
+def on_bounds(objective, x, label: str) -> list[str]:
+    """Sentences naming the variables of design ``x`` that lie on a bound of the objective's
+    search box (within 1e-6 of its width), and what that means for a PID."""
+    lower, upper = objective.bounds()
+    x = np.asarray(x, dtype=float)
+    width = upper - lower
+    low = [v for v, xi, lo, w in zip(objective.variables, x, lower, width)
+           if abs(xi - lo) <= 1e-6 * w]
+    high = [v for v, xi, hi, w in zip(objective.variables, x, upper, width)
+            if abs(xi - hi) <= 1e-6 * w]
+    if not low and not high:
+        return [f"No variable of {label} lies on a bound of the search box."]
+    values = objective.as_dict(x)
+    parts = [f"{side} {', '.join(f'{v} = {values[v]:g}' for v in names)}"
+             for side, names in (("at the lower bound", low), ("at the upper bound", high)) if names]
+    n = len(low) + len(high)
+    text = [f"{label[:1].upper() + label[1:]} has {n} variable{'s' if n > 1 else ''} on a bound "
+            f"of the search box ({'; '.join(parts)}): the optimum lies at the edge of the box, "
+            "so a wider box could lower the cost further, and the values there are the box's, "
+            "not the car's."]
+    gains = {v[:2]: v for v in low}
+    if {"kp", "ki", "kd"} <= set(gains) and len(objective.variables) <= 5:
+        text.append(f"With all three gains at their floor the PID of {label} does almost "
+                    "nothing: the optimum is in effect a passive suspension.")
+    elif "kp" in gains and "ki" in gains and not any(v[:2] == "kd" for v in low):
+        text.append(f"With Kp and Ki at their floor the PID of {label} degenerates to a "
+                    "damper between body and wheel (Kd alone).")
+    if "kd" in gains and any(v[:2] == "kp" for v in high):
+        text.append(f"With Kd at its floor and Kp at its ceiling the PID of {label} acts as an "
+                    "added spring, which stiffens the closed loop's body mode.")
+    return text
+
+
+def markdown(sentences):
+    """Sentences as a Markdown display object (one paragraph, or a bulleted list)."""
+    from IPython.display import Markdown
+
+    sentences = [s for s in sentences if s]
+    if len(sentences) == 1:
+        return Markdown(sentences[0])
+    return Markdown("\n".join(f"* {s}" for s in sentences))
+
+
+STUDY_NOTEBOOKS = ("02_ga_lqr_quarter_car", "03_ga_cb_quarter_car", "05_ga_lqr_full_car",
+                   "06_ga_cb_full_car")
+
+
+def study_designs(designs_from: str, output_dir) -> dict:
+    """The optimised designs of notebooks 02, 03, 05 and 06 (``results.json``'s
+    ``"optimised"``, by notebook): from the committed references (``"references"``) or from
+    the latest study run, the notebooks' folders beside ``output_dir`` (``"study"``)."""
+    import json
+    from pathlib import Path
+
+    from .parameters import DATA_DIR
+
+    if designs_from not in ("references", "study"):
+        raise ValueError(f"parameter 'designs_from' must be one of ('references', 'study'); "
+                         f"got {designs_from!r}")
+    found = {}
+    for name in STUDY_NOTEBOOKS:
+        path = (DATA_DIR / "reference" / f"{name}.json" if designs_from == "references"
+                else Path(output_dir).parent / name / "results.json")
+        if not path.is_file():
+            raise ValueError(f"parameter 'designs_from' = {designs_from!r}: no results of "
+                             f"{name} at {path.name} (run that notebook first)")
+        found[name] = json.loads(path.read_text(encoding="utf-8"))["optimised"]
+    return found
