@@ -513,21 +513,29 @@ class _LQR:
         self._set_bounds(bounds)
 
     def evaluate(self, X) -> Evaluation:
-        system = self.system(X)
         names = list(self.weights)
-        s = simulate_peaks(system, self.road, names)
-        q = np.array([self.weights[k] for k in names])
-        dt, T = self.road.dt, self.road.t.size
-        # J = 1/2 sum_k dt * sum_i q_i y_i[k]^2  (rectangle rule on the samples)
-        rms = np.where(s.stable[:, None], s.rms, 0.0)      # unstable rows: inf, not simulated
-        parts = 0.5 * dt * T * rms ** 2 * q
-        J = parts.sum(axis=1)
-        if self.cost_horizon == "infinite":
-            J = J + 0.5 * dt * lyapunov_tail(system, names, q, s.final_state, dt, s.stable)
-        J = _finite(np.where(s.stable, J, UNSTABLE_COST))
-        parts = np.where(s.stable[:, None], parts, UNSTABLE_COST)
-        return Evaluation(J, J, parts, [f"J[{k}]" for k in names], s.stable,
+        J, parts, stable = lqr_cost(self.system(X), self.road, self.weights, self.cost_horizon)
+        return Evaluation(J, J, parts, [f"J[{k}]" for k in names], stable,
                           self.road.settings.horizon)
+
+
+def lqr_cost(system, road, weights: dict, cost_horizon: str):
+    """(J, parts, stable) of the GA-LQR cost ``1/2 sum_k dt sum_i q_i y_i[k]^2`` (the rectangle
+    rule on the samples) of every design of ``system`` on ``road``; ``parts`` (N, n_weights)
+    per weighted output; with ``cost_horizon="infinite"`` the exact tail after the run
+    (:func:`lyapunov_tail`) is added to J. Unstable designs cost :data:`UNSTABLE_COST`."""
+    names = list(weights)
+    s = simulate_peaks(system, road, names)
+    q = np.array([weights[k] for k in names])
+    dt, T = road.dt, road.t.size
+    rms = np.where(s.stable[:, None], s.rms, 0.0)      # unstable rows: inf, not simulated
+    parts = 0.5 * dt * T * rms ** 2 * q
+    J = parts.sum(axis=1)
+    if cost_horizon == "infinite":
+        J = J + 0.5 * dt * lyapunov_tail(system, names, q, s.final_state, dt, s.stable)
+    J = _finite(np.where(s.stable, J, UNSTABLE_COST))
+    parts = np.where(s.stable[:, None], parts, UNSTABLE_COST)
+    return J, parts, s.stable
 
 
 def lyapunov_tail(system, names, weights, x_T, dt, stable) -> np.ndarray:

@@ -23,7 +23,7 @@ DEFAULTS = {
     "wheel_constraint": None, "bounds": {}, "lqr_weights": {}, "road_height": 0.10,
     "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5, "road_start": 1.25,
     "left_right_delay": 0.25, "horizon": 10.0, "dt": 0.002, "rear_spring": "3800",
-    "vehicle": {}, "designs_from": "references",
+    "vehicle": {}, "designs_from": "references", "start": {},
 }
 
 # metric column -> (label, unit, factor from SI); angles shown in degrees everywhere

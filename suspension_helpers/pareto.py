@@ -1,0 +1,197 @@
+"""Trade-offs the paper folds into one number: Pareto fronts of comfort, road holding and
+suspension travel, found by NSGA-II (pymoo) on the vectorised objectives.
+
+The paper's GA-CB cost adds its constraints to the comfort term with a penalty weight it
+does not state, so one run shows one compromise. Here the three quantities the paper trades
+are kept apart, as objectives to minimise together:
+
+* ``"comfort"``: the ISO 2631-1 Wk-weighted RMS body (heave) acceleration a_w (m/s²);
+* ``"road_holding"``: the peak tyre deflection (m; the largest of the four wheels on the
+  full car), the paper's g4 / g7-g10 quantity;
+* ``"travel"``: the peak suspension travel (m; the largest corner on the full car).
+
+Every other limit of the constraint-based objective (peak acceleration, jerk, actuator
+force; see ``objectives.LIMITS``) and the travel and tyre limits themselves are constraints
+``g <= 0``, evaluated by the same objective classes as the GA uses (``objectives.QuarterCarCB``
+and ``FullCarCB``, ``variant="physical"``: the wheel measured against the road, the closed
+loop's frequencies), so a front point and a GA optimum are judged by one set of formulas.
+Designs that fail the stability rule are infeasible. :func:`pareto_front` is seeded and
+repeatable bit for bit; :func:`hypervolume` measures a front in objective space normalised by
+the limits (the reference point is the limit of each objective).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .objectives import LIMITS, FullCarCB, QuarterCarCB
+
+OBJECTIVES = ("comfort", "road_holding", "travel")
+# the normalising value (and hypervolume reference) of each objective: the paper's limits
+SCALES = {"comfort": LIMITS["rms_acc"], "road_holding": LIMITS["tyre"], "travel": LIMITS["travel"]}
+UNITS = {"comfort": "m/s²", "road_holding": "m", "travel": "m"}
+MIN_POPULATION_PER_OBJECTIVE = 4          # below this NSGA-II cannot hold a front of any width
+
+# constraints kept (the objectives' own limits g2/g4 stay, so every front point is feasible)
+QUARTER_CAR_KEPT = ("g2", "g3", "g4", "g7", "g8")
+FULL_CAR_KEPT = ("g2", "g3", "g4", "g5", "g6", "g7", "g8", "g9", "g10", "g17",
+                 "g21", "g22", "g23", "g24")
+
+
+def _check_objectives(objectives) -> tuple[str, ...]:
+    objectives = tuple(objectives)
+    unknown = [o for o in objectives if o not in OBJECTIVES]
+    if unknown or len(objectives) < 2 or len(set(objectives)) != len(objectives):
+        raise ValueError(f"objectives must be two or three different names of {OBJECTIVES}; "
+                         f"got {list(objectives)}")
+    return objectives
+
+
+class TradeOffProblem:
+    """The design problem: variables and bounds of a CB objective, its constraints, and the
+    chosen objectives, evaluated on a whole population at once (:meth:`evaluate`).
+
+    ``model``: ``"quarter"`` or ``"full"``; ``variables`` as for the CB objectives (e.g.
+    ``("ks", "cs")`` or ``("ks", "cs", "kp", "ki", "kd")``); ``bounds`` overrides Table 1's;
+    ``road``: a RoadInput (default the paper's double bump)."""
+
+    def __init__(self, model="quarter", variables=("ks", "cs"), objectives=OBJECTIVES,
+                 params=None, road=None, bounds=None):
+        if model not in ("quarter", "full"):
+            raise ValueError(f"model must be 'quarter' or 'full'; got {model!r}")
+        self.model = model
+        self.objectives = _check_objectives(objectives)
+        cls, kept = (QuarterCarCB, QUARTER_CAR_KEPT) if model == "quarter" else (FullCarCB, FULL_CAR_KEPT)
+        self.cb = cls(variables, params=params, road=road, bounds=bounds, variant="physical",
+                      constraints=kept)
+        self.variables = self.cb.variables
+
+    def bounds(self):
+        return self.cb.bounds()
+
+    def evaluate(self, X):
+        """(F, G): objectives (N, n_obj) and constraints (N, n_g), ``g <= 0`` feasible."""
+        ev = self.cb.evaluate(X)
+        G = ev.g
+        names = ev.constraint_names
+        if self.model == "quarter":
+            tyre = G[:, names.index("g4")] + LIMITS["tyre"]
+            travel = G[:, names.index("g2")] + LIMITS["travel"]
+        else:
+            tyre = np.max([G[:, names.index(f"g{k}")] for k in (7, 8, 9, 10)], axis=0) + LIMITS["tyre"]
+            travel = np.max([G[:, names.index(f"g{k}")] for k in (2, 3, 4, 5)], axis=0) + LIMITS["travel"]
+        values = {"comfort": ev.f, "road_holding": tyre, "travel": travel}
+        F = np.column_stack([values[o] for o in self.objectives])
+        return F, G
+
+
+def _pymoo_problem(problem: TradeOffProblem):
+    from pymoo.core.problem import Problem
+
+    lower, upper = problem.bounds()
+
+    class _Problem(Problem):
+        def __init__(self):
+            super().__init__(n_var=lower.size, n_obj=len(problem.objectives),
+                             n_ieq_constr=len(problem.cb.constraints), xl=lower, xu=upper)
+
+        def _evaluate(self, X, out, *args, **kwargs):
+            out["F"], out["G"] = problem.evaluate(X)
+
+    return _Problem()
+
+
+@dataclass
+class Front:
+    """A Pareto front: the non-dominated feasible designs ``X`` (n, n_var) and their
+    objectives ``F`` (n, n_obj), sorted by the first objective."""
+
+    problem: TradeOffProblem
+    X: np.ndarray
+    F: np.ndarray
+    seed: int
+    evaluations: int
+
+    def frame(self):
+        """The front as a table: variables and objectives with units."""
+        import pandas as pd
+
+        table = pd.DataFrame(self.X, columns=list(self.problem.variables))
+        for k, name in enumerate(self.problem.objectives):
+            table[f"{name} [{UNITS[name]}]"] = self.F[:, k]
+        return table
+
+
+def pareto_front(problem: TradeOffProblem, population_size=100, generations=100,
+                 seed=1) -> Front:
+    """NSGA-II (pymoo's defaults: SBX crossover, polynomial mutation, tournament on rank and
+    crowding) on ``problem``; the feasible non-dominated designs of the last population."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.optimize import minimize
+
+    minimum = MIN_POPULATION_PER_OBJECTIVE * len(problem.objectives)
+    if isinstance(population_size, bool) or not isinstance(population_size, int) or \
+            not minimum <= population_size <= 10000:
+        raise ValueError(f"population_size must be an integer in [{minimum}, 10000] for "
+                         f"{len(problem.objectives)} objectives; got {population_size!r}")
+    if isinstance(generations, bool) or not isinstance(generations, int) or not 1 <= generations <= 10000:
+        raise ValueError(f"generations must be an integer in [1, 10000]; got {generations!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0; got {seed!r}")
+    result = minimize(_pymoo_problem(problem), NSGA2(pop_size=population_size),
+                      ("n_gen", generations), seed=seed, verbose=False)
+    X, F, G = result.pop.get("X"), result.pop.get("F"), result.pop.get("G")
+    feasible = np.all(G <= 0, axis=1)
+    keep = np.flatnonzero(feasible)[non_dominated(F[feasible])]
+    order = keep[np.lexsort(F[keep].T[::-1])]
+    X, F = X[order], F[order]
+    _, first = np.unique(F, axis=0, return_index=True)      # one design per objective vector
+    first = np.sort(first)
+    return Front(problem, X[first], F[first], seed, result.algorithm.evaluator.n_eval)
+
+
+def dominates(a, b) -> np.ndarray:
+    """Whether each ``a`` (.., n_obj) dominates ``b``: no worse in every objective, better in one."""
+    a, b = np.asarray(a), np.asarray(b)
+    return np.all(a <= b, axis=-1) & np.any(a < b, axis=-1)
+
+
+def non_dominated(F) -> np.ndarray:
+    """Indices of the rows of ``F`` that no other row dominates."""
+    F = np.asarray(F, dtype=float)
+    if F.shape[0] == 0:
+        return np.zeros(0, dtype=int)
+    dominated = dominates(F[None, :, :], F[:, None, :]).any(axis=1)
+    return np.flatnonzero(~dominated)
+
+
+def hypervolume(front: Front) -> float:
+    """Hypervolume of the front in objectives normalised by :data:`SCALES`, reference point 1
+    in each (the paper's limits): the share of the 'within every limit' box it dominates."""
+    from pymoo.indicators.hv import HV
+
+    scales = np.array([SCALES[o] for o in front.problem.objectives])
+    F = front.F / scales
+    F = F[np.all(F < 1.0, axis=1)]
+    return float(HV(ref_point=np.ones(scales.size))(F)) if len(F) else 0.0
+
+
+def place_designs(front: Front, designs: dict):
+    """Where named designs (dicts of variables) stand against the front: their objectives,
+    whether a front point dominates them, and their distance to the nearest front point in
+    normalised objectives (0 on the front). A pandas DataFrame, one row per design."""
+    import pandas as pd
+
+    problem = front.problem
+    X = np.array([problem.cb.design_vector(d) for d in designs.values()])
+    F, G = problem.evaluate(X)
+    scales = np.array([SCALES[o] for o in problem.objectives])
+    rows = {}
+    for label, f, g in zip(designs, F, G):
+        distance = np.min(np.linalg.norm((front.F - f) / scales, axis=1))
+        rows[label] = {**{f"{o} [{UNITS[o]}]": v for o, v in zip(problem.objectives, f)},
+                       "feasible": bool(np.all(g <= 0)),
+                       "dominated by the front": bool(dominates(front.F, f).any()),
+                       "distance to the front": float(distance)}
+    return pd.DataFrame(rows).T
