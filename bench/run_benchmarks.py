@@ -171,6 +171,60 @@ def ga_benchmark(model, rng, rounds=5, per_round=5):
     return ratio
 
 
+# ---------------------------------------------------------------------------------------------
+# 3. Random road (issue 12): the exact stationary RMS against a time simulation as accurate
+
+
+def random_road_benchmark(rng, rounds=3, speed=20.0, target=0.01, warm_up=10.0):
+    """100 quarter-car PID designs (random within Table 1) on an ISO 8608 class C road at
+    20 m/s: the exact stationary RMS (``random_roads.stationary_response``, one Lyapunov solve
+    a design) against a time simulation (``random_roads.simulated_response``, the road's
+    generation included) long enough for a 1 % standard error (batch means) on every design's
+    a_w, the most that a simulation can claim without the exact answer (the exact one is good
+    to 1e-9). A 300 s pilot (30 batches) gives each design's error; the record needed grows as
+    its square; the longest need (the worst design's) is timed."""
+    from suspension_helpers import random_roads as rr
+
+    system = random_population("quarter", 100, rng)
+    exact = rr.stationary_response(system, "C", speed)            # also the lazy imports
+    pilot = rr.quarter_car_random_road(speed=speed, length=speed * (300.0 + warm_up), seed=1)
+    estimate, error = rr.simulated_response(system, pilot, warm_up=warm_up, batches=30)
+    stable = exact.stable
+    need = (pilot.t[-1] - warm_up) * (error.a_w / estimate.a_w / target) ** 2
+    seconds = float(np.ceil(need[stable].max() / 100.0) * 100.0)
+    pieces = int(np.ceil(seconds / 1500.0))                       # seeds of at most 1500 s
+    length = speed * (seconds / pieces + warm_up)
+
+    def simulation():
+        roads = [rr.quarter_car_random_road(speed=speed, length=length, seed=10 + i)
+                 for i in range(pieces)]
+        return rr.simulated_response(system, roads, warm_up=warm_up)
+
+    ours, baseline = [], []
+    for _ in range(rounds):                                 # interleaved, so drifts cancel
+        ours.append(median_time(lambda: rr.stationary_response(system, "C", speed), 5))
+        t0 = time.perf_counter()
+        estimate, error = simulation()
+        baseline.append(time.perf_counter() - t0)
+    ratio, low, high = paired(ours, baseline)
+    rel = (error.a_w / estimate.a_w)[stable]
+    print(f"random road (ISO 8608 class C, {speed:g} m/s), quarter car: {stable.sum()} stable "
+          "PID designs")
+    print(f"  1 % standard error on a_w (batch means) for every design needs {seconds:.0f} s "
+          f"of simulated road (pilot: median {np.median(need[stable]):.0f} s, "
+          f"max {need[stable].max():.0f} s), {pieces} seed(s) of {length / speed:.0f} s at "
+          f"dt = {pilot.dt * 1e3:g} ms")
+    print(f"  time simulation: {statistics.median(baseline):7.2f} s; achieved standard error "
+          f"on a_w: median {100 * np.median(rel):.2f} %, max {100 * rel.max():.2f} %")
+    for name in ("a_w", "travel", "tyre_load"):
+        gap = np.abs(np.ravel(getattr(estimate, name)) / np.ravel(getattr(exact, name)) - 1)
+        print(f"  |simulated / exact - 1| of {name:9s}: median {100 * np.median(gap[stable]):.2f}"
+              f" %, max {100 * gap[stable].max():.2f} %")
+    print(f"  exact stationary_response: {statistics.median(ours) * 1e3:7.2f} ms -> {ratio:.0f} x "
+          f"faster ({low:.0f}-{high:.0f} over the rounds)")
+    return ratio
+
+
 def main():
     rng = np.random.default_rng(12345)
     print(__doc__.split("\n\n")[0] + "\n")
@@ -187,6 +241,8 @@ def main():
         else:
             text = f"{value:.1f} x"
         print(f"  {name:20s} {text}")
+    print()
+    random_road_benchmark(rng)
 
 
 if __name__ == "__main__":

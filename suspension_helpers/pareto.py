@@ -15,9 +15,16 @@ force; see ``objectives.LIMITS``) and the travel and tyre limits themselves are 
 ``g <= 0``, evaluated by the same objective classes as the GA uses (``objectives.QuarterCarCB``
 and ``FullCarCB``, ``variant="physical"``: the wheel measured against the road, the closed
 loop's frequencies), so a front point and a GA optimum are judged by one set of formulas.
-Designs that fail the stability rule are infeasible. :func:`pareto_front` is seeded and
-repeatable bit for bit; :func:`hypervolume` measures a front in objective space normalised by
-the limits (the reference point is the limit of each objective).
+Designs that fail the stability rule are infeasible.
+
+On an ISO 8608 random road (``road_class``, ``speed``; quarter car only) the same three are
+the exact stationary RMS values of ``random_roads.stationary_response``: a_w, the dynamic tyre
+load over the static wheel load, the travel; the constraints are those of
+``random_roads.QuarterCarRandomRoad`` (tyre load RMS <= 1/3, travel RMS <= 0.127/3 m).
+
+:func:`pareto_front` is seeded and repeatable bit for bit; :func:`hypervolume` measures a
+front in objective space normalised by the problem's ``scales`` (each objective's limit; a_w's
+the top of ISO 2631-1's "uncomfortable", 1.6 m/s², on the random road), the reference point 1.
 """
 from __future__ import annotations
 
@@ -31,6 +38,9 @@ OBJECTIVES = ("comfort", "road_holding", "travel")
 # the normalising value (and hypervolume reference) of each objective: the paper's limits
 SCALES = {"comfort": LIMITS["rms_acc"], "road_holding": LIMITS["tyre"], "travel": LIMITS["travel"]}
 UNITS = {"comfort": "m/s²", "road_holding": "m", "travel": "m"}
+LABELS = {"comfort": "a_w", "road_holding": "peak tyre deflection", "travel": "peak travel"}
+RANDOM_LABELS = {"comfort": "a_w", "road_holding": "RMS tyre load / static load",
+                 "travel": "RMS travel"}
 MIN_POPULATION_PER_OBJECTIVE = 4          # below this NSGA-II cannot hold a front of any width
 
 # constraints kept (the objectives' own limits g2/g4 stay, so every front point is feasible)
@@ -54,17 +64,37 @@ class TradeOffProblem:
 
     ``model``: ``"quarter"`` or ``"full"``; ``variables`` as for the CB objectives (e.g.
     ``("ks", "cs")`` or ``("ks", "cs", "kp", "ki", "kd")``); ``bounds`` overrides Table 1's;
-    ``road``: a RoadInput (default the paper's double bump)."""
+    ``road``: a RoadInput (default the paper's double bump); or ``road_class`` and ``speed``
+    for an ISO 8608 road (quarter car). ``labels``, ``units``, ``scales``: per objective."""
 
     def __init__(self, model="quarter", variables=("ks", "cs"), objectives=OBJECTIVES,
-                 params=None, road=None, bounds=None):
+                 params=None, road=None, bounds=None, road_class=None, speed=20.0):
         if model not in ("quarter", "full"):
             raise ValueError(f"model must be 'quarter' or 'full'; got {model!r}")
         self.model = model
         self.objectives = _check_objectives(objectives)
-        cls, kept = (QuarterCarCB, QUARTER_CAR_KEPT) if model == "quarter" else (FullCarCB, FULL_CAR_KEPT)
-        self.cb = cls(variables, params=params, road=road, bounds=bounds, variant="physical",
-                      constraints=kept)
+        self.random = road_class is not None
+        if self.random:
+            from .random_roads import QuarterCarRandomRoad
+
+            if model != "quarter":
+                raise ValueError("a random-road front is for the quarter car (the exact "
+                                 "stationary response); the full car has the bump")
+            self.cb = QuarterCarRandomRoad(variables, params=params, road_class=road_class,
+                                           speed=speed, bounds=bounds)
+            limits = {"comfort": 1.6, "road_holding": self.cb.tyre_load_limit,
+                      "travel": self.cb.travel_rms_limit}
+            self.labels = {o: RANDOM_LABELS[o] for o in self.objectives}
+            self.units = {"comfort": "m/s²", "road_holding": "-", "travel": "m"}
+        else:
+            cls, kept = ((QuarterCarCB, QUARTER_CAR_KEPT) if model == "quarter"
+                         else (FullCarCB, FULL_CAR_KEPT))
+            self.cb = cls(variables, params=params, road=road, bounds=bounds,
+                          variant="physical", constraints=kept)
+            limits = SCALES
+            self.labels = {o: LABELS[o] for o in self.objectives}
+            self.units = dict(UNITS)
+        self.scales = np.array([limits[o] for o in self.objectives])
         self.variables = self.cb.variables
 
     def bounds(self):
@@ -75,7 +105,10 @@ class TradeOffProblem:
         ev = self.cb.evaluate(X)
         G = ev.g
         names = ev.constraint_names
-        if self.model == "quarter":
+        if self.random:
+            tyre = G[:, names.index("g1")] + self.cb.tyre_load_limit
+            travel = G[:, names.index("g2")] + self.cb.travel_rms_limit
+        elif self.model == "quarter":
             tyre = G[:, names.index("g4")] + LIMITS["tyre"]
             travel = G[:, names.index("g2")] + LIMITS["travel"]
         else:
@@ -86,7 +119,9 @@ class TradeOffProblem:
         return F, G
 
 
-def _pymoo_problem(problem: TradeOffProblem):
+def _pymoo_problem(problem: TradeOffProblem, archive: list):
+    """``problem`` as pymoo's vectorised Problem; every population it evaluates is appended to
+    ``archive`` as (X, F, G)."""
     from pymoo.core.problem import Problem
 
     lower, upper = problem.bounds()
@@ -98,6 +133,7 @@ def _pymoo_problem(problem: TradeOffProblem):
 
         def _evaluate(self, X, out, *args, **kwargs):
             out["F"], out["G"] = problem.evaluate(X)
+            archive.append((np.array(X), out["F"], out["G"]))
 
     return _Problem()
 
@@ -117,17 +153,28 @@ class Front:
         """The front as a table: variables and objectives with units."""
         import pandas as pd
 
-        table = pd.DataFrame(self.X, columns=list(self.problem.variables))
-        for k, name in enumerate(self.problem.objectives):
-            table[f"{name} [{UNITS[name]}]"] = self.F[:, k]
+        problem = self.problem
+        table = pd.DataFrame(self.X, columns=list(problem.variables))
+        for k, name in enumerate(problem.objectives):
+            table[f"{problem.labels[name]} [{problem.units[name]}]"] = self.F[:, k]
         return table
 
 
 def pareto_front(problem: TradeOffProblem, population_size=100, generations=100,
-                 seed=1) -> Front:
+                 seed=1, start=None) -> Front:
     """NSGA-II (pymoo's defaults: SBX crossover, polynomial mutation, tournament on rank and
-    crowding) on ``problem``; the feasible non-dominated designs of the last population."""
+    crowding) on ``problem``; the front is the feasible non-dominated set of every design the
+    run evaluated (an archive: the last population alone loses points to crowding once the
+    front outgrows it).
+
+    ``start``: designs (dicts of variables, as ``design_vector`` takes: gains not named are 0)
+    that join the archive, up to ``population_size`` of them (evenly spread) the first
+    population, the rest drawn uniformly from the bounds; e.g. a passive front's designs for
+    the PID problem (the passive car is a PID with gains 0), whose front then holds the passive
+    one and improves on it instead of rediscovering it."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.population import Population
+    from pymoo.operators.sampling.rnd import FloatRandomSampling
     from pymoo.optimize import minimize
 
     minimum = MIN_POPULATION_PER_OBJECTIVE * len(problem.objectives)
@@ -139,16 +186,26 @@ def pareto_front(problem: TradeOffProblem, population_size=100, generations=100,
         raise ValueError(f"generations must be an integer in [1, 10000]; got {generations!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0; got {seed!r}")
-    result = minimize(_pymoo_problem(problem), NSGA2(pop_size=population_size),
+    sampling, archive = FloatRandomSampling(), []
+    if start:
+        X0 = np.array([problem.cb.design_vector(d) for d in start])
+        archive.append((X0, *problem.evaluate(X0)))        # all of them count for the front
+        X0 = X0[np.unique(np.linspace(0, len(X0) - 1, min(len(X0), population_size)).astype(int))]
+        lower, upper = problem.bounds()
+        rng = np.random.default_rng(seed)
+        rest = lower + rng.random((population_size - len(X0), lower.size)) * (upper - lower)
+        sampling = Population.new("X", np.vstack([X0, rest]))
+    result = minimize(_pymoo_problem(problem, archive),
+                      NSGA2(pop_size=population_size, sampling=sampling),
                       ("n_gen", generations), seed=seed, verbose=False)
-    X, F, G = result.pop.get("X"), result.pop.get("F"), result.pop.get("G")
-    feasible = np.all(G <= 0, axis=1)
-    keep = np.flatnonzero(feasible)[non_dominated(F[feasible])]
-    order = keep[np.lexsort(F[keep].T[::-1])]
-    X, F = X[order], F[order]
+    X, F, G = (np.concatenate(parts) for parts in zip(*archive))
+    feasible = np.flatnonzero(np.all(G <= 0, axis=1))
+    X, F = X[feasible], F[feasible]
     _, first = np.unique(F, axis=0, return_index=True)      # one design per objective vector
-    first = np.sort(first)
-    return Front(problem, X[first], F[first], seed, result.algorithm.evaluator.n_eval)
+    X, F = X[first], F[first]
+    keep = non_dominated(F)
+    order = keep[np.lexsort(F[keep].T[::-1])]               # sorted by the first objective
+    return Front(problem, X[order], F[order], seed, result.algorithm.evaluator.n_eval)
 
 
 def dominates(a, b) -> np.ndarray:
@@ -157,40 +214,46 @@ def dominates(a, b) -> np.ndarray:
     return np.all(a <= b, axis=-1) & np.any(a < b, axis=-1)
 
 
-def non_dominated(F) -> np.ndarray:
-    """Indices of the rows of ``F`` that no other row dominates."""
+def non_dominated(F, chunk: int = 512) -> np.ndarray:
+    """Indices of the rows of ``F`` that no other row dominates (compared ``chunk`` rows at a
+    time against all)."""
     F = np.asarray(F, dtype=float)
-    if F.shape[0] == 0:
-        return np.zeros(0, dtype=int)
-    dominated = dominates(F[None, :, :], F[:, None, :]).any(axis=1)
+    dominated = np.zeros(F.shape[0], dtype=bool)
+    for start in range(0, F.shape[0], chunk):
+        rows = F[start:start + chunk]
+        dominated[start:start + chunk] = dominates(F[None, :, :], rows[:, None, :]).any(axis=1)
     return np.flatnonzero(~dominated)
 
 
 def hypervolume(front: Front) -> float:
-    """Hypervolume of the front in objectives normalised by :data:`SCALES`, reference point 1
-    in each (the paper's limits): the share of the 'within every limit' box it dominates."""
+    """Hypervolume of the front in objectives normalised by the problem's ``scales``, reference
+    point 1 in each (the limits): the share of the 'within every limit' box it dominates."""
     from pymoo.indicators.hv import HV
 
-    scales = np.array([SCALES[o] for o in front.problem.objectives])
+    scales = front.problem.scales
     F = front.F / scales
     F = F[np.all(F < 1.0, axis=1)]
     return float(HV(ref_point=np.ones(scales.size))(F)) if len(F) else 0.0
 
 
-def place_designs(front: Front, designs: dict):
+def place_designs(front: Front, designs: dict, problem: TradeOffProblem | None = None):
     """Where named designs (dicts of variables) stand against the front: their objectives,
     whether a front point dominates them, and their distance to the nearest front point in
-    normalised objectives (0 on the front). A pandas DataFrame, one row per design."""
+    normalised objectives (0 on the front). ``problem``: another problem with the same
+    objectives whose variables the designs use (e.g. active designs against a passive front).
+    A pandas DataFrame, one row per design."""
     import pandas as pd
 
-    problem = front.problem
+    problem = problem or front.problem
+    if problem.objectives != front.problem.objectives or problem.random != front.problem.random:
+        raise ValueError("the problem must measure the front's objectives on the same road")
     X = np.array([problem.cb.design_vector(d) for d in designs.values()])
     F, G = problem.evaluate(X)
-    scales = np.array([SCALES[o] for o in problem.objectives])
     rows = {}
     for label, f, g in zip(designs, F, G):
-        distance = np.min(np.linalg.norm((front.F - f) / scales, axis=1))
-        rows[label] = {**{f"{o} [{UNITS[o]}]": v for o, v in zip(problem.objectives, f)},
+        distance = np.min(np.linalg.norm((front.F - f) / problem.scales, axis=1))
+        rows[label] = {**{f"{problem.labels[o]} [{problem.units[o]}]": v
+                          for o, v in zip(problem.objectives, f)},
                        "feasible": bool(np.all(g <= 0)),
                        "dominated by the front": bool(dominates(front.F, f).any()),
                        "distance to the front": float(distance)}

@@ -185,3 +185,34 @@ def transmissibility_figure(f, responses: dict, invariant=None, title=""):
     if title:
         fig.suptitle(title)
     return fig
+
+
+def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
+    """Pareto fronts in the plane of their first two objectives, the third (if any) as the
+    colour; ``fronts``: {label: pareto.Front} drawn as point sets with distinct markers;
+    ``placed``: {label: objective vector} of designs marked with a cross and their label."""
+    fronts = dict(fronts)
+    problem = next(iter(fronts.values())).problem
+    names = problem.objectives
+
+    def axis_label(name):
+        return f"{problem.labels[name]} [{problem.units[name]}]"
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    markers = ("o", "s", "^", "D")
+    scatter = None
+    for k, (label, front) in enumerate(fronts.items()):
+        colour = front.F[:, 2] if len(names) > 2 else f"C{k}"
+        scatter = ax.scatter(front.F[:, 0], front.F[:, 1], c=colour, s=14,
+                             marker=markers[k % len(markers)], cmap="viridis", label=label)
+    for k, (label, f) in enumerate((placed or {}).items()):
+        ax.plot(f[0], f[1], "x", color=f"C{(k + 1) % 6}", markersize=8, markeredgewidth=2,
+                label=label)
+    if len(names) > 2 and scatter is not None:
+        fig.colorbar(scatter, ax=ax, label=axis_label(names[2]))
+    ax.set_xlabel(axis_label(names[0]))
+    ax.set_ylabel(axis_label(names[1]))
+    ax.legend(fontsize=7, loc="best")
+    if title:
+        ax.set_title(title)
+    return fig

@@ -24,6 +24,8 @@ DEFAULTS = {
     "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5, "road_start": 1.25,
     "left_right_delay": 0.25, "horizon": 10.0, "dt": 0.002, "rear_spring": "3800",
     "vehicle": {}, "designs_from": "references", "start": {},
+    "front_population": 80, "front_generations": 50, "front_seeds": 5, "road_class": "C",
+    "random_speed": 20.0,
 }
 
 # metric column -> (label, unit, factor from SI); angles shown in degrees everywhere
@@ -190,3 +192,26 @@ def study_designs(designs_from: str, output_dir) -> dict:
                              f"{name} at {path.name} (run that notebook first)")
         found[name] = json.loads(path.read_text(encoding="utf-8"))["optimised"]
     return found
+
+
+def named_designs(optimised: dict, model: str) -> dict:
+    """Every design of the study for one model, by label: the passive car of Table 2, the
+    paper's (Tables 3-5) and this study's optima (``study_designs``) under each variant."""
+    from .objectives import published_designs
+
+    paper = published_designs()["quarter_car" if model == "quarter" else "full_car"]
+    lqr, cb = (("02_ga_lqr_quarter_car", "03_ga_cb_quarter_car") if model == "quarter"
+               else ("05_ga_lqr_full_car", "06_ga_cb_full_car"))
+    passive_stage, active_stage = (("1 passive (Ks, Cs)", "3 Ks, Cs and PID") if model == "quarter"
+                                   else ("passive (Ksf, Ksr, Csf, Csr)", "springs, dampers and PID"))
+    tables = "Tables 3, 5" if model == "quarter" else "Tables 4, 5"
+    designs = {"passive (Table 2)": {},
+               f"paper GA-LQR (Table {3 if model == 'quarter' else 4})": paper["ga_lqr"],
+               f"paper GA-CB ({tables})": paper["ga_cb"]}
+    for v in ("printed", "physical"):
+        designs[f"GA-LQR {v}"] = optimised[lqr][f"GA-LQR {v}"]
+    for v in ("printed", "physical"):
+        designs[f"GA-CB passive {v}"] = optimised[cb][f"{v}: {passive_stage}"]
+    for v in ("printed", "physical"):
+        designs[f"GA-CB {v}"] = optimised[cb][f"{v}: {active_stage}"]
+    return designs

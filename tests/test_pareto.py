@@ -48,7 +48,7 @@ def test_non_dominated_and_hypervolume_on_known_points():
     assert set(pareto.non_dominated(F)) == {0, 1, 2, 4}          # (3, 3) is dominated by (2, 2)
 
     problem = pareto.TradeOffProblem("quarter", ("ks", "cs"), objectives=("comfort", "travel"))
-    scales = np.array([pareto.SCALES["comfort"], pareto.SCALES["travel"]])
+    scales = problem.scales
     front = pareto.Front(problem, np.zeros((2, 2)), np.array([[0.5, 0.25], [0.25, 0.5]]) * scales, 0, 0)
     # union of [0.5, 1] x [0.25, 1] and [0.25, 1] x [0.5, 1]: 0.375 + 0.375 - 0.25
     assert pareto.hypervolume(front) == pytest.approx(0.5)
@@ -88,3 +88,19 @@ def test_bad_run_settings_are_refused(kwargs, message):
     with pytest.raises(ValueError) as err:
         pareto.pareto_front(problem, **{"population_size": 24, "generations": 2, **kwargs})
     assert message in str(err.value)
+
+
+def test_a_front_started_from_another_keeps_its_ground(passive_front):
+    """The PID problem started from the passive front's designs (gains 0: the same passive
+    cars, evaluated identically) holds every one of them or better, so at least the passive
+    front's hypervolume; started from random designs alone, a short run does not reach it (the
+    PID's box is mostly poor designs)."""
+    problem = pareto.TradeOffProblem("quarter", ("ks", "cs", "kp", "ki", "kd"))
+    start = [dict(zip(passive_front.problem.variables, x)) for x in passive_front.X]
+    F0, _ = problem.evaluate(np.array([problem.cb.design_vector(d) for d in start]))
+    np.testing.assert_allclose(F0, passive_front.F, rtol=1e-12)
+    started = pareto.pareto_front(problem, population_size=24, generations=4, seed=3, start=start)
+    cold = pareto.pareto_front(problem, population_size=24, generations=4, seed=3)
+    reference = pareto.hypervolume(passive_front)
+    assert pareto.hypervolume(started) >= reference > pareto.hypervolume(cold)
+    assert all(np.any(np.all(started.F <= f * (1 + 1e-12), axis=1)) for f in passive_front.F)

@@ -1,0 +1,389 @@
+"""Random roads of ISO 8608 classes A-H, and the exact stationary ride response on them (issue 12).
+
+Profile (ISO 8608:2016 clause 5): displacement PSD ``Gd(n) = Gd(n0) (n / n0)^-w``, ``n0 = 0.1``
+cycles/m, waviness ``w = 2``, ``Gd(n0)`` = 16, 64, ..., 262144 x 1e-6 m^3 for classes A-H (the
+classes' geometric means, :data:`ISO_CLASSES`). A track is a sum of sinusoids at the equally
+spaced spatial frequencies ``n_k = k / L`` of the band (``L`` the road's length; default band
+0.01-10 cycles/m, wavelengths 0.1-100 m), amplitudes ``sqrt(2 Gd(n_k) / L)``, phases uniform
+in [0, 2 pi) from ``numpy.random.default_rng(seed)``. It is periodic over ``L``; its height and
+exact slope at the samples come from inverse FFTs, so the simulation takes the road velocity
+linear between samples (``RoadInput.smooth``). A fade ``sin^2(pi x / (2 lead_in))`` over the
+first ``lead_in`` metres starts every wheel at rest at height 0, as the engine requires. The
+default band covers the PSD test's octaves (0.05-6.4 cycles/m) and, at 10-30 m/s, the car's
+response from 0.1-0.3 Hz to 100-300 Hz (a point contact: no tyre enveloping). Left and right
+tracks are ``"independent"`` (drawn one after the other from one generator) or
+``"identical"``; the rear wheels see the front's track delayed by ``wheelbase / speed``.
+
+Exact stationary response (quarter car). For ``w = 2`` the road velocity is white in time,
+one-sided PSD ``G_v = (2 pi n0)^2 Gd(n0) v`` (:func:`velocity_psd`), i.e. of intensity
+``W = G_v / 2`` in ``E[u(t) u(s)] = W delta(t - s)``, and the state covariance solves
+``A P + P A' + W B B' = 0`` (scipy's Bartels-Stewart, 0.1 ms a design) after two exact
+reductions: (1) a PID integral state that is a pure read-out integrator (Ki = 0: its column of
+A is zero, as in ``models.stability_eigenvalues``) is dropped; (2) the road height, a random
+walk, is removed with the rigid translation ``v`` of road and car: every output used is
+invariant to it (``A v = 0``, ``C v = 0``, both checked), so the model is projected on the
+orthonormal complement ``Q`` of ``v``: ``A_r = Q'AQ``, ``B_r = Q'B``, ``C_r = CQ``. The
+dynamic tyre load is ``kt`` times the tyre deflection: the tyre damper's share holds ``ct``
+times the road velocity itself, of unbounded variance when white (over a profile's band, class
+C at 20 m/s, Table 2's ct = 2 N s/m: 1.3 N RMS, 0.03 % of the static load). The exact answer
+covers all wavelengths; a profile's band misses about ``Gd(n0) n0^2 / n_max`` of the tyre
+deflection's variance (the wavelengths below ``1 / n_max``, which it follows one to one). On
+the full car the delay ``wheelbase / speed`` makes the input non-rational: time simulation
+only (:func:`simulated_response`, with batch-means standard errors).
+"""
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.special
+
+from .metrics import corner_sprung_masses
+from .models import LinearSystem, with_weighting
+from .objectives import Evaluation, _check_variables, _combine, _QuarterCar, check_alpha
+from .parameters import QuarterCarParameters
+from .roads import ROAD_RANGES, RoadInput
+from .simulation import simulate
+
+ISO_CLASSES = {c: 16e-6 * 4 ** i for i, c in enumerate("ABCDEFGH")}   # Gd(n0), m^3
+REFERENCE_FREQUENCY = 0.1      # n0, cycles/m
+WAVINESS = 2.0                 # w
+COHERENCES = ("independent", "identical")
+GRAVITY = 9.80665              # m/s^2
+TRAVEL_LIMIT = 0.127           # m, the GA-CB objective's travel limit (objectives.LIMITS)
+MAX_SAMPLES = 2_000_000
+SAMPLES_PER_WAVELENGTH = 4     # at least, at the band's top frequency
+SIGNAL_FLOATS = 8_000_000      # signals simulated at once by simulated_response (64 MB)
+
+
+def _real(name, value, low, high, unit, what="road parameter") -> float:
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not (ok and math.isfinite(value) and low <= value <= high):
+        raise ValueError(f"{what} '{name}' must be a number in [{low:g}, {high:g}] {unit}"
+                         f"; got {value!r}".replace(" ;", ";"))
+    return float(value)
+
+
+def check_class(road_class) -> str:
+    """The ISO 8608 class letter, or ValueError naming the allowed ones."""
+    if not isinstance(road_class, str) or road_class not in ISO_CLASSES:
+        raise ValueError(f"road parameter 'road_class' must be one of the ISO 8608 classes "
+                         f"{tuple(ISO_CLASSES)}; got {road_class!r}")
+    return road_class
+
+
+def check_speed(speed) -> float:
+    return _real("speed", speed, *ROAD_RANGES["speed"])
+
+
+def displacement_psd(n, road_class: str):
+    """ISO 8608 ``Gd(n) = Gd(n0) (n / n0)^-w`` (m^3) at spatial frequencies ``n`` (cycles/m)."""
+    n = np.asarray(n, dtype=float)
+    return ISO_CLASSES[check_class(road_class)] * (n / REFERENCE_FREQUENCY) ** -WAVINESS
+
+
+def velocity_psd(road_class: str, speed: float) -> float:
+    """``G_v = (2 pi n0)^2 Gd(n0) v``: the road velocity's one-sided temporal PSD (m^2/s^2 per
+    Hz), ``(2 pi f)^2 Gd(f / v) / v``, white for w = 2."""
+    return ((2 * np.pi * REFERENCE_FREQUENCY) ** 2 * ISO_CLASSES[check_class(road_class)]
+            * check_speed(speed))
+
+
+@dataclass(frozen=True)
+class RandomRoadSettings:
+    """ISO 8608 random road and its time grid. SI units (m, m/s, s), ``band`` in cycles/m."""
+
+    road_class: str = "C"
+    speed: float = 20.0
+    length: float = 2000.0          # m of road: the profile's period; duration length / speed
+    seed: int = 0
+    dt: float = 0.001
+    coherence: str = "independent"  # left and right tracks: "independent" or "identical"
+    band: tuple = (0.01, 10.0)      # spatial frequencies of the sinusoids
+    lead_in: float = 10.0           # m over which the profile fades in from 0
+
+    def __post_init__(self):
+        check_class(self.road_class)
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put("speed", check_speed(self.speed))
+        put("dt", _real("dt", self.dt, *ROAD_RANGES["dt"]))
+        b = self.band
+        if not (isinstance(b, (tuple, list)) and len(b) == 2 and all(
+                isinstance(f, numbers.Real) and not isinstance(f, bool) for f in b)
+                and 1e-3 <= b[0] < b[1] <= 100):
+            raise ValueError("road parameter 'band' must be (lowest, highest) cycles/m with "
+                             f"0.001 <= lowest < highest <= 100; got {b!r}")
+        put("band", (float(b[0]), float(b[1])))
+        put("length", _real("length", self.length, 1 / self.band[0], 1e6, "m (at least the "
+                            f"longest wavelength of the band, 1 / {self.band[0]:g} cycles/m)"))
+        if (isinstance(self.seed, (bool, np.bool_)) or not isinstance(self.seed, numbers.Integral)
+                or not 0 <= self.seed < 2 ** 32):
+            raise ValueError("road parameter 'seed' must be an integer in [0, 2**32 - 1] (a "
+                             f"bool is not an integer); got {self.seed!r}")
+        if not isinstance(self.coherence, str) or self.coherence not in COHERENCES:
+            raise ValueError(f"road parameter 'coherence' must be one of {COHERENCES}; "
+                             f"got {self.coherence!r}")
+        put("lead_in", _real("lead_in", self.lead_in, 0.1, self.length / 2, "m"))
+        dx, most = self.speed * self.dt, 1 / (SAMPLES_PER_WAVELENGTH * self.band[1])
+        if dx > most:
+            raise ValueError(f"road parameters 'speed' x 'dt' = {dx:.4g} m must be at most "
+                             f"1 / ({SAMPLES_PER_WAVELENGTH} x {self.band[1]:g} cycles/m) = "
+                             f"{most:.4g} m, {SAMPLES_PER_WAVELENGTH} samples per shortest "
+                             "wavelength of the band (lower 'dt' or 'speed', or the band's top)")
+        if self.n_samples > MAX_SAMPLES:
+            raise ValueError(f"road parameters 'length' / ('speed' x 'dt') give {self.n_samples}"
+                             f" samples; at most {MAX_SAMPLES:,} are allowed (raise 'dt' or "
+                             "shorten 'length')")
+
+    @property
+    def n_samples(self) -> int:
+        return int(round(self.length / (self.speed * self.dt)))
+
+    @property
+    def period(self) -> float:
+        """The profile's period: ``n_samples`` sample spacings (the length, rounded)."""
+        return self.n_samples * self.speed * self.dt
+
+    @property
+    def horizon(self) -> float:
+        """Time of the last sample (s)."""
+        return (self.n_samples - 1) * self.dt
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def replace(self, **changes) -> "RandomRoadSettings":
+        unknown = sorted(set(changes) - set(self.as_dict()))
+        if unknown:
+            raise ValueError(f"unknown road parameter(s) {unknown}; "
+                             f"allowed: {sorted(self.as_dict())}")
+        return RandomRoadSettings(**{**self.as_dict(), **changes})
+
+
+def _spectra(s: RandomRoadSettings):
+    """Wavenumbers ``k`` (``n_k = k / L``), amplitudes, and the left and right phases."""
+    k = np.arange(math.ceil(s.band[0] * s.period), math.floor(s.band[1] * s.period) + 1)
+    amplitude = np.sqrt(2 * displacement_psd(k / s.period, s.road_class) / s.period)
+    rng = np.random.default_rng(s.seed)
+    left = rng.uniform(0, 2 * np.pi, k.size)
+    return k, amplitude, (left, left if s.coherence == "identical"
+                          else rng.uniform(0, 2 * np.pi, k.size))
+
+
+def _track(s: RandomRoadSettings, k, amplitude, phase, shift: float):
+    """Height and slope of a track at ``x_j = j dx - shift``: ``sum_k A_k cos(2 pi k x / L +
+    phi_k)`` by an inverse real FFT each, times the lead-in fade (slope by the product rule)."""
+    M, L = s.n_samples, s.period
+    c = np.zeros(M // 2 + 1, dtype=complex)
+    c[k] = amplitude * np.exp(1j * (phase - 2 * np.pi * k * shift / L))
+    z = np.fft.irfft(c, n=M) * (M / 2)
+    slope = np.fft.irfft(c * (2j * np.pi * np.arange(c.size) / L), n=M) * (M / 2)
+    x = np.arange(M) * (s.speed * s.dt) - shift
+    inside = np.clip(x / s.lead_in, 0.0, 1.0)
+    fade, fade_slope = np.sin(np.pi * inside / 2) ** 2, np.where(
+        (x > 0) & (x < s.lead_in), np.pi / (2 * s.lead_in) * np.sin(np.pi * inside), 0.0)
+    return fade * z, fade_slope * z + fade * slope
+
+
+def track_profiles(settings: RandomRoadSettings | None = None, **changes):
+    """The left and right tracks along the road: ``x`` (M,), height and slope, each (2, M)."""
+    s = (settings or RandomRoadSettings()).replace(**changes)
+    k, amplitude, phases = _spectra(s)
+    z, slope = zip(*(_track(s, k, amplitude, p, 0.0) for p in phases))
+    return np.arange(s.n_samples) * s.speed * s.dt, np.array(z), np.array(slope)
+
+
+def _random_road(s: RandomRoadSettings, wheels, sides, shifts) -> RoadInput:
+    k, amplitude, phases = _spectra(s)
+    z, slope = zip(*(_track(s, k, amplitude, phases[i], x) for i, x in zip(sides, shifts)))
+    t = np.arange(s.n_samples) * s.dt
+    return RoadInput(t, np.array(z), s.speed * np.array(slope), tuple(wheels),
+                     np.asarray(shifts, dtype=float) / s.speed, float(t[-1]), s, smooth=True)
+
+
+def quarter_car_random_road(settings: RandomRoadSettings | None = None, **changes) -> RoadInput:
+    """The left track under the quarter car's wheel ``qc``."""
+    return _random_road((settings or RandomRoadSettings()).replace(**changes), ("qc",), [0], [0.0])
+
+
+def full_car_random_road(settings: RandomRoadSettings | None = None, wheelbase: float = 3.1,
+                         **changes) -> RoadInput:
+    """Left and right tracks under fl, fr (delay 0) and rl, rr (delay ``wheelbase / speed``)."""
+    s = (settings or RandomRoadSettings()).replace(**changes)
+    if (isinstance(wheelbase, bool) or not isinstance(wheelbase, numbers.Real)
+            or not (math.isfinite(wheelbase) and wheelbase > 0)):
+        raise ValueError(f"'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
+    return _random_road(s, ("fl", "fr", "rl", "rr"), [0, 1, 0, 1], [0.0, 0.0, wheelbase, wheelbase])
+
+
+@dataclass
+class RideResponse:
+    """Per design: RMS Wk-weighted (ISO 2631-1) and plain body acceleration, ``a_w`` and
+    ``acceleration`` (N,) in m/s^2 (heave at the CG on the full car); per corner, (N, corners):
+    RMS ``travel`` and ``tyre_deflection`` (m), RMS dynamic tyre load over the static wheel
+    load ``tyre_load``, and ``travel_exceedance``, the fraction of time that |travel| >
+    ``travel_limit``. Designs that fail the stability rule hold +inf."""
+
+    a_w: np.ndarray
+    acceleration: np.ndarray
+    travel: np.ndarray
+    tyre_deflection: np.ndarray
+    tyre_load: np.ndarray
+    travel_exceedance: np.ndarray
+    stable: np.ndarray
+    corners: tuple
+    travel_limit: float
+
+
+def _body(system: LinearSystem):
+    """The system with the Wk filter on the body acceleration, and the output names."""
+    acc = "zs_acc" if system.model == "quarter" else "z_acc"
+    if f"{acc}_Wk" not in system.outputs:
+        system = with_weighting(system, acc, "Wk")
+    return system, ([f"{acc}_Wk", acc] + [f"travel_{c}" for c in system.corners]
+                    + [f"tyre_deflection_{c}" for c in system.corners])
+
+
+def _response(system, mean_square, exceedance, stable, travel_limit) -> RideResponse:
+    """From mean squares (N, [a_w, acc, travel..., tyre...]); static load (ms + mu) g on the
+    quarter car, the axle's share of ms (``metrics.corner_sprung_masses``) plus mu on the full."""
+    p, c = system.params, len(system.corners)
+    shares = [p.ms] if system.model == "quarter" else np.repeat(corner_sprung_masses(p), 2)
+    rms = np.sqrt(np.where(stable[:, None], mean_square, np.inf))
+    return RideResponse(rms[:, 0], rms[:, 1], rms[:, 2:2 + c], rms[:, 2 + c:],
+                        rms[:, 2 + c:] * p.kt / ((np.asarray(shares) + p.mu) * GRAVITY),
+                        np.where(stable[:, None], exceedance, np.inf), stable,
+                        system.corners, travel_limit)
+
+
+def _stationary_variances(system: LinearSystem, C, intensity: float, stable) -> np.ndarray:
+    """Output variances (N, p) of the stable designs (inf for the others) by the reductions of
+    the module docstring and ``A_r P + P A_r' + W B_r B_r' = 0``."""
+    A, B = system.A, system.B[:, :, :1]
+    drop = np.all(A == 0, axis=1) & system.mechanical       # read-out integrators (Ki = 0)
+    if np.any(np.where(drop[:, None, :], C, 0.0) != 0):
+        raise ValueError("an output reads a pure integrator: its variance is unbounded")
+    translation = np.isin(system.state_names, ["zs", "zu", "zr_qc"]).astype(float)
+    variance = np.full(C.shape[:2], np.inf)
+    for keep in np.unique(~drop[stable], axis=0):
+        rows = np.flatnonzero(stable & np.all(~drop == keep, axis=1))
+        v = translation[keep] / np.linalg.norm(translation[keep])
+        Ak, Ck = A[rows][:, keep][:, :, keep], C[rows][:, :, keep]
+        if max(np.abs(Ak @ v).max(), np.abs(Ck @ v).max()) > 1e-9 * np.abs(Ak).max():
+            raise ValueError("the model is not invariant to a rigid translation of road and car "
+                             "(A v != 0 or C v != 0): it has no stationary response")
+        Q = np.linalg.qr(v[:, None], mode="complete")[0][:, 1:]   # orthonormal complement
+        Ar, Br, Cr = Q.T @ Ak @ Q, Q.T @ B[rows][:, keep], Ck @ Q
+        for i, row in enumerate(rows):
+            P = scipy.linalg.solve_continuous_lyapunov(Ar[i], -intensity * Br[i] @ Br[i].T)
+            variance[row] = np.einsum("pi,ij,pj->p", Cr[i], P, Cr[i])
+    return variance
+
+
+def stationary_response(system: LinearSystem, road_class: str, speed: float,
+                        travel_limit: float = TRAVEL_LIMIT) -> RideResponse:
+    """Exact stationary response of N quarter-car designs on an ISO 8608 road (w = 2, module
+    docstring); ``travel_exceedance`` is Gaussian, ``erfc(limit / (sigma sqrt 2))``. The Wk
+    filter is appended to ``zs_acc`` unless the system has it (``models.with_weighting``)."""
+    if system.model != "quarter":
+        raise ValueError("the exact stationary response is for the quarter car only: the rear "
+                         "wheels' delay makes the full car's input non-rational; use "
+                         "simulated_response over a full_car_random_road")
+    travel_limit = _real("travel_limit", travel_limit, 1e-4, 1.0, "m", "parameter")
+    intensity = velocity_psd(road_class, speed) / 2
+    system, names = _body(system)
+    C, D = system.output_matrices(names)
+    if np.any(D[:, :, 0] != 0):
+        raise ValueError(f"outputs {names} must not read the road velocity directly: its "
+                         "variance is unbounded on a white road velocity")
+    stable = system.stable()
+    variance = _stationary_variances(system, C, intensity, stable)
+    exceedance = scipy.special.erfc(travel_limit / np.sqrt(2 * variance[:, 2:3]))
+    return _response(system, variance, exceedance, stable, travel_limit)
+
+
+def simulated_response(system: LinearSystem, roads, travel_limit: float = TRAVEL_LIMIT,
+                       warm_up: float | None = None, batches: int = 10):
+    """``(estimate, standard_error)``, two :class:`RideResponse`, of N designs (quarter or full
+    car) by time simulation (``simulation.simulate``) over a road or a list of roads (seeds).
+
+    Batch means: each record after ``warm_up`` s (default: the lead-in under the last wheel,
+    then 10 s) is cut into ``batches`` batches; a mean square (or the exceedance, here the
+    fraction of samples beyond the limit) is the mean over every batch of every road, its
+    standard error their standard deviation over sqrt(count); an RMS's error is its mean
+    square's over 2 RMS. Batches must be much longer than the response's correlation time.
+    The error is that of a Gaussian road; the profiles' amplitudes are not random, so a record
+    of nearly one period (``length``) averages their sinusoids almost exactly, and the mean
+    squares come out much closer (0.01-0.3 % in tests/test_random_roads.py) than stated.
+    """
+    roads = [roads] if isinstance(roads, RoadInput) else list(roads)
+    travel_limit = _real("travel_limit", travel_limit, 1e-4, 1.0, "m", "parameter")
+    if isinstance(batches, bool) or not isinstance(batches, numbers.Integral) or batches < 2:
+        raise ValueError(f"parameter 'batches' must be an integer >= 2; got {batches!r}")
+    system, names = _body(system)
+    N, p, c = system.n_designs, len(names), len(system.corners)
+    parts = []
+    for road in roads:
+        s = road.settings
+        lead_in = s.lead_in / s.speed if isinstance(s, RandomRoadSettings) else 0.0
+        start = road.delays.max() + lead_in + 10.0 if warm_up is None else warm_up
+        first = int(math.ceil(start / road.dt))
+        size = (road.t.size - first) // batches
+        if size < 1:
+            raise ValueError(f"parameter 'warm_up' ({start:g} s) leaves fewer than 'batches' "
+                             f"({batches}) samples of the {road.t[-1]:g} s road")
+        means = np.zeros((N, p + c, batches))
+        group = max(1, SIGNAL_FLOATS // (p * road.t.size))
+        for g0 in range(0, N, group):
+            rows = np.arange(g0, min(N, g0 + group))
+            y = simulate(system.subset(rows), road, names).signals[:, :, first:]
+            y = y[:, :, :batches * size].reshape(rows.size, p, batches, size)
+            means[rows, :p] = np.einsum("npbk,npbk->npb", y, y) / size
+            means[rows, p:] = np.mean(np.abs(y[:, 2:2 + c]) > travel_limit, axis=3)
+        parts.append(means)
+    parts = np.concatenate(parts, axis=2)
+    mean, error = parts.mean(axis=2), parts.std(axis=2, ddof=1) / np.sqrt(parts.shape[2])
+    stable = system.stable()
+    rms = np.sqrt(np.where(stable[:, None] & (mean[:, :p] > 0), mean[:, :p], 1.0))
+    return (_response(system, mean[:, :p], mean[:, p:], stable, travel_limit),
+            _response(system, (error[:, :p] / (2 * rms)) ** 2, error[:, p:], stable,
+                      travel_limit))
+
+
+RANDOM_ROAD_CONSTRAINTS = {
+    "g1": "RMS dynamic tyre load / static wheel load - 1/3 (3 sigma keeps the tyre loaded)",
+    "g2": "RMS suspension travel - 0.127/3 m (3 sigma stays within the 0.127 m travel)",
+}
+
+
+class QuarterCarRandomRoad(_QuarterCar):
+    """GA objective on an ISO 8608 road, vectorised over a population (objectives.py's
+    conventions): ``J = a_w + alpha (max(0, g1) + max(0, g2))``, ``a_w`` the exact stationary
+    Wk-weighted RMS body acceleration (ISO 2631-1, :func:`stationary_response`), g1 and g2 of
+    :data:`RANDOM_ROAD_CONSTRAINTS` with the limits ``tyre_load_limit`` and
+    ``travel_rms_limit``; unstable designs cost ``objectives.UNSTABLE_COST``. Variables among
+    (ks, cs, kp, ki, kd); Table 1's bounds, overridable; ``Evaluation.horizon`` is inf."""
+
+    def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
+                 road_class: str = "C", speed: float = 20.0, alpha: float = 1e4,
+                 tyre_load_limit: float = 1 / 3, travel_rms_limit: float = TRAVEL_LIMIT / 3,
+                 bounds=None):
+        self.variables = _check_variables(variables, self.allowed)
+        self.params = params or QuarterCarParameters.from_table()
+        self.road_class, self.speed = check_class(road_class), check_speed(speed)
+        self.alpha = check_alpha(alpha)
+        self.tyre_load_limit = _real("tyre_load_limit", tyre_load_limit, 0.01, 10.0, "",
+                                     "parameter")
+        self.travel_rms_limit = _real("travel_rms_limit", travel_rms_limit, 1e-4, 1.0, "m",
+                                      "parameter")
+        self.constraints = list(RANDOM_ROAD_CONSTRAINTS)
+        self._set_bounds(bounds)
+
+    def evaluate(self, X) -> Evaluation:
+        r = stationary_response(self.system(X), self.road_class, self.speed)
+        g = {"g1": r.tyre_load[:, 0] - self.tyre_load_limit,
+             "g2": r.travel[:, 0] - self.travel_rms_limit}
+        return _combine(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
