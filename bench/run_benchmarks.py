@@ -242,7 +242,34 @@ def main():
             text = f"{value:.1f} x"
         print(f"  {name:20s} {text}")
     print()
+    explorer_benchmark(rng)
+    print()
     random_road_benchmark(rng)
+
+
+def explorer_benchmark(rng, moves: int = 20):
+    """Notebook 10's explorer (issue 13: under 100 ms a change for the quarter car): one slider
+    move = model, simulation and drawing, for random moves of Kp and Cs; beside it the same
+    figure drawn in full each time (``savefig``, what an update costs without the kept axes),
+    measured in the same run."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from suspension_helpers import explorer
+
+    live = explorer.QuarterCarExplorer()
+    quick, full = [], []
+    for _ in range(moves):
+        change = {"kp": float(rng.uniform(5000, 30000)), "cs": float(rng.uniform(800, 1500))}
+        quick.append(live.update(**change))
+        started = time.perf_counter()
+        live.figure.savefig(io.BytesIO(), format="png", dpi=live.figure.dpi)
+        full.append(time.perf_counter() - started + quick[-1])
+    quick, full = np.median(quick) * 1e3, np.median(full) * 1e3
+    print(f"explorer: one slider move {quick:.0f} ms (median of {moves}; floor 100 ms), "
+          f"with a full redraw {full:.0f} ms: {full / quick:.1f}x")
 
 
 if __name__ == "__main__":

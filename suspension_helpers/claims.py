@@ -296,3 +296,38 @@ def overall(passive, actives, passive_optimised, lqr, cb, model):
             {v: f"{100 * (float(cb[v]['a_w']) / float(lqr[v]['a_w']) - 1):+.0f} % (CB against "
              f"LQR)" for v in cb}, _of_all(close.values()), "on the Wk-weighted RMS acceleration"))
     return claims
+
+
+def random_roads(table, passive: str, actives: dict, model: str):
+    """The abstract's "different road profile or road surface condition" on ISO 8608 roads:
+    the optimised active designs (``actives``: variant -> design label in ``table``) against
+    the passive car, on comfort (a_w) and on road holding (the dynamic tyre load ratio), at
+    every class and speed of ``table`` (rows: design, road class, speed [m/s], a_w [m/s²],
+    tyre load / static load). Reproduced when lower than passive by more than 1 % at every
+    point under every variant; ``ours`` gives the range of the ratio to passive."""
+    pre = "qc" if model == "quarter" else "fc"
+    keys = ["road class", "speed [m/s]"]
+    base = table[table["design"] == passive].set_index(keys)
+    claims = []
+    for column, what, claim in (
+            ("a_w [m/s²]", "a_w", "superior riding comfort ... when the vehicle is subjected to "
+                                  "different road profile or road surface condition"),
+            ("tyre load / static load", "the RMS dynamic tyre load", "[superior] road holding "
+                                                                      "... on different road surfaces")):
+        ours, flags = {}, []
+        for variant, label in actives.items():
+            ratio = (table[table["design"] == label].set_index(keys)[column] / base[column]).astype(float)
+            flags.append(bool(np.all(ratio < 1 - CHANGE)))
+            if np.isclose(ratio.min(), ratio.max(), rtol=1e-6):
+                ours[variant] = (f"{ratio.min():.3g} times passive at all {ratio.size} class/speed "
+                                 "points (a linear car's ratio: both scale alike)")
+            else:
+                ours[variant] = (f"{ratio.min():.3g} to {ratio.max():.3g} times passive over "
+                                 f"{ratio.size} class/speed points")
+        verdict = _of_all(flags)
+        reason = {"reproduced": f"{what} lower than passive at every class and speed, under both variants",
+                  "partly": f"{what} lower than passive at every point under some variants only",
+                  "not reproduced": f"{what} not lower than passive at every point under any variant"}[verdict]
+        claims.append(_claim(f"{pre}_random_{'comfort' if column.startswith('a_w') else 'holding'}",
+                             claim, "better than passive", ours, verdict, reason))
+    return claims

@@ -17,7 +17,8 @@ and ``FullCarCB``, ``variant="physical"``: the wheel measured against the road, 
 loop's frequencies), so a front point and a GA optimum are judged by one set of formulas.
 Designs that fail the stability rule are infeasible.
 
-On an ISO 8608 random road (``road_class``, ``speed``; quarter car only) the same three are
+On an ISO 8608 random road (``road_class``, ``speed``; the quarter car: the exact response
+has no GA objective for the full car yet) the same three are
 the exact stationary RMS values of ``random_roads.stationary_response``: a_w, the dynamic tyre
 load over the static wheel load, the travel; the constraints are those of
 ``random_roads.QuarterCarRandomRoad`` (tyre load RMS <= 1/3, travel RMS <= 0.127/3 m).

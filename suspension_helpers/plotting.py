@@ -190,7 +190,8 @@ def transmissibility_figure(f, responses: dict, invariant=None, title=""):
 def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
     """Pareto fronts in the plane of their first two objectives, the third (if any) as the
     colour; ``fronts``: {label: pareto.Front} drawn as point sets with distinct markers;
-    ``placed``: {label: objective vector} of designs marked with a cross and their label."""
+    ``placed``: {label: objective vector} of designs, each marked with its own shape and
+    colour."""
     fronts = dict(fronts)
     problem = next(iter(fronts.values())).problem
     names = problem.objectives
@@ -205,9 +206,11 @@ def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
         colour = front.F[:, 2] if len(names) > 2 else f"C{k}"
         scatter = ax.scatter(front.F[:, 0], front.F[:, 1], c=colour, s=14,
                              marker=markers[k % len(markers)], cmap="viridis", label=label)
+    shapes = ("X", "P", "*", "D", "v", "^", "s", "p", "h", "<")
+    palette = plt.get_cmap("tab10")
     for k, (label, f) in enumerate((placed or {}).items()):
-        ax.plot(f[0], f[1], "x", color=f"C{(k + 1) % 6}", markersize=8, markeredgewidth=2,
-                label=label)
+        ax.plot(f[0], f[1], shapes[k % len(shapes)], color=palette(k % 10), markersize=8,
+                markeredgecolor="black", markeredgewidth=0.6, label=label)
     if len(names) > 2 and scatter is not None:
         fig.colorbar(scatter, ax=ax, label=axis_label(names[2]))
     ax.set_xlabel(axis_label(names[0]))
@@ -215,4 +218,71 @@ def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
     ax.legend(fontsize=7, loc="best")
     if title:
         ax.set_title(title)
+    return fig
+
+
+# ISO 2631-1 Annex C comfort bands, by their lower edges (m/s²), for colouring a_w
+COMFORT_EDGES = (0.0, 0.315, 0.63, 1.0, 1.6, 2.5, 10.0)
+COMFORT_NAMES = ("not uncomfortable", "a little uncomfortable", "fairly uncomfortable",
+                 "uncomfortable", "very uncomfortable", "extremely uncomfortable")
+
+
+def comfort_heatmaps(table, designs, classes, speeds, title=""):
+    """One small heat map per design: a_w (m/s², annotated) over road class (rows) and speed
+    (columns), coloured by the ISO 2631-1 comfort band it falls in (bands taken at their
+    lower edges 0.315, 0.63, 1, 1.6, 2.5 m/s², where the standard's overlapping bands begin).
+    ``table``: rows with columns design, road class, speed [m/s], a_w [m/s²]."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    cmap = ListedColormap(plt.get_cmap("RdYlGn_r")(np.linspace(0.05, 0.95, len(COMFORT_NAMES))))
+    norm = BoundaryNorm(COMFORT_EDGES, cmap.N)
+    columns = min(3, len(designs))
+    rows = -(-len(designs) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.3 * columns, 2.3 * rows + 0.8),
+                             squeeze=False)
+    image = None
+    for ax, design in zip(axes.ravel(), designs):
+        part = table[table["design"] == design].pivot(index="road class", columns="speed [m/s]",
+                                                     values="a_w [m/s²]")
+        part = part.loc[list(classes), list(speeds)]
+        image = ax.imshow(part.to_numpy(dtype=float), cmap=cmap, norm=norm, aspect="auto")
+        for (i, j), value in np.ndenumerate(part.to_numpy(dtype=float)):
+            ax.text(j, i, f"{value:.2f}", ha="center", va="center", fontsize=7)
+        ax.set_xticks(range(len(speeds)), [f"{s:g}" for s in speeds])
+        ax.set_yticks(range(len(classes)), list(classes))
+        ax.set_title(design, fontsize=8)
+        ax.grid(False)
+    for ax in axes.ravel()[len(designs):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("speed [m/s]")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("ISO 8608 class")
+    bar = fig.colorbar(image, ax=axes, ticks=[(a + b) / 2 for a, b in zip(COMFORT_EDGES, COMFORT_EDGES[1:])],
+                       shrink=0.9)
+    bar.ax.set_yticklabels(COMFORT_NAMES, fontsize=7)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def random_road_curves(table, designs, road_class, title=""):
+    """a_w, the RMS dynamic tyre load ratio and the RMS travel against speed on one road class,
+    one line per design. ``table`` as for :func:`comfort_heatmaps`, with the columns
+    "tyre load / static load" and "RMS travel [m]"."""
+    part = table[table["road class"] == road_class]
+    columns = ("a_w [m/s²]", "tyre load / static load", "RMS travel [m]")
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.2))
+    for k, design in enumerate(designs):
+        rows = part[part["design"] == design].sort_values("speed [m/s]")
+        for ax, column in zip(axes, columns):
+            ax.plot(rows["speed [m/s]"], rows[column], marker="o", markersize=3,
+                    color=f"C{k % 6}", linestyle="-" if k < 6 else "--", label=design)
+    for ax, column in zip(axes, columns):
+        ax.set_xlabel("speed [m/s]")
+        ax.set_title(column)
+    for edge in COMFORT_EDGES[1:4]:
+        axes[0].axhline(edge, color="0.6", linestyle=":", linewidth=0.8)
+    axes[0].legend(fontsize=6)
+    fig.suptitle(title or f"ISO 8608 class {road_class}")
     return fig

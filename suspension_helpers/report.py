@@ -25,7 +25,8 @@ DEFAULTS = {
     "left_right_delay": 0.25, "horizon": 10.0, "dt": 0.002, "rear_spring": "3800",
     "vehicle": {}, "designs_from": "references", "start": {},
     "front_population": 80, "front_generations": 50, "front_seeds": 5, "road_class": "C",
-    "random_speed": 20.0,
+    "random_speed": 20.0, "road_classes": ["A", "B", "C", "D", "E"],
+    "speeds": [10.0, 20.0, 30.0, 40.0], "simulated_seconds": 120.0,
 }
 
 # metric column -> (label, unit, factor from SI); angles shown in degrees everywhere

@@ -2,8 +2,10 @@
 
 Oracles independent of the package's Lyapunov path: the ISO 8608 PSD itself (Welch estimates of
 generated profiles), closed-form variances of the quarter car on a white road velocity (derived
-below from the standard integral I4), and long time simulations with the engine, compared
-within 3 standard errors by batch means over 4 seeds.
+below from the standard integral I4), the full car's variances with the true rear delay by
+frequency-domain quadrature (no Pade cascade), and long time simulations with the engine (the
+rear delayed by the profile itself), compared within 3 standard errors by batch means over 4
+seeds.
 """
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ import math
 
 import numpy as np
 import pytest
+import scipy.integrate
+import scipy.linalg
 from scipy.signal import welch
 
 from suspension_helpers import objectives
@@ -181,13 +185,11 @@ def test_exact_response_against_long_simulations(long_roads, design):
 
 
 def test_full_car_by_simulation_with_identical_tracks():
-    """No exact answer on the full car (ValueError). By simulation: identical tracks excite no
-    roll, so left and right corners move alike (independent ones: not), and the heave they
-    excite in phase is larger."""
+    """By simulation (the exact full car: part 3): identical tracks excite no roll, so left and
+    right corners move alike (independent ones: not), and the heave they excite in phase is
+    larger."""
     p = FullCarParameters.from_table(rear_spring="38000")
     system = full_car(p)
-    with pytest.raises(ValueError, match="quarter car only.*simulated_response"):
-        rr.stationary_response(system, "C", 20.0)
     s = rr.RandomRoadSettings(length=3000.0)
     same, same_error = rr.simulated_response(
         system, rr.full_car_random_road(s.replace(coherence="identical"), wheelbase=p.wheelbase))
@@ -208,6 +210,233 @@ def test_unstable_designs_and_broken_translation_invariance():
     grounded.A[:, 1, 0] -= 10.0                    # a spring from the body to the ground
     with pytest.raises(ValueError, match="not invariant to a rigid translation"):
         rr.stationary_response(grounded, "C", 20.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# part 3: the full car's exact stationary response (the rear delay by Pade sections)
+
+FULL = FullCarParameters.from_table(rear_spring="38000")
+FULL_CB = dict(ksf=33786.0, ksr=28037.0, csf=1553.0, csr=1424.0,       # Tables 5 and 4, GA-CB
+               kp=[28001.0, 6793.0, 28162.0, 38241.0], ki=[7261.0, 12257.0, 11848.0, 17675.0],
+               kd=[3587.0, 6802.0, 6694.0, 1673.0])
+FULL_PD = dict(kp=20000.0, ki=0.0, kd=800.0)          # symmetric; Ki = 0: read-out integrators
+
+
+def frequency_response(A, B, C, D, f):
+    """``C (i 2 pi f - A)^-1 B + D`` at the frequencies f (Hz), (F, p, m)."""
+    n = A.shape[-1]
+    s = 2j * np.pi * np.asarray(f, dtype=float)[:, None, None]
+    return C @ np.linalg.solve(s * np.eye(n) - A, np.broadcast_to(B, (s.shape[0],) + B.shape)) + D
+
+
+@pytest.mark.parametrize("speed", [5.0, 10.0, 40.0, 70.0])
+def test_pade_cascade_against_the_delay(speed):
+    """The realisation is prod (12 - 6 i x - x^2) / (12 + 6 i x - x^2), x = w tau / m, to 1e-10
+    at 0-15 Hz and up to 1 kHz: gain 1, DC gain 1, stable, unit gramian (the block solve's P_xx
+    = W I). That product's distance from e^{-i w tau} over 0-15 Hz is at most the stated phase
+    error m (x - 2 atan(6x / (12 - x^2))): 1.31e-3 m at 15 Hz, 5.7e-6 m at 5 Hz, with the
+    default m = ceil(2 pi 15 Hz tau)."""
+    tau = 3.1 / speed
+    m = rr.default_delay_sections(tau)
+    assert m == math.ceil(2 * math.pi * 15.0 * tau) and m == {5.0: 59, 10.0: 30, 40.0: 8,
+                                                              70.0: 5}[speed]
+    A, B, C, D = rr.delay_filter(tau, m)
+    assert A.shape == (2 * m, 2 * m)
+    def x(f):
+        return 2 * np.pi * f * tau / m
+
+    def pade(f):
+        return ((12 - 6j * x(f) - x(f) ** 2) / (12 + 6j * x(f) - x(f) ** 2)) ** m
+
+    f = np.concatenate([np.linspace(0.0, 15.0, 61), np.geomspace(20.0, 1000.0, 15)])
+    H = frequency_response(A, B, C, D, f)[:, 0, 0]
+    np.testing.assert_allclose(H, pade(f), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(np.abs(H), 1.0, rtol=0, atol=1e-10)
+    assert H[0] == pytest.approx(1.0, abs=1e-12)
+    assert np.linalg.eigvals(A).real.max() < 0
+    P = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    np.testing.assert_allclose(P, np.eye(2 * m), rtol=0, atol=1e-9)
+    f = np.linspace(0.0, 15.0, 15001)
+    phase = m * (x(f) - 2 * np.arctan2(x(f) / 2, 1 - x(f) ** 2 / 12))   # the stated error
+    error = np.abs(pade(f) - np.exp(-2j * np.pi * f * tau))
+    assert np.all(error <= phase + 1e-12)
+    assert error.max() <= 1.31e-3 * m and error[f <= 5.0].max() <= 5.7e-6 * m
+
+
+def true_delay_variances(system, names, speed, coherence):
+    """Oracle without the Pade cascade: ``G_v int_0^inf sum_j |G_j(i w)|^2 df``, G_j the car's
+    response to track j, front wheel plus rear wheel times e^{-i w tau} (finite at 0). Simpson's
+    rule in ln f over 1e-6-0.5 Hz (the slow modes of a PID's integrators), in f over 0.5-50 Hz
+    (steps of 0.01 Hz: the delay's ripple is 1 / tau), in ln f to 20 kHz, and the ends: ``1e-6
+    S(1e-6)``, the 1/f^2 tail ``f S(f)``."""
+    tau = system.params.wheelbase / speed
+    parts = [np.geomspace(1e-6, 0.5, 801), np.linspace(0.5, 50.0, 4951),
+             np.geomspace(50.0, 2e4, 1201)]
+    f = np.concatenate(parts)
+    C, D = system.output_matrices(names)
+    lag = np.exp(-2j * np.pi * f * tau)[:, None]
+    out = np.zeros((system.n_designs, len(names)))
+    for i in range(system.n_designs):
+        H = frequency_response(system.A[i], system.B[i][:, :4], C[i], 0.0, f)   # (F, p, 4)
+        if coherence == "independent":
+            S = (np.abs(H[..., 0] + H[..., 2] * lag) ** 2
+                 + np.abs(H[..., 1] + H[..., 3] * lag) ** 2)
+        else:
+            S = np.abs(H[..., 0] + H[..., 1] + (H[..., 2] + H[..., 3]) * lag) ** 2
+        S = np.split(S, np.cumsum([p.size for p in parts])[:-1])
+        total = (scipy.integrate.simpson(S[0] * parts[0][:, None], x=np.log(parts[0]), axis=0)
+                 + scipy.integrate.simpson(S[1], x=parts[1], axis=0)
+                 + scipy.integrate.simpson(S[2] * parts[2][:, None], x=np.log(parts[2]), axis=0))
+        out[i] = rr.velocity_psd("C", speed) * (total + f[0] * S[0][0] + f[-1] * S[2][-1])
+    return out
+
+
+def full_car_designs():
+    """Passive (rear spring 3800 and 38000 N/m); a PD with Ki = 0 (read-out integrators) beside
+    the GA-CB PID: two groups of kept states in one system."""
+    passive = full_car(FullCarParameters.from_table(), ksr=[3800.0, 38000.0])
+    both = {k: [FULL_CB[k], v] for k, v in dict(ksf=35000.0, ksr=38000.0, csf=1000.0,
+                                                 csr=1100.0).items()}
+    mixed = full_car(FULL, **both, kp=[[20000.0] * 4, FULL_CB["kp"]],
+                     ki=[[0.0] * 4, FULL_CB["ki"]], kd=[[800.0] * 4, FULL_CB["kd"]])
+    return {"passive": passive, "pd_and_pid": mixed}
+
+
+@pytest.mark.parametrize("speed", [10.0, 40.0])
+@pytest.mark.parametrize("coherence", rr.COHERENCES)
+def test_full_car_exact_against_the_true_delay(speed, coherence):
+    """Every RMS against the quadrature oracle with e^{-i w tau}: the default sections within
+    3e-4, 4 times as many within 2e-6 (the error falls as m^-4). Measured, largest error of a
+    design at 5-70 m/s: default 4e-6-1.7e-4, 4x 1e-7-1.5e-6 (the quadrature's own at 5 m/s)."""
+    for name, system in full_car_designs().items():
+        weighted, names = rr._body(system)
+        oracle = np.sqrt(true_delay_variances(weighted, names, speed, coherence))
+        m = rr.default_delay_sections(3.1 / speed)
+        for sections, tolerance in ((None, 3e-4), (4 * m, 2e-6)):
+            variance, stable = rr.stationary_variances(weighted, "C", speed, names, coherence,
+                                                       delay_sections=sections)
+            assert np.all(stable)
+            error = np.abs(np.sqrt(variance) / oracle - 1)
+            assert error.max() < tolerance, (name, sections, error.max())
+
+
+@pytest.fixture(scope="module", params=[(10.0, "independent"), (10.0, "identical"),
+                                        (20.0, "independent"), (20.0, "identical")],
+                ids=lambda p: f"{p[0]:g} m-s {p[1]}")
+def long_full_car_roads(request):
+    """4 seeds x 300 s of class C, band 0.001-40 cycles/m (independent tracks' warp, front
+    minus rear of one track against the other's, is stationary down to the longest
+    wavelengths: those above 100 m hold 0.5-5 % of the travel's variance), a sample every
+    6 mm; the rear delayed exactly, by the profile itself."""
+    speed, coherence = request.param
+    return speed, coherence, [
+        rr.full_car_random_road(speed=speed, length=300.0 * speed, dt=0.006 / speed,
+                                band=(0.001, 40.0), seed=s, coherence=coherence,
+                                wheelbase=FULL.wheelbase) for s in range(4)]
+
+
+@pytest.mark.parametrize("design", [{}, FULL_CB], ids=["passive", "ga_cb_pid"])
+def test_full_car_exact_against_long_simulations(long_full_car_roads, design):
+    """|simulated - exact| <= 3 standard errors (batch means, 40 batches of ~29 s), every RMS
+    measure of every corner, and each standard error below 2 %. Measured: standard errors
+    0.3-1.4 %, differences within 1.6 of them. The exact answer has the default Pade sections,
+    the simulation the true delay."""
+    speed, coherence, roads = long_full_car_roads
+    system = full_car(FULL, **design)
+    exact = rr.stationary_response(system, "C", speed, coherence=coherence)
+    estimate, error = rr.simulated_response(system, roads)
+    for field in FIELDS:
+        e, s, u = (np.ravel(getattr(r, field)) for r in (exact, estimate, error))
+        assert np.all(u < 0.02 * e), (field, u / e)
+        assert np.all(np.abs(s - e) <= 3 * u), (field, (s - e) / u)
+
+
+def test_block_solve_and_the_rigid_directions():
+    """The block solve equals one dense Lyapunov solve of the reduced, projected model (1e-9).
+    The reduced A has exactly two null vectors, heave and roll of road and car; a rigid pitch
+    is not one (the rear heights follow the filter), and the same holds for a Ki = 0 PID."""
+    for system in (full_car(FULL), full_car(FULL, **FULL_PD), full_car(FULL, **FULL_CB)):
+        weighted, names = rr._body(system)
+        C = weighted.output_matrices(names)[0]
+        for coherence in rr.COHERENCES:
+            keep = ~(np.all(weighted.A[0] == 0, axis=0) & weighted.mechanical)
+            A, B, states, fold = rr._delayed(weighted, keep, np.array([0]), 3.1 / 20.0, 15,
+                                             coherence)
+            V = rr._rigid(weighted, states, [(1, 0, 0), (0, 0, 1)])
+            pitch = rr._rigid(weighted, states, [(0, 1, 0)])
+            singular = np.linalg.svd(A[0], compute_uv=False)
+            assert singular[-2] < 1e-15 * singular[0] and singular[-3] > 1e-8 * singular[0]
+            assert np.abs(A[0] @ V).max() < 1e-12 * singular[0]
+            assert np.abs(A[0] @ pitch).max() > 1e-3 * singular[0]
+            Q = np.linalg.qr(V, mode="complete")[0][:, 2:]
+            W = rr.velocity_psd("C", 20.0) / 2
+            P = scipy.linalg.solve_continuous_lyapunov(Q.T @ A[0] @ Q,
+                                                       -W * Q.T @ B[0] @ B[0].T @ Q)
+            Ck = fold(np.concatenate([C[0][:, keep], np.zeros((len(names), len(states) + 2
+                                                                - keep.sum()))], axis=1)) @ Q
+            dense = np.einsum("pi,ij,pj->p", Ck, P, Ck)
+            block = rr.stationary_variances(weighted, "C", 20.0, names, coherence,
+                                            delay_sections=15)[0][0]
+            np.testing.assert_allclose(block, dense, rtol=1e-9)
+
+
+@pytest.mark.parametrize("design", [{}, FULL_PD], ids=["passive", "pd_ki0"])
+def test_full_car_left_right_symmetry_and_roll(design):
+    """A car symmetric left to right: left and right corners alike under either coherence
+    (1e-9). Identical tracks excite no roll (roll rate and acceleration variance 0) and drive
+    the symmetric motions (heave, pitch) with the whole noise, independent ones with half:
+    their variances are exactly 2x. An asymmetric PID (GA-CB) rolls on identical tracks."""
+    outputs = ["z_acc", "theta_acc", "phi_acc", "phi_dot"]
+    system = full_car(FULL, **design)
+    same = rr.stationary_response(system, "C", 20.0, coherence="identical")
+    apart = rr.stationary_response(system, "C", 20.0, coherence="independent")
+    for r in (same, apart):
+        for field in ("travel", "tyre_deflection", "tyre_load", "travel_exceedance"):
+            value = getattr(r, field)
+            np.testing.assert_allclose(value[:, [0, 2]], value[:, [1, 3]], rtol=1e-9)
+    np.testing.assert_allclose(same.a_w ** 2, 2 * apart.a_w ** 2, rtol=1e-9)
+    np.testing.assert_allclose(same.acceleration ** 2, 2 * apart.acceleration ** 2, rtol=1e-9)
+    v_same = rr.stationary_variances(system, "C", 20.0, outputs, "identical")[0]
+    v_apart = rr.stationary_variances(system, "C", 20.0, outputs, "independent")[0]
+    np.testing.assert_allclose(v_same[:, :2], 2 * v_apart[:, :2], rtol=1e-9)
+    assert np.all(v_apart[:, 2:] > 0)
+    assert np.all(np.abs(v_same[:, 2:]) < 1e-12 * v_apart[:, 2:])     # 0 to rounding
+    assert np.all(apart.travel > same.travel / np.sqrt(2))   # plus roll and warp
+    asymmetric = full_car(FULL, **FULL_CB)
+    r = rr.stationary_response(asymmetric, "C", 20.0, coherence="identical")
+    assert not np.allclose(r.travel[:, 0], r.travel[:, 1], rtol=1e-2)
+    assert rr.stationary_variances(asymmetric, "C", 20.0, ["phi_acc"], "identical")[0][0, 0] > 0
+
+
+@pytest.mark.parametrize("coherence", rr.COHERENCES)
+def test_full_car_scaling_with_class(coherence):
+    """RMS ~ sqrt(Gd(n0)): class B = 2 x class A, H = 128 x A, every RMS, every corner (1e-9)."""
+    for system in (full_car(FULL), full_car(FULL, **FULL_CB)):
+        a, b, h = (rr.stationary_response(system, c, 15.0, coherence=coherence)
+                   for c in "ABH")
+        for field in FIELDS:
+            np.testing.assert_allclose(getattr(b, field), 2 * getattr(a, field), rtol=1e-9)
+            np.testing.assert_allclose(getattr(h, field), 128 * getattr(a, field), rtol=1e-9)
+        assert a.corners == ("fl", "fr", "rl", "rr") and a.travel.shape == (1, 4)
+        np.testing.assert_allclose(
+            a.tyre_load, a.tyre_deflection * FULL.kt / ((np.repeat(
+                [FULL.ms * FULL.b / 3.1 / 2, FULL.ms * FULL.a / 3.1 / 2], 2) + FULL.mu)
+                * 9.80665), rtol=1e-12)
+
+
+def test_full_car_wheelbase_and_unstable_designs():
+    """``wheelbase`` defaults to a + b (3.1 m); another changes the answer; an unstable design
+    holds inf beside the stable one."""
+    system = full_car(FULL)
+    r = rr.stationary_response(system, "C", 20.0)
+    same = rr.stationary_response(system, "C", 20.0, wheelbase=3.1, delay_sections=15)
+    np.testing.assert_allclose(same.a_w, r.a_w, rtol=1e-9)
+    short = rr.stationary_response(system, "C", 20.0, wheelbase=2.5)
+    assert abs(short.a_w[0] / r.a_w[0] - 1) > 1e-3
+    mixed = full_car(FULL, kp=1.0, ki=[[150000.0] * 4, [1.0] * 4], kd=1.0)
+    r = rr.stationary_response(mixed, "C", 20.0)
+    assert list(r.stable) == [False, True]
+    assert np.isinf(r.a_w[0]) and np.isinf(r.tyre_load[0]).all() and np.isfinite(r.a_w[1])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -288,3 +517,39 @@ def test_bad_arguments_of_the_responses_and_the_objective():
         rr.QuarterCarRandomRoad(tyre_load_limit=0)
     with pytest.raises(ValueError, match=r"variables must be distinct names"):
         rr.QuarterCarRandomRoad(variables=("ks", "ct"))
+
+
+def test_bad_arguments_of_the_full_car_response():
+    system = full_car(FULL)
+    for bad in ("correlated", None, 2):
+        with pytest.raises(ValueError, match=r"parameter 'coherence' must be one of "
+                                             r"\('independent', 'identical'\); got " + repr(bad)):
+            rr.stationary_response(system, "C", 20.0, coherence=bad)
+    with pytest.raises(ValueError, match=r"parameter 'coherence' .* got 'same'"):
+        rr.stationary_response(quarter_car(), "C", 20.0, coherence="same")
+    for bad in (0, -3, 1.5, True, "4", 1001, np.float64(4.0)):
+        with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer in "
+                                             r"\[1, 1000\] \(None: the default rule\); got "):
+            rr.stationary_response(system, "C", 20.0, delay_sections=bad)
+    for bad in (0, -1.0, float("nan"), math.inf, True, "3.1"):
+        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a finite number > 0 "
+                                             r"m; got "):
+            rr.stationary_response(system, "C", 20.0, wheelbase=bad)
+    for extra in (dict(wheelbase=3.1), dict(delay_sections=10)):
+        with pytest.raises(ValueError, match=r"'wheelbase' and 'delay_sections' are for the full "
+                                             r"car"):
+            rr.stationary_response(quarter_car(), "C", 20.0, **extra)
+    with pytest.raises(ValueError, match=r"needs 2922 Pade sections by the default rule, more "
+                                         r"than 1000: .* give parameter 'delay_sections'"):
+        rr.stationary_response(system, "C", 0.1)
+    with pytest.raises(ValueError, match=r"output\(s\) \['phi', 'z'\] change with a rigid heave "
+                                         r"or roll of road and car"):
+        rr.stationary_variances(system, "C", 20.0, ["z_acc", "phi", "z"])
+    with pytest.raises(ValueError, match=r"must not read the road velocity directly"):
+        rr.stationary_variances(system, "C", 20.0, ["zu_fl_acc"])
+    with pytest.raises(ValueError, match=r"'road_class' .* got 'Z'"):
+        rr.stationary_response(system, "Z", 20.0)
+    with pytest.raises(ValueError, match=r"parameter 'delay' must be a number"):
+        rr.delay_filter(0.0, 4)
+    with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer"):
+        rr.delay_filter(0.1, 0)
