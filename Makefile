@@ -12,7 +12,7 @@ STAMP  := $(VENV)/.installed
 HEADLESS := MPLBACKEND=Agg
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test study lab bench quality references strip clean distclean
+.PHONY: help venv test study lab bench quality references strip clean distclean sweep sweep-bench
 
 help:
 	@echo "make study       run every notebook -> output/index.html"
@@ -21,6 +21,8 @@ help:
 	@echo "make bench       run bench/run_benchmarks.py (speed-ups over a per-design lsim loop)"
 	@echo "make quality     run bench/ga_quality.py (GA against differential evolution, 5 seeds)"
 	@echo "make references  rerun at default parameters and refresh data/reference/ and figures/"
+	@echo "make sweep SPEC=x.yaml  run a parameter sweep on dask (JOBS=N, SCHEDULER=tcp://host:8786)"
+	@echo "make sweep-bench run bench/sweep_bench.py (dask engine against serial, study -j 2 against -j 1)"
 	@echo "make strip       strip outputs and metadata from notebooks/*.ipynb"
 	@echo "make clean       remove output/ and caches (keeps .venv)"
 	@echo "make distclean   clean, and remove .venv"
@@ -41,11 +43,20 @@ $(STAMP): requirements.txt pyproject.toml
 test: venv
 	$(HEADLESS) $(VPY) -m pytest -ra
 
+# Notebooks run in parallel, one per core; `make study JOBS=1` runs them one by one.
+JOBS ?=
 study: venv
-	$(HEADLESS) $(VPY) -m suspension_helpers.study
+	$(HEADLESS) $(VPY) -m suspension_helpers.study $(if $(JOBS),-j $(JOBS))
 
 references: venv
-	$(HEADLESS) $(VPY) -m suspension_helpers.study --update-references
+	$(HEADLESS) $(VPY) -m suspension_helpers.study --update-references $(if $(JOBS),-j $(JOBS))
+
+sweep: venv
+	@test -n "$(SPEC)" || { echo "usage: make sweep SPEC=spec.yaml [JOBS=N] [SCHEDULER=tcp://host:8786]" >&2; exit 2; }
+	$(HEADLESS) $(VPY) -m suspension_helpers.sweep $(SPEC) $(if $(SCHEDULER),--scheduler $(SCHEDULER),$(if $(JOBS),-j $(JOBS)))
+
+sweep-bench: venv
+	$(HEADLESS) $(VPY) bench/sweep_bench.py
 
 # Jupyter refuses to start as root without --allow-root (containers often run as root);
 # it is passed only when the effective uid is 0.

@@ -286,3 +286,36 @@ def random_road_curves(table, designs, road_class, title=""):
     axes[0].legend(fontsize=6)
     fig.suptitle(title or f"ISO 8608 class {road_class}")
     return fig
+
+
+def robustness_figure(runs, variables, title=""):
+    """The optimal cost J and each optimal variable against bump speed: one line per bump
+    height (colour) and objective variant (solid printed, dashed physical), the median over
+    the seeds with a bar from their min to their max. ``runs``: one row per GA run with the
+    columns variant, road_speed, road_height, J and the variables (a sweep's table)."""
+    quantities = ["J"] + list(variables)
+    columns = 3
+    rows = -(-len(quantities) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(10, 2.9 * rows), squeeze=False)
+    heights = sorted(runs["road_height"].unique())
+    styles = {"printed": "-", "physical": "--"}
+    for ax, quantity in zip(axes.ravel(), quantities):
+        for k, height in enumerate(heights):
+            for variant, style in styles.items():
+                part = runs[(runs["road_height"] == height) & (runs["variant"] == variant)]
+                if part.empty:
+                    continue
+                stats = part.groupby("road_speed")[quantity].agg(["min", "median", "max"])
+                ax.errorbar(stats.index, stats["median"],
+                            yerr=[stats["median"] - stats["min"], stats["max"] - stats["median"]],
+                            color=f"C{k % 6}", linestyle=style, marker="o", markersize=3,
+                            capsize=2, label=f"{height:g} m, {variant}")
+        ax.set_yscale("log")
+        ax.set_title(quantity)
+        ax.set_xlabel("bump speed [m/s]")
+    for ax in axes.ravel()[len(quantities):]:
+        ax.set_visible(False)
+    axes[0, 0].legend(fontsize=6)
+    if title:
+        fig.suptitle(title)
+    return fig

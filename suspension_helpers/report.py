@@ -27,6 +27,8 @@ DEFAULTS = {
     "front_population": 80, "front_generations": 50, "front_seeds": 5, "road_class": "C",
     "random_speed": 20.0, "road_classes": ["A", "B", "C", "D", "E"],
     "speeds": [10.0, 20.0, 30.0, 40.0], "simulated_seconds": 120.0,
+    "seeds": 10, "bump_speeds": [2.5, 5.0, 7.5, 10.0], "bump_heights": [0.05, 0.10, 0.15],
+    "variants": ["printed", "physical"], "workers": 0, "sweep_dir": "../output/sweeps/11_robustness",
 }
 
 # metric column -> (label, unit, factor from SI); angles shown in degrees everywhere

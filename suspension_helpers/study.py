@@ -1,7 +1,7 @@
 """Run the study: execute the numbered notebooks and collect their reports.
 
     python -m suspension_helpers.study [-n NOTEBOOK ...] [-p NAME VALUE ...]
-        [-f params.yaml] [-o OUTPUT_DIR] [--update-references] [--no-html] [-q]
+        [-f params.yaml] [-o OUTPUT_DIR] [-j N] [--update-references] [--no-html] [-q]
 
 Each ``notebooks/NN_name.ipynb`` is executed with papermill into
 ``<name>.ipynb`` and rendered to ``<name>.html`` (full) and
@@ -15,6 +15,15 @@ paper's claims it reproduced (results.json's ``"claims"``: "2 of 3 reproduced
 (1 partly)"). A failing notebook is reported and the others still run; the
 exit status is non-zero if any failed. ``--list`` shows the selected
 notebooks' parameters with default, type and allowed values.
+
+``-j N`` runs up to N notebooks at a time (default: the number of cores), each
+in one of N single-thread dask worker processes (a ``distributed.LocalCluster``,
+see :mod:`suspension_helpers.sweep`), whose notebook kernels are their own
+processes; ``-j 1``, or a single notebook, runs them one after the other in this
+process, without dask. The outputs are the same either way: the same folders
+and reports, the summary table in notebook order, the same study_runs.json and
+index.html. A notebook given ``designs_from="study"`` (07) reads the others'
+results, so it starts only when every other selected notebook has finished.
 
 A notebook's folder always holds exactly one run, its last. The notebook runs
 in a fresh temporary folder ``OUTPUT_DIR/.<name>.running-XXXXXXXX/``
@@ -41,7 +50,9 @@ fails without running (the file is left alone) and the others run (exit
 status 1). Ctrl-C stops the study: ``study_runs.json`` and ``index.html``
 are written for the notebooks that finished and the interrupted one (failed,
 error "interrupted", its partial notebook in its folder), then the exit
-status is 130.
+status is 130. With ``-j N`` every running notebook is interrupted so (the
+workers ignore SIGINT; the runner asks each to stop its notebook, see
+:class:`_Stop`), and the notebooks that had not started are not run.
 
 Parameter values (``-p`` and the YAML file) are YAML scalars: ``-p seed 7`` is
 an int, ``-p alpha 1e4`` a float, ``-p method lqr`` a string. A YAML file
@@ -78,6 +89,7 @@ import secrets
 import shutil
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -113,6 +125,67 @@ REPO_ROOT = _find_repo_root()
 
 class StudyError(Exception):
     """Bad selection or parameters: nothing was run."""
+
+
+class _Stop:
+    """Lets another thread stop this process's running notebook (or sweep point), as Ctrl-C
+    stops the serial runner: with a KeyboardInterrupt raised in the thread that runs it.
+
+    A dask worker runs a notebook in a task thread, while ``Client.run`` calls reach its main
+    thread; the worker processes ignore SIGINT (a Ctrl-C in the terminal reaches the whole
+    process group), and the runner calls :func:`request_stop` on every worker instead. Work
+    is stopped by run token: code inside ``interruptible(token)`` gets the KeyboardInterrupt
+    (once), and work of a stopped token that has not started yet does not start. A token of
+    None is never stopped (the serial runner).
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._stopped: set[str] = set()
+        self._running: dict[int, str] = {}  # thread id -> token, inside interruptible()
+
+    def stopped(self, token: str | None) -> bool:
+        with self._lock:
+            return token is not None and token in self._stopped
+
+    @contextlib.contextmanager
+    def interruptible(self, token: str | None):
+        """A block that :meth:`request` may interrupt; raises KeyboardInterrupt at once if
+        *token* was stopped already."""
+        if token is None:
+            yield
+            return
+        thread = threading.get_ident()
+        with self._lock:
+            if token in self._stopped:
+                raise KeyboardInterrupt
+            self._running[thread] = token
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._running.pop(thread, None)
+
+    def request(self, token: str) -> int:
+        """Stop the work of *token*: a KeyboardInterrupt in each thread running it (it arrives
+        at the thread's next Python instruction); returns how many were running."""
+        import ctypes
+
+        with self._lock:  # held: a thread leaving its block gets it in that block's finally
+            self._stopped.add(token)
+            threads = [t for t, tok in self._running.items() if tok == token]
+            for t in threads:
+                del self._running[t]  # one interrupt each
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(t), ctypes.py_object(KeyboardInterrupt))
+        return len(threads)
+
+
+STOP = _Stop()
+
+
+def request_stop(token: str) -> int:
+    """Stop this process's work of run *token* (:class:`_Stop`); for ``Client.run``."""
+    return STOP.request(token)
 
 
 @dataclass
@@ -752,13 +825,15 @@ def run_notebook(
     output_root: Path,
     html: bool = True,
     quiet: bool = False,
+    stop: str | None = None,
 ) -> NotebookRun:
     """Execute one notebook and render its HTML; its files end up in ``output_root/<name>/``.
 
     It runs in a fresh temporary folder beside that one, which then replaces
     it (see the module docstring). Nothing is run if ``output_root/<name>`` is
     a file. A Ctrl-C while the notebook runs or its HTML is rendered stops it:
-    the run is returned failed with ``error == INTERRUPTED`` (``run.interrupted``).
+    the run is returned failed with ``error == INTERRUPTED`` (``run.interrupted``),
+    and so does :func:`request_stop` of the run token *stop* from another thread.
     """
     import papermill
     from papermill.exceptions import PapermillExecutionError
@@ -782,7 +857,7 @@ def run_notebook(
 
     start = time.perf_counter()
     try:
-        with _kernel_environment():
+        with _kernel_environment(), STOP.interruptible(stop):
             papermill.execute_notebook(
                 str(notebook.path),
                 str(executed),
@@ -806,8 +881,9 @@ def run_notebook(
         _point_to_final_folder(executed, work_dir, final_dir)
         if html and not run.interrupted:
             try:
-                render_html(executed, work_dir, name, notebook.path.parent,
-                            finished=run.finished, status=run.status)
+                with STOP.interruptible(stop):
+                    render_html(executed, work_dir, name, notebook.path.parent,
+                                finished=run.finished, status=run.status)
             except Exception as exc:  # noqa: BLE001
                 _fail(run, f"HTML export failed: {type(exc).__name__}: {exc}")
             except KeyboardInterrupt:
@@ -906,16 +982,21 @@ def run_study(
     html: bool = True,
     quiet: bool = False,
     notebook_dir: Path | str | None = None,
+    jobs: int = 1,
 ) -> list[NotebookRun]:
     """Run the selected notebooks (default: all) and write ``output_dir/index.html``.
 
     Raises StudyError, before running anything, for an unknown notebook, a
-    parameter that no selected notebook accepts, an unreadable notebook or an
-    output folder that cannot be written. A failing notebook does not raise:
-    it is returned with ``status == "failed"``. On Ctrl-C the index is
-    written for the notebooks that finished and the interrupted one, then
-    KeyboardInterrupt is raised.
+    parameter that no selected notebook accepts, an unreadable notebook, an
+    output folder that cannot be written or a *jobs* that is not a positive int.
+    A failing notebook does not raise: it is returned with ``status == "failed"``.
+    On Ctrl-C the index is written for the notebooks that finished and the
+    interrupted ones, then KeyboardInterrupt is raised. ``jobs > 1`` runs up to
+    that many notebooks at a time on a dask LocalCluster (see the module
+    docstring); the runs are returned in notebook order either way.
     """
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise StudyError(f"jobs (-j) must be a whole number of notebooks at a time, at least 1; got {jobs!r}")
     available = discover_notebooks(notebook_dir)
     folder = Path(notebook_dir) if notebook_dir is not None else REPO_ROOT / "notebooks"
     if not available:
@@ -931,6 +1012,14 @@ def run_study(
 
     runs: list[NotebookRun] = []
     total = len(selected)
+    if jobs > 1 and total > 1:
+        try:
+            _run_parallel(selected, parameters, output_root, html, quiet, jobs, runs)
+        finally:
+            order = {nb.name: i for i, nb in enumerate(selected)}
+            runs.sort(key=lambda run: order[run.name])
+            write_index(output_root, runs)
+        return runs
     try:
         for i, nb in enumerate(selected, start=1):
             label = f"[{i}/{total}] {nb.name}"
@@ -939,19 +1028,129 @@ def run_study(
                 print(f"{label} ...{' ' + extra if extra else ''}", flush=True)
             run = run_notebook(nb, parameters[nb.name], output_root, html=html, quiet=quiet)
             runs.append(run)
-            if run.ok:
-                if not quiet:
-                    print(f"{label} ok in {run.seconds:.1f} s", flush=True)
-            else:
-                where = f" in {run.cell}" if run.cell else ""
-                print(f"{label} FAILED after {run.seconds:.1f} s{where}: {run.error}", flush=True)
-                if "html" in run.paths:
-                    print(f"    traceback: {run.paths['html']}", flush=True)
+            _report_finished(label, run, quiet)
             if run.interrupted:
                 raise KeyboardInterrupt
     finally:
         write_index(output_root, runs)
     return runs
+
+
+# a notebook given this parameter value reads the other notebooks' results (07_designs_compared)
+READS_THE_STUDY = ("designs_from", "study")
+
+
+def _report_finished(label: str, run: NotebookRun, quiet: bool) -> None:
+    """The line printed when a notebook has finished (always, if it failed)."""
+    if run.ok:
+        if not quiet:
+            print(f"{label} ok in {run.seconds:.1f} s", flush=True)
+    else:
+        where = f" in {run.cell}" if run.cell else ""
+        print(f"{label} FAILED after {run.seconds:.1f} s{where}: {run.error}", flush=True)
+        if "html" in run.paths:
+            print(f"    traceback: {run.paths['html']}", flush=True)
+
+
+def _run_parallel(selected: Sequence[Notebook], parameters: Mapping[str, Mapping[str, Any]],
+                  output_root: Path, html: bool, quiet: bool, jobs: int,
+                  runs: list[NotebookRun]) -> None:
+    """Run *selected* on a LocalCluster of up to *jobs* single-thread worker processes,
+    appending each finished run to *runs*. The notebooks that read the study's results
+    (:data:`READS_THE_STUDY`) start after all the others have finished. On Ctrl-C, or a
+    notebook interrupted in its worker, every running notebook is stopped (its run is
+    recorded as interrupted), the others do not start, and KeyboardInterrupt is raised."""
+    from suspension_helpers import sweep
+
+    key, value = READS_THE_STUDY
+    later = [nb for nb in selected if parameters[nb.name].get(key) == value]
+    phases = [phase for phase in ([nb for nb in selected if nb not in later], later) if phase]
+    total = len(selected)
+    workers = min(jobs, max(len(phase) for phase in phases))
+    if not quiet:
+        print(f"running {total} notebooks, up to {workers} at a time (-j {jobs})", flush=True)
+
+    environment = runner_environment()
+
+    def finished(nb: Notebook, run: Any) -> bool:
+        if isinstance(run, sweep.Lost):  # its worker died, or the task failed outside run_notebook
+            run = NotebookRun(nb.name, "failed", 0.0, error=run.error,
+                              parameters=dict(parameters[nb.name]), finished=_utc_now())
+        runs.append(run)
+        _report_finished(f"[{len(runs)}/{total}] {nb.name}", run, quiet)
+        return run.interrupted  # stops the study, as in the serial runner
+
+    with sweep.local_client(workers) as client:
+        for phase in phases:
+            calls = [(nb, _notebook_task, (nb, dict(parameters[nb.name]), output_root, html, environment))
+                     for nb in phase]
+            sweep.run_calls(client, calls, finished)
+
+
+def _notebook_task(notebook: Notebook, parameters: dict[str, Any], output_root: Path, html: bool,
+                   environment: Mapping[str, str | None] | None = None,
+                   stop: str | None = None) -> NotebookRun:
+    """:func:`run_notebook` in a dask worker (no progress bar; *stop*: see :class:`_Stop`),
+    its kernel given the runner's *environment* (:func:`runner_environment`)."""
+    try:
+        with environment_variables(environment or {}):
+            return run_notebook(notebook, parameters, output_root, html=html, quiet=True, stop=stop)
+    finally:
+        _close_thread_event_loop()
+
+
+def runner_environment() -> dict[str, str | None]:
+    """This process's values (None: unset) of the variables a dask nanny sets in its workers
+    (``distributed.nanny.pre-spawn-environ`` and ``environ``: one BLAS thread,
+    MALLOC_TRIM_THRESHOLD_, PYTHONHASHSEED), so that a kernel started by a worker runs in
+    the environment a kernel started here would: same thread counts, same results."""
+    import dask
+    import distributed  # noqa: F401 - loads distributed's configuration
+
+    names = {"PYTHONHASHSEED"}
+    for key in ("distributed.nanny.pre-spawn-environ", "distributed.nanny.environ"):
+        names |= set(dask.config.get(key, default={}) or {})
+    return {name: os.environ.get(name) for name in sorted(names)}
+
+
+@contextlib.contextmanager
+def environment_variables(values: Mapping[str, str | None]):
+    """Set (or, for None, unset) these variables of ``os.environ`` for the block; a worker
+    runs one task at a time, so nothing else sees them."""
+    saved = {name: os.environ.get(name) for name in values}
+    try:
+        for name, value in values.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+def _close_thread_event_loop() -> None:
+    """Close the asyncio loop that nbclient left set in this thread (a worker's task thread
+    is reused; the next notebook gets a new loop), so no loop is left unclosed at exit."""
+    import asyncio
+
+    from jupyter_core.utils import ensure_event_loop  # the loop nbclient runs on, per thread
+
+    loop = ensure_event_loop()
+    if loop.is_running():
+        return
+    # an interrupted run leaves nbclient's polling tasks pending: cancel them first, so that
+    # closing the loop does not report each as "destroyed but pending"
+    pending = [task for task in asyncio.all_tasks(loop) if not task.done()]
+    for task in pending:
+        task.cancel()
+    with contextlib.suppress(Exception):
+        loop.run_until_complete(asyncio.gather(*pending, return_exceptions=True))
+    loop.close()
 
 
 # --------------------------------------------------------------------------
@@ -1266,6 +1465,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--notebook-dir", type=Path, metavar="DIR",
         help="folder holding the NN_name.ipynb notebooks (default: notebooks/ in the repo root)",
     )
+    parser.add_argument(
+        "-j", "--jobs", type=_jobs, default=None, metavar="N",
+        help=f"run up to N notebooks at a time, in single-thread dask worker processes "
+        f"(default: the number of cores, {default_jobs()}); -j 1 runs them one by one in this process",
+    )
     parser.add_argument("--no-html", action="store_true", help="skip the HTML reports")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     parser.add_argument(
@@ -1274,6 +1478,25 @@ def build_parser() -> argparse.ArgumentParser:
         "type and allowed values; run nothing"
     )
     return parser
+
+
+def default_jobs() -> int:
+    """The number of cores this process may use (the default of ``-j``)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def _jobs(text: str) -> int:
+    """``-j N``: a whole number of notebooks at a time, at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number of notebooks at a time, at least 1; got {text!r}")
+    return value
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -1306,6 +1529,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             html=not args.no_html,
             quiet=args.quiet,
             notebook_dir=args.notebook_dir,
+            jobs=args.jobs if args.jobs is not None else default_jobs(),
         )
     except StudyError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -1337,4 +1561,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run the imported module, not this __main__ copy: dask pickles its functions by
+    # reference, which the worker processes import
+    from suspension_helpers import study as _module
+
+    sys.exit(_module.main())

@@ -1,7 +1,7 @@
-"""Execute all six notebooks headless at the paper's settings and check them against references.
+"""Execute every notebook headless at its default settings and check it against references.
 
-The study runs once per session (papermill, population 100, 50 generations: no smoke mode) into a
-temporary folder. Then, per notebook:
+The study runs once per session (papermill, population 100, 50 generations: no smoke mode; two
+notebooks at a time) into a temporary folder. Then, per notebook:
 * the optimised values and costs equal ``data/reference/<name>.json`` to ``RTOL`` (a seeded run
   on the pinned environment should repeat exactly; the tolerance only absorbs last-bit BLAS
   differences),
@@ -24,7 +24,10 @@ pytestmark = pytest.mark.notebooks
 
 NOTEBOOKS = ["01_passive_quarter_car", "02_ga_lqr_quarter_car", "03_ga_cb_quarter_car",
              "04_passive_full_car", "05_ga_lqr_full_car", "06_ga_cb_full_car",
-             "07_designs_compared"]
+             "07_designs_compared", "08_random_roads", "09_design_space", "10_explorer",
+             "11_robustness"]
+# the notebooks that test claims of the paper (09 and 10 go beyond it: findings only)
+CLAIM_NOTEBOOKS = NOTEBOOKS[:8]
 RTOL = 1e-9
 FIGURE_TOL = 2.0
 REPO = Path(__file__).resolve().parents[1]
@@ -35,7 +38,7 @@ def study(tmp_path_factory):
     from suspension_helpers.study import run_study
 
     out = tmp_path_factory.mktemp("study")
-    runs = run_study(output_dir=out, quiet=True)
+    runs = run_study(output_dir=out, quiet=True, jobs=2)      # outputs identical to jobs=1
     return out, {r.name: r for r in runs}
 
 
@@ -148,7 +151,7 @@ def test_rear_spring_given_as_a_number_runs_notebook_04(tmp_path):
     assert results["vehicle"]["ksr"] == 38000.0
 
 
-@pytest.mark.parametrize("name", NOTEBOOKS)
+@pytest.mark.parametrize("name", CLAIM_NOTEBOOKS)
 def test_every_notebook_states_the_papers_claims_with_verdicts(study, name):
     """results.json holds the notebook's claims: id, a quote, the paper's figure, ours under
     each variant, a verdict and its reason; and findings, sentences made from the results."""
@@ -164,11 +167,21 @@ def test_every_notebook_states_the_papers_claims_with_verdicts(study, name):
     assert results["findings"] and all(isinstance(f, str) and f for f in results["findings"])
 
 
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_every_notebook_states_its_findings(study, name):
+    """Sentences made from the results, stored with them and shown in the review report."""
+    out, _ = study
+    findings = json.loads((out / name / "results.json").read_text())["findings"]
+    assert findings and all(isinstance(f, str) and f for f in findings)
+    review = (out / name / f"{name}_review.html").read_text(encoding="utf-8")
+    assert findings[0].split(":")[0].replace("'", "&#39;") in review.replace("&#x27;", "&#39;")
+
+
 def test_the_study_covers_the_papers_claims(study):
     """About 35 claims of the paper, across the notebooks, and the index counts them."""
     out, _ = study
     total = sum(len(json.loads((out / n / "results.json").read_text())["claims"])
-                for n in NOTEBOOKS)
+                for n in CLAIM_NOTEBOOKS)
     assert total >= 35
     index = (out / "index.html").read_text(encoding="utf-8")
     assert "reproduced" in index

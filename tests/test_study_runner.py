@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -363,7 +365,7 @@ def test_ctrl_c_records_the_finished_notebooks_and_exits_130(tmp_path, make_note
     make_notebook(folder / "02_stop.ipynb", STOP)
     make_notebook(folder / "03_later.ipynb", GOOD)
     out = tmp_path / "out"
-    result = run_cli("--notebook-dir", folder, "-o", out, "-q")
+    result = run_cli("--notebook-dir", folder, "-o", out, "-q", "-j", "1")  # serial: the kernel's parent is the runner
     assert result.returncode == 130, result
     assert "Traceback" not in result.stderr + result.stdout, result.stderr
     assert result.stderr.strip().splitlines() == [
@@ -380,6 +382,162 @@ def test_ctrl_c_records_the_finished_notebooks_and_exits_130(tmp_path, make_note
     printed = ["".join(o.get("text", "")) for c in json.loads(executed)["cells"] for o in c.get("outputs", [])]
     assert "started\n" in printed and "never printed\n" not in printed
     assert sorted(p.name for p in out.iterdir()) == ["01_good", "02_stop", "index.html", study.MANIFEST_FILE]
+
+
+# --------------------------------------------------------------------------
+# -j: notebooks in parallel on dask workers
+# --------------------------------------------------------------------------
+def _listing(folder: Path) -> dict[str, list[str]]:
+    return {p.name: sorted(q.name for q in p.iterdir()) if p.is_dir() else None for p in sorted(folder.iterdir())}
+
+
+def _index_rows(out: Path) -> list[str]:
+    """index.html's rows without the times (finished, seconds) that differ between runs."""
+    rows = [line for line in (out / "index.html").read_text().splitlines() if line.startswith("<tr")]
+    return [re.sub(r'<td class="num">[^<]*</td><td>[^<]*</td>', "", row) for row in rows]
+
+
+@pytest.mark.notebooks
+def test_parallel_run_gives_the_serial_runs_outputs(notebook_dir, study_run, tmp_path, capsys):
+    serial_out, serial = study_run
+    out = tmp_path / "out"
+    code = study.main(["--notebook-dir", str(notebook_dir), "-o", str(out), "-j", "2"])
+    printed = capsys.readouterr().out
+    assert code == 1, "02_bad fails, as in the serial run"
+    assert "running 2 notebooks, up to 2 at a time (-j 2)" in printed
+    assert "01_good ok in" in printed and "02_bad FAILED after" in printed and "x must be positive" in printed
+    summary = printed[printed.index("\nnotebook  "):].splitlines()
+    assert [line.split()[:2] for line in summary[2:4]] == [["01_good", "ok"], ["02_bad", "failed"]], summary
+    assert _listing(out) == _listing(serial_out)
+    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    expected = json.loads((serial_out / study.MANIFEST_FILE).read_text())
+    for record in (*manifest.values(), *expected.values()):
+        del record["seconds"], record["finished"]
+    assert manifest == expected
+    assert _index_rows(out) == _index_rows(serial_out)
+    assert json.loads((out / "01_good" / "results.json").read_text())["headline"] == serial["01_good"].headline
+    assert ".running-" not in (out / "01_good" / "01_good.ipynb").read_text()
+
+
+KERNEL_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "PYTHONHASHSEED")
+TIMED = (  # records when it ran, in which process (the kernel's parent: the runner or a worker), its environment
+    "import json, os, pathlib, time\n"
+    "start = time.time()\n"
+    "time.sleep(2)\n"
+    "found = sorted(p.parent.name for p in pathlib.Path(output_dir).parent.glob('*/results.json'))\n"
+    "from suspension_helpers.notebook_tools import write_results\n"
+    "write_results(output_dir, pathlib.Path(output_dir).name, {'headline': {'x': 1},\n"
+    "    'start': start, 'end': time.time(), 'parent': os.getppid(), 'found': found,\n"
+    f"    'environment': {{name: os.environ.get(name) for name in {KERNEL_VARIABLES!r}}}}})"
+)
+
+
+@pytest.mark.notebooks
+def test_parallel_notebooks_run_at_once_and_a_study_reader_runs_last(tmp_path, make_notebook):
+    folder = tmp_path / "nb"
+    for name in ("01_a", "02_b"):
+        make_notebook(folder / f"{name}.ipynb", [("code", 'output_dir = "."', ["parameters"]), ("code", TIMED)])
+    make_notebook(folder / "03_reader.ipynb",
+                  [("code", 'output_dir = "."\ndesigns_from = "references"', ["parameters"]), ("code", TIMED)])
+    out = tmp_path / "out"
+    runs = study.run_study(output_dir=out, quiet=True, notebook_dir=folder, jobs=2,
+                           overrides={"designs_from": "study"})
+    assert [r.name for r in runs] == ["01_a", "02_b", "03_reader"] and all(r.ok for r in runs), runs
+    results = {r.name: json.loads(r.paths["results"].read_text()) for r in runs}
+    a, b, reader = results["01_a"], results["02_b"], results["03_reader"]
+    assert a["start"] < b["end"] and b["start"] < a["end"], "01 and 02 ran at the same time"
+    assert len({a["parent"], b["parent"], os.getpid()}) == 3, "in two worker processes, not in this one"
+    assert reader["start"] >= max(a["end"], b["end"]), "the notebook reading the study's results ran last"
+    assert reader["found"] == ["01_a", "02_b"]
+    assert runs[2].parameters == {"designs_from": "study"}
+    # the kernels see this process's environment, not the one dask gives its workers
+    assert a["environment"] == {name: os.environ.get(name) for name in KERNEL_VARIABLES}
+
+
+STOP_PARALLEL = [  # Ctrl-C in the terminal: SIGINT to the runner's process group (kernels have their own)
+    ("code", 'output_dir = "."', ["parameters"]),
+    ("code", "import os, pathlib, signal, time\n"
+             "marker = pathlib.Path(output_dir).parent / 'slow-started'\n"
+             "deadline = time.time() + 60\n"
+             "while not marker.exists() and time.time() < deadline:\n"
+             "    time.sleep(0.1)\n"
+             "os.killpg(os.getpgid(os.getppid()), signal.SIGINT)\n"
+             "time.sleep(60)"),
+    ("code", 'print("never printed")'),
+]
+SLOW = [
+    ("code", 'output_dir = "."', ["parameters"]),
+    ("code", "import pathlib, time\nprint('started')\n"
+             "(pathlib.Path(output_dir).parent / 'slow-started').touch()\ntime.sleep(60)"),
+    ("code", 'print("never printed")'),
+]
+
+
+@pytest.mark.notebooks
+def test_ctrl_c_with_parallel_notebooks_stops_every_running_one(tmp_path, make_notebook):
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    make_notebook(folder / "02_stop.ipynb", STOP_PARALLEL)
+    make_notebook(folder / "03_slow.ipynb", SLOW)
+    make_notebook(folder / "04_later.ipynb", GOOD)
+    out = tmp_path / "out"
+    start = time.perf_counter()
+    # in a process group of its own, as a terminal's foreground job
+    runner = subprocess.Popen([sys.executable, "-m", "suspension_helpers.study", "--notebook-dir", str(folder),
+                               "-o", str(out), "-q", "-j", "2"], cwd=REPO, start_new_session=True,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        stdout, stderr = runner.communicate(timeout=120)
+    finally:
+        if runner.poll() is None:
+            os.killpg(runner.pid, signal.SIGKILL)
+            runner.wait()
+    assert time.perf_counter() - start < 50, "the sleeping notebooks were stopped, not waited for"
+    assert runner.returncode == 130, (stdout, stderr)
+    assert "Traceback" not in stdout + stderr, stderr
+    # jupyter_client interrupts every kernel it shuts down; one busy with a message then logs
+    # "[IPKernelApp] ERROR | KeyboardInterrupt caught in kernel" (serial runs too): not ours
+    ours = [line for line in stderr.strip().splitlines() if not line.startswith("[IPKernelApp] ")]
+    assert ours == [f"interrupted: study stopped; the notebooks that finished are in {out / 'index.html'}"], stderr
+    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    assert sorted(manifest) == ["01_good", "02_stop", "03_slow"], "04_later never started"
+    assert manifest["01_good"]["status"] == "ok"
+    for name in ("02_stop", "03_slow"):
+        assert manifest[name]["status"] == "failed" and manifest[name]["error"] == "interrupted", name
+    executed = (out / "03_slow" / "03_slow.ipynb").read_text()
+    printed = ["".join(o.get("text", "")) for c in json.loads(executed)["cells"] for o in c.get("outputs", [])]
+    assert "started\n" in printed and "never printed\n" not in printed
+    assert ".running-" not in executed
+    assert sorted(p.name for p in out.iterdir()) == [
+        "01_good", "02_stop", "03_slow", "index.html", "slow-started", study.MANIFEST_FILE]
+    deadline = time.monotonic() + 10
+    while _live_in_group(runner.pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _live_in_group(runner.pid), "no worker of the runner's process group is left"
+
+
+def _live_in_group(pgid: int) -> list[int]:
+    """The live (not zombie) processes of process group *pgid*."""
+    import psutil
+
+    found = []
+    for process in psutil.process_iter():
+        with contextlib.suppress(psutil.Error, OSError):
+            if os.getpgid(process.pid) == pgid and process.status() != psutil.STATUS_ZOMBIE:
+                found.append(process.pid)
+    return found
+
+
+@pytest.mark.parametrize("value", ["0", "-2", "two"])
+def test_bad_jobs_is_rejected(notebook_dir, tmp_path, capsys, value):
+    with pytest.raises(SystemExit) as exit_:
+        study.main(["--notebook-dir", str(notebook_dir), "-o", str(tmp_path / "out"), "-j", value])
+    assert exit_.value.code == 2
+    assert f"argument -j/--jobs: must be a whole number of notebooks at a time, at least 1; got {value!r}" \
+        in capsys.readouterr().err
+    with pytest.raises(study.StudyError, match="jobs"):
+        study.run_study(notebook_dir=notebook_dir, output_dir=tmp_path / "out", jobs=0)
+    assert not (tmp_path / "out").exists()
 
 
 # --------------------------------------------------------------------------
