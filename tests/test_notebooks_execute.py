@@ -14,6 +14,7 @@ Regenerate the references on purpose with ``make references`` (and say why in th
 """
 from __future__ import annotations
 
+import html
 import json
 import math
 from pathlib import Path
@@ -174,7 +175,7 @@ def test_every_notebook_states_its_findings(study, name):
     findings = json.loads((out / name / "results.json").read_text())["findings"]
     assert findings and all(isinstance(f, str) and f for f in findings)
     review = (out / name / f"{name}_review.html").read_text(encoding="utf-8")
-    assert findings[0].split(":")[0].replace("'", "&#39;") in review.replace("&#x27;", "&#39;")
+    assert findings[0].split(":")[0] in html.unescape(review)
 
 
 def test_the_study_covers_the_papers_claims(study):
