@@ -17,11 +17,11 @@ and ``FullCarCB``, ``variant="physical"``: the wheel measured against the road, 
 loop's frequencies), so a front point and a GA optimum are judged by one set of formulas.
 Designs that fail the stability rule are infeasible.
 
-On an ISO 8608 random road (``road_class``, ``speed``; the quarter car: the exact response
-has no GA objective for the full car yet) the same three are
-the exact stationary RMS values of ``random_roads.stationary_response``: a_w, the dynamic tyre
-load over the static wheel load, the travel; the constraints are those of
-``random_roads.QuarterCarRandomRoad`` (tyre load RMS <= 1/3, travel RMS <= 0.127/3 m).
+On an ISO 8608 random road (``road_class``, ``speed``) the same three are the exact
+stationary RMS values of ``random_roads.stationary_response``: a_w, the dynamic tyre load over
+the static wheel load, the travel (the worst corner on the full car, the rear delay by Pade
+sections, independent tracks); the constraints are those of ``random_roads.QuarterCarRandomRoad``
+and ``FullCarRandomRoad`` (tyre load RMS <= 1/3, travel RMS <= 0.127/3 m).
 
 :func:`pareto_front` is seeded and repeatable bit for bit; :func:`hypervolume` measures a
 front in objective space normalised by the problem's ``scales`` (each objective's limit; a_w's
@@ -66,7 +66,7 @@ class TradeOffProblem:
     ``model``: ``"quarter"`` or ``"full"``; ``variables`` as for the CB objectives (e.g.
     ``("ks", "cs")`` or ``("ks", "cs", "kp", "ki", "kd")``); ``bounds`` overrides Table 1's;
     ``road``: a RoadInput (default the paper's double bump); or ``road_class`` and ``speed``
-    for an ISO 8608 road (quarter car). ``labels``, ``units``, ``scales``: per objective."""
+    for an ISO 8608 road. ``labels``, ``units``, ``scales``: per objective."""
 
     def __init__(self, model="quarter", variables=("ks", "cs"), objectives=OBJECTIVES,
                  params=None, road=None, bounds=None, road_class=None, speed=20.0):
@@ -76,13 +76,11 @@ class TradeOffProblem:
         self.objectives = _check_objectives(objectives)
         self.random = road_class is not None
         if self.random:
-            from .random_roads import QuarterCarRandomRoad
+            from .random_roads import FullCarRandomRoad, QuarterCarRandomRoad
 
-            if model != "quarter":
-                raise ValueError("a random-road front is for the quarter car (the exact "
-                                 "stationary response); the full car has the bump")
-            self.cb = QuarterCarRandomRoad(variables, params=params, road_class=road_class,
-                                           speed=speed, bounds=bounds)
+            cls = QuarterCarRandomRoad if model == "quarter" else FullCarRandomRoad
+            self.cb = cls(variables, params=params, road_class=road_class, speed=speed,
+                          bounds=bounds)
             limits = {"comfort": 1.6, "road_holding": self.cb.tyre_load_limit,
                       "travel": self.cb.travel_rms_limit}
             self.labels = {o: RANDOM_LABELS[o] for o in self.objectives}

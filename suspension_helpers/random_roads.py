@@ -73,8 +73,8 @@ import scipy.special
 
 from .metrics import corner_sprung_masses
 from .models import LinearSystem, full_car_geometry, with_weighting
-from .objectives import Evaluation, _check_variables, _combine, _QuarterCar, check_alpha
-from .parameters import QuarterCarParameters
+from .objectives import Evaluation, _check_variables, _combine, _FullCar, _QuarterCar, check_alpha
+from .parameters import FullCarParameters, QuarterCarParameters
 from .roads import ROAD_RANGES, RoadInput
 from .simulation import simulate
 
@@ -600,20 +600,18 @@ RANDOM_ROAD_CONSTRAINTS = {
 }
 
 
-class QuarterCarRandomRoad(_QuarterCar):
-    """GA objective on an ISO 8608 road, vectorised over a population (objectives.py's
-    conventions): ``J = a_w + alpha (max(0, g1) + max(0, g2))``, ``a_w`` the exact stationary
-    Wk-weighted RMS body acceleration (ISO 2631-1, :func:`stationary_response`), g1 and g2 of
-    :data:`RANDOM_ROAD_CONSTRAINTS` with the limits ``tyre_load_limit`` and
-    ``travel_rms_limit``; unstable designs cost ``objectives.UNSTABLE_COST``. Variables among
-    (ks, cs, kp, ki, kd); Table 1's bounds, overridable; ``Evaluation.horizon`` is inf."""
+class _RandomRoadObjective:
+    """Shared by the two random-road GA objectives (objectives.py's conventions): ``J = a_w +
+    alpha (max(0, g1) + max(0, g2))``, ``a_w`` the exact stationary Wk-weighted RMS body
+    (heave, on the full car) acceleration (ISO 2631-1, :func:`stationary_response`), g1 and g2
+    of :data:`RANDOM_ROAD_CONSTRAINTS` with the limits ``tyre_load_limit`` and
+    ``travel_rms_limit`` (the worst corner on the full car); unstable designs cost
+    ``objectives.UNSTABLE_COST``. Table 1's bounds, overridable; ``Evaluation.horizon`` is inf."""
 
-    def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
-                 road_class: str = "C", speed: float = 20.0, alpha: float = 1e4,
-                 tyre_load_limit: float = 1 / 3, travel_rms_limit: float = TRAVEL_LIMIT / 3,
-                 bounds=None):
+    def _init_random_road(self, variables, params, road_class, speed, alpha, tyre_load_limit,
+                          travel_rms_limit, bounds):
         self.variables = _check_variables(variables, self.allowed)
-        self.params = params or QuarterCarParameters.from_table()
+        self.params = params
         self.road_class, self.speed = check_class(road_class), check_speed(speed)
         self.alpha = check_alpha(alpha)
         self.tyre_load_limit = _real("tyre_load_limit", tyre_load_limit, 0.01, 10.0, "",
@@ -624,7 +622,42 @@ class QuarterCarRandomRoad(_QuarterCar):
         self._set_bounds(bounds)
 
     def evaluate(self, X) -> Evaluation:
-        r = stationary_response(self.system(X), self.road_class, self.speed)
-        g = {"g1": r.tyre_load[:, 0] - self.tyre_load_limit,
-             "g2": r.travel[:, 0] - self.travel_rms_limit}
+        r = stationary_response(self.system(X), self.road_class, self.speed, **self._road_options())
+        g = {"g1": r.tyre_load.max(axis=1) - self.tyre_load_limit,
+             "g2": r.travel.max(axis=1) - self.travel_rms_limit}
         return _combine(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
+
+    def _road_options(self) -> dict:
+        return {}
+
+
+class QuarterCarRandomRoad(_RandomRoadObjective, _QuarterCar):
+    """The random-road GA objective of the quarter car (:class:`_RandomRoadObjective`);
+    variables among (ks, cs, kp, ki, kd)."""
+
+    def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
+                 road_class: str = "C", speed: float = 20.0, alpha: float = 1e4,
+                 tyre_load_limit: float = 1 / 3, travel_rms_limit: float = TRAVEL_LIMIT / 3,
+                 bounds=None):
+        self._init_random_road(variables, params or QuarterCarParameters.from_table(), road_class,
+                               speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
+
+
+class FullCarRandomRoad(_RandomRoadObjective, _FullCar):
+    """The random-road GA objective of the full car (:class:`_RandomRoadObjective`): heave
+    a_w, the worst corner's tyre load and travel; the rear delay by Pade sections, left and
+    right tracks of ``coherence`` (:data:`COHERENCES`). Variables among (ksf, ksr, csf, csr)
+    and the twelve gains."""
+
+    def __init__(self, variables=("ksf", "ksr", "csf", "csr"), params=None,
+                 road_class: str = "C", speed: float = 20.0, alpha: float = 1e4,
+                 tyre_load_limit: float = 1 / 3, travel_rms_limit: float = TRAVEL_LIMIT / 3,
+                 coherence: str = "independent", bounds=None):
+        if not isinstance(coherence, str) or coherence not in COHERENCES:
+            raise ValueError(f"parameter 'coherence' must be one of {COHERENCES}; got {coherence!r}")
+        self.coherence = coherence
+        self._init_random_road(variables, params or FullCarParameters.from_table(), road_class,
+                               speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
+
+    def _road_options(self) -> dict:
+        return {"coherence": self.coherence}

@@ -463,6 +463,26 @@ def test_objective_cost_penalties_bounds_and_ga():
     assert run.fun == pytest.approx(objective(run.x)[0], rel=1e-12) and run.fun < 10
 
 
+def test_full_car_objective_is_the_worst_corner_of_the_exact_response():
+    objective = rr.FullCarRandomRoad(road_class="C", speed=15.0, coherence="identical")
+    lower, upper = objective.bounds()
+    np.testing.assert_array_equal(lower, objectives.FullCarCB(["ksf", "ksr", "csf", "csr"]).bounds()[0])
+    X = np.array([[20000.0, 22000.0, 1500.0, 1500.0], [80000.0, 80000.0, 400.0, 400.0]])
+    e = objective.evaluate(X)
+    r = rr.stationary_response(objective.system(X), "C", 15.0, coherence="identical")
+    np.testing.assert_allclose(e.f, r.a_w, rtol=1e-12)
+    g = np.stack([r.tyre_load.max(axis=1) - 1 / 3, r.travel.max(axis=1) - 0.127 / 3], axis=1)
+    np.testing.assert_allclose(e.g, g, rtol=1e-12)
+    assert g[1, 0] > 0 > g[0, 0]                    # stiff and underdamped: tyre load too high
+    np.testing.assert_allclose(e.J, r.a_w + 1e4 * np.maximum(g, 0).sum(1), rtol=1e-12)
+    # identical tracks: no roll, so the worst corner is a front or a rear corner pair
+    np.testing.assert_allclose(r.travel[:, 0], r.travel[:, 1], rtol=1e-9)
+    with pytest.raises(ValueError, match=r"'coherence' must be one of \('independent', 'identical'\); got 'same'"):
+        rr.FullCarRandomRoad(coherence="same")
+    with pytest.raises(ValueError, match=r"'road_class' must be one of the ISO 8608 classes"):
+        rr.FullCarRandomRoad(road_class="Z")
+
+
 # ---------------------------------------------------------------------------------------------
 # part 4: bad input
 
