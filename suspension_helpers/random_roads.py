@@ -97,16 +97,18 @@ def _real(name, value, low, high, unit, what="road parameter") -> float:
     return float(value)
 
 
-def check_class(road_class) -> str:
-    """The ISO 8608 class letter, or ValueError naming the allowed ones."""
+def check_class(road_class, name: str = "road_class") -> str:
+    """The ISO 8608 class letter, or ValueError naming the parameter (``name``) and the
+    allowed letters."""
     if not isinstance(road_class, str) or road_class not in ISO_CLASSES:
-        raise ValueError(f"road parameter 'road_class' must be one of the ISO 8608 classes "
+        raise ValueError(f"road parameter '{name}' must be one of the ISO 8608 classes "
                          f"{tuple(ISO_CLASSES)}; got {road_class!r}")
     return road_class
 
 
-def check_speed(speed) -> float:
-    return _real("speed", speed, *ROAD_RANGES["speed"])
+def check_speed(speed, name: str = "speed") -> float:
+    """The speed in m/s, or ValueError naming the parameter (``name``) and the range."""
+    return _real(name, speed, *ROAD_RANGES["speed"])
 
 
 def displacement_psd(n, road_class: str):

@@ -8,7 +8,8 @@ In Python: ``run_sweep(spec, output_dir, ...)`` returns the results as a pandas 
 one row per point. A spec (a YAML file, or the same as a mapping) names what each point
 computes, then the points::
 
-    problem: qc_cb            # a GA problem of PROBLEMS (--list-problems) ...
+    problem: qc_cb            # a GA problem of PROBLEMS (--list-problems; qc_random and
+                              # fc_random: on an ISO 8608 road_class at random_speed) ...
     # notebook: 03            # ... or a notebook, by number or name: one papermill run a point
     fixed:                    # the same for every point
       population_size: 30
@@ -468,6 +469,57 @@ def _fc_lqr(P, v):
                       variant=v["variant"], cost_horizon=v["cost_horizon"])
 
 
+class RandomRoadProblem(GAProblem):
+    """A GA run on a random-road objective (``random_roads.QuarterCarRandomRoad`` or
+    ``FullCarRandomRoad``: the exact stationary a_w under RMS tyre-load and travel limits) on
+    the ISO 8608 class ``road_class`` at ``random_speed`` (notebook 08's names). The bump's
+    parameters are not its own; the optimum's metrics are its exact RMS values (the worst
+    corner on the full car) and the share of time the travel exceeds 0.127 m."""
+
+    metrics = ("J", "a_w", "rms_tyre_load", "rms_travel", "travel_exceedance")
+
+    def defaults(self) -> dict[str, Any]:
+        full = {"rear_spring": "3800"} if self.model == "full" else {}
+        return {**_GA_DEFAULTS, **full, "vehicle": {}, **self.options}
+
+    def solve(self, values: dict[str, Any], out_dir: Path, key: str, stop: str | None) -> dict[str, Any]:
+        from suspension_helpers.random_roads import stationary_response
+
+        inputs, objective = self.build(values)
+        with STOP.interruptible(stop):
+            run = objective.optimise(inputs.ga, log_gains=inputs.log_genes)
+        r = stationary_response(objective.system(run.x[None]), objective.road_class, objective.speed,
+                                **objective._road_options())
+        return {"J": float(run.fun), "a_w": float(r.a_w[0]), "rms_tyre_load": float(r.tyre_load[0].max()),
+                "rms_travel": float(r.travel[0].max()), "travel_exceedance": float(r.travel_exceedance[0].max()),
+                "stable": bool(r.stable[0]), "generations": int(run.n_generations),
+                "evaluations": int(run.n_evaluations), "stop_reason": run.stop_reason,
+                "optimum": objective.as_dict(run.x)}
+
+
+def _random_road(cls, P, v, **options):
+    """A random-road objective of the point's values; the road's two checked first, so that
+    an error names them as the spec does (``random_speed``, not the objective's ``speed``)."""
+    from suspension_helpers.random_roads import check_class, check_speed
+
+    check_class(v["road_class"]), check_speed(v["random_speed"], "random_speed")
+    return cls(_variables(v, cls.allowed), P.params, road_class=v["road_class"], speed=v["random_speed"],
+               alpha=v["alpha"], bounds=v["bounds"], **options)
+
+
+def _qc_random(P, v):
+    from suspension_helpers.random_roads import QuarterCarRandomRoad
+
+    return _random_road(QuarterCarRandomRoad, P, v)
+
+
+def _fc_random(P, v):
+    from suspension_helpers.random_roads import FullCarRandomRoad
+
+    return _random_road(FullCarRandomRoad, P, v, coherence=v["coherence"])
+
+
+_RANDOM_DEFAULTS = {"road_class": "C", "random_speed": 20.0, "alpha": 10000.0, "bounds": {}}
 _QC_VARIABLES = ["ks", "cs", "kp", "ki", "kd"]
 _FC_VARIABLES = ["ksf", "ksr", "csf", "csr"] + [f"{g}_{c}" for c in ("fl", "fr", "rl", "rr")
                                                for g in ("kp", "ki", "kd")]
@@ -483,6 +535,14 @@ PROBLEMS: dict[str, Target] = {
                        "full", _fc_cb, {**_CB_DEFAULTS, "variables": _FC_VARIABLES}),
     "fc_lqr": GAProblem("fc_lqr", "full car, GA-LQR (objectives.FullCarLQR) over the 12 PID gains",
                         "full", _fc_lqr, dict(_LQR_DEFAULTS)),
+    "qc_random": RandomRoadProblem(
+        "qc_random", "quarter car on an ISO 8608 road (random_roads.QuarterCarRandomRoad: exact a_w "
+        "under RMS tyre-load and travel limits) over ks, cs, kp, ki, kd", "quarter", _qc_random,
+        {**_RANDOM_DEFAULTS, "variables": _QC_VARIABLES}),
+    "fc_random": RandomRoadProblem(
+        "fc_random", "full car on an ISO 8608 road (random_roads.FullCarRandomRoad: exact heave a_w, "
+        "worst corner's RMS tyre load and travel) over the springs and dampers", "full", _fc_random,
+        {**_RANDOM_DEFAULTS, "coherence": "independent", "variables": ["ksf", "ksr", "csf", "csr"]}),
 }
 
 
@@ -1039,7 +1099,7 @@ def results_table(sweep: Sweep, records: Mapping[str, dict], cached: set[str], o
             row["report"] = result.pop("report", None)
         else:
             optimum = result.pop("optimum", None) or {}
-            for name in ("J", *METRICS):
+            for name in sweep.target.metrics:
                 row[name] = result.pop(name, float("nan"))
             row.update(optimum)
             row.update(result)

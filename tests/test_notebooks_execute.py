@@ -128,6 +128,11 @@ def test_bad_parameter_fails_that_notebook_with_a_clear_message(tmp_path):
                                           "with low < high, both in [0, 1e6] N/m"),
     ("02", {"population_size": 1}, "parameter 'population_size' must be an integer in "
                                    "[2, 10000], got 1"),
+    ("08", {"road_class": "I"}, "parameter 'road_class' must be one of the ISO 8608 classes "
+                                "('A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'); got 'I'"),
+    ("08", {"speeds": [10.0, 0.0]}, "parameter 'speeds' must be a number in [0.1, 70] m/s; got 0.0"),
+    ("08", {"random_speed": -5.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got -5.0"),
+    ("09", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got 0.0"),
 ])
 def test_bad_parameters_fail_in_the_cell_after_the_parameters(tmp_path, notebook, overrides,
                                                               message):

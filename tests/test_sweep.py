@@ -156,10 +156,21 @@ def client():
          ["points 1 and 2 are the same (seed=1)"]),
         ({"problem": "qc_cb", "fixed": TINY_GA, "grid": {"road_speed": [5, 5.0]}},
          ["points 1 and 2 are the same (road_speed=5.0)"]),
+        ({"problem": "qc_random", "fixed": TINY_GA, "grid": {"road_class": ["C", "I"]}},
+         ["problem 'qc_random' has no parameter 'horizon'"]),
+        ({"problem": "qc_random", "grid": {"road_class": ["C", "I"]}},
+         ["point 2 of 2 (road_class=I)", "'road_class' must be one of the ISO 8608 classes"]),
+        ({"problem": "fc_random", "grid": {"random_speed": [20.0, 0.0]}},
+         ["point 2 of 2 (random_speed=0.0)", "parameter 'random_speed' must be a number in [0.1, 70] m/s; got 0.0"]),
+        ({"problem": "fc_random", "grid": {"coherence": ["same"]}},
+         ["parameter 'coherence' must be one of ('independent', 'identical'); got 'same'"]),
+        ({"problem": "qc_random", "grid": {"road_speed": [2.5]}},
+         ["problem 'qc_random' has no parameter 'road_speed'; did you mean 'random_speed'?"]),
     ],
     ids=["unknown-parameter", "unknown-fixed", "empty-grid", "empty-list", "no-points", "empty-points",
          "not-a-list", "speed-out-of-range", "seed-not-int", "bad-variant", "bad-vehicle",
-         "unknown-problem", "no-problem", "unknown-key", "fixed-and-grid", "duplicate", "duplicate-int-float"],
+         "unknown-problem", "no-problem", "unknown-key", "fixed-and-grid", "duplicate", "duplicate-int-float",
+         "random-no-bump", "random-bad-class", "random-bad-speed", "random-bad-coherence", "random-bump-speed"],
 )
 def test_bad_specs_are_rejected_before_anything_runs(tmp_path, no_cluster, spec, fragments):
     out = tmp_path / "out"
@@ -279,6 +290,29 @@ def test_ga_sweep_table_outputs_and_resume(tmp_path, client, monkeypatch):
     assert again["cached"].all() and (again["status"] == "ok").all()
     pd.testing.assert_frame_equal(again.drop(columns="cached"), table.drop(columns="cached"))
     assert mtimes(out / "points") == before
+
+
+def test_random_road_sweep_over_classes_and_speeds(tmp_path, client):
+    """GA points on ISO 8608 roads: the row's metrics are the optimum's exact stationary
+    response, and a rougher road costs more at the same seed."""
+    from suspension_helpers import random_roads
+
+    spec = {"problem": "qc_random", "fixed": {"population_size": 10, "generations": 2},
+            "grid": {"road_class": ["B", "D"], "random_speed": [10.0, 30.0]}}
+    table = sweep.run_sweep(spec, tmp_path / "out", client=client, quiet=True)
+    assert (table["status"] == "ok").all(), table["error"].tolist()
+    for column in ("J", "a_w", "rms_tyre_load", "rms_travel", "travel_exceedance"):
+        assert np.isfinite(table[column]).all(), column
+    for _, row in table.iterrows():
+        objective = random_roads.QuarterCarRandomRoad(road_class=row["road_class"], speed=row["random_speed"])
+        x = np.array([[row[v] for v in objective.variables]])
+        r = random_roads.stationary_response(objective.system(x), row["road_class"], row["random_speed"])
+        assert row["a_w"] == pytest.approx(r.a_w[0], rel=1e-12)
+        assert row["rms_tyre_load"] == pytest.approx(r.tyre_load[0, 0], rel=1e-12)
+        assert row["J"] == pytest.approx(objective(x)[0], rel=1e-12)
+    by = table.set_index(["road_class", "random_speed"])["a_w"]
+    assert by["D", 10.0] > by["B", 10.0] and by["D", 30.0] > by["B", 30.0]
+    assert "rms_tyre_load" in (tmp_path / "out" / "summary.html").read_text()
 
 
 def test_a_failed_point_is_reported_the_others_go_on_and_it_is_retried(tmp_path, client, scripted, capsys):
