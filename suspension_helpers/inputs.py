@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from .ga import GAOptions
 from .objectives import CHOICES, check_alpha, check_choice
 from .parameters import FullCarParameters, QuarterCarParameters, rear_spring_choice
+from .random_roads import MAX_SAMPLES, RandomRoadSettings, check_class, check_speed
 from .roads import RoadInput, RoadSettings, full_car_road, quarter_car_road
 
 # notebook parameter -> the name its object uses
@@ -22,6 +23,9 @@ ROAD_PARAMETERS = {"road_height": "height", "road_length": "length", "road_speed
                    "road_spacing": "spacing", "road_start": "start",
                    "left_right_delay": "left_right_delay", "horizon": "horizon", "dt": "dt",
                    "road_shape": "shape"}
+# an ISO 8608 road a notebook may ride besides the bump (random_class None: none)
+RANDOM_ROAD_PARAMETERS = {"random_class": "road_class", "random_speed": "speed",
+                          "random_length": "length", "road_seed": "seed"}
 GA_PARAMETERS = {"seed": "seed", "population_size": "population_size",
                  "generations": "max_generations", "elite_count": "elite_count",
                  "crossover_fraction": "crossover_fraction"}
@@ -30,13 +34,16 @@ GA_PARAMETERS = {"seed": "seed", "population_size": "population_size",
 @dataclass
 class NotebookInputs:
     """What a notebook's parameters build: vehicle, road, GA options (None if the notebook
-    runs no GA), and the parameter values themselves (``values``, for results.json)."""
+    runs no GA), the parameter values themselves (``values``, for results.json), and the
+    ISO 8608 road of :func:`random_road_settings` (None: the notebook has none, or
+    ``random_class`` is None)."""
 
     params: QuarterCarParameters | FullCarParameters
     road: RoadInput
     ga: GAOptions | None
     log_genes: bool = False
     values: dict = field(default_factory=dict)
+    random_road: RandomRoadSettings | None = None
 
 
 def _renamed(err: ValueError, names: dict) -> ValueError:
@@ -89,5 +96,33 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
             check_choice(option, values[option], CHOICES[option])
     if "rear_spring" in values:
         values = {**values, "rear_spring": rear_spring_choice(values["rear_spring"])}
+    random_road = None
+    if "random_class" in values:
+        random_road = random_road_settings(**{k: values[k] for k in RANDOM_ROAD_PARAMETERS if k in values})
     return NotebookInputs(params, road, options, log_genes,
-                          {k: v for k, v in values.items() if k != "output_dir"})
+                          {k: v for k, v in values.items() if k != "output_dir"}, random_road)
+
+
+def random_road_settings(random_class=None, random_speed=20.0, random_length=2000.0,
+                         road_seed=1) -> RandomRoadSettings | None:
+    """The ISO 8608 road a notebook rides besides the bump (``random_roads``): class
+    ``random_class`` (None: no random road) at ``random_speed`` m/s, ``random_length`` m of
+    profile from seed ``road_seed``; the time step 1 ms, or less at speeds above 20 m/s (five
+    samples a 0.1 m wavelength, the shortest of the profile). Errors name the notebook's
+    parameters."""
+    if random_class is None:
+        return None
+    try:
+        check_class(random_class), check_speed(random_speed)
+    except ValueError as err:
+        raise _renamed(err, RANDOM_ROAD_PARAMETERS) from None
+    dt = min(1e-3, 0.02 / random_speed)
+    longest = MAX_SAMPLES * random_speed * dt
+    if isinstance(random_length, (int, float)) and not isinstance(random_length, bool) and random_length > longest:
+        raise ValueError(f"parameter 'random_length' must be at most {longest:g} m at {random_speed:g} m/s "
+                         f"({MAX_SAMPLES:,} samples of {dt * 1e3:.3g} ms); got {random_length!r}")
+    try:
+        return RandomRoadSettings(road_class=random_class, speed=random_speed, length=random_length,
+                                  seed=road_seed, dt=dt)
+    except ValueError as err:
+        raise _renamed(err, RANDOM_ROAD_PARAMETERS) from None

@@ -374,7 +374,15 @@ def _allowed_values(name: str) -> tuple[tuple, str] | None:
         return tuple(REAR_SPRING_CHOICES), "in N/m, also given as the numbers 3800 or 38000"
     if name == "road_shape":
         return tuple(SHAPES), ""
+    if name in ("road_class", "random_class"):
+        from suspension_helpers.random_roads import ISO_CLASSES
+
+        return tuple(ISO_CLASSES), "ISO 8608" + ("; None: the bump alone" if name in NONE_ALLOWED else "")
     return None
+
+
+# parameters with a fixed set of values that also take None although their default is not None
+NONE_ALLOWED = {"random_class"}
 
 
 def _normalised_choice(name: str, value: Any) -> tuple[bool, Any]:
@@ -429,7 +437,7 @@ def _expected(name: str, default: Any) -> str:
     choices = _allowed_values(name)
     if choices is not None:
         listed = ", ".join(repr(c) for c in choices[0])
-        return f"one of {listed}" + (" or None" if default is None else "")
+        return f"one of {listed}" + (" or None" if default is None or name in NONE_ALLOWED else "")
     return _EXPECTED.get(type(default), f"a {_type_name(default)}")
 
 
@@ -443,7 +451,7 @@ def check_parameter(notebook: Notebook, name: str, value: Any) -> tuple[Any, str
     default = notebook.defaults.get(name)
     choices = _allowed_values(name)
     if choices is not None and not isinstance(default, _NotALiteral):
-        if value is None and default is None:
+        if value is None and (default is None or name in NONE_ALLOWED):
             return value, None
         ok, value = _normalised_choice(name, value)
         if ok:
@@ -467,7 +475,7 @@ def describe_parameter(name: str, default: Any) -> str:
             details = [f"None or {text}"]
         else:
             details.append(text)
-        if note and (default is None or name == "rear_spring"):
+        if note and (default is None or name in ("rear_spring", "road_class", "random_class")):
             notes.append(note)
     value_range = _value_range(name)
     if value_range:

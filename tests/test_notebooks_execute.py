@@ -128,8 +128,13 @@ def test_bad_parameter_fails_that_notebook_with_a_clear_message(tmp_path):
                                           "with low < high, both in [0, 1e6] N/m"),
     ("02", {"population_size": 1}, "parameter 'population_size' must be an integer in "
                                    "[2, 10000], got 1"),
-    ("08", {"road_class": "I"}, "parameter 'road_class' must be one of the ISO 8608 classes "
-                                "('A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'); got 'I'"),
+    ("01", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got 0.0"),
+    ("01", {"random_length": 50.0}, "parameter 'random_length' must be a number in [100, 1e+06] m (at "
+                                    "least the longest wavelength of the band, 1 / 0.01 cycles/m); got 50.0"),
+    ("01", {"random_length": 5e5}, "parameter 'random_length' must be at most 40000 m at 20 m/s "
+                                   "(2,000,000 samples of 1 ms); got 500000.0"),
+    ("08", {"road_classes": ["A", "I"]}, "parameter 'road_classes' must be one of the ISO 8608 classes "
+                                         "('A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'); got 'I'"),
     ("08", {"speeds": [10.0, 0.0]}, "parameter 'speeds' must be a number in [0.1, 70] m/s; got 0.0"),
     ("08", {"random_speed": -5.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got -5.0"),
     ("09", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got 0.0"),
@@ -144,6 +149,19 @@ def test_bad_parameters_fail_in_the_cell_after_the_parameters(tmp_path, notebook
     assert run.status == "failed"
     assert message in run.error, run.error
     assert "Derived values" in run.cell, run.cell              # the cell after the parameters
+
+
+def test_notebook_01_without_the_random_road(tmp_path):
+    """random_class None: the bump alone, no random-road figure, headline or finding."""
+    from suspension_helpers.study import run_study
+
+    (run,) = run_study(["01"], overrides={"random_class": None}, output_dir=tmp_path, quiet=True)
+    assert run.status == "ok", run.error
+    results = json.loads((tmp_path / "01_passive_quarter_car" / "results.json").read_text())
+    assert results["random_road"] is None
+    assert not any("random road" in k for k in results["headline"])
+    assert not any("ISO 8608" in f for f in results["findings"])
+    assert not (tmp_path / "01_passive_quarter_car" / "passive_quarter_car_random_road.png").exists()
 
 
 def test_rear_spring_given_as_a_number_runs_notebook_04(tmp_path):

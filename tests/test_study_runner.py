@@ -669,7 +669,7 @@ TYPED = [
     ("code",
      'output_dir = "."\nseed = 2024\nalpha = 10000.0\nlog_genes = False\ncomfort = "weighted"\n'
      'wheel_constraint = None\nrear_spring = "3800"\nroad_speed = 2.5\nvehicle = {}\n'
-     'weights = [1, 2]\nlabel = "plain"\nanything = None',
+     'weights = [1, 2]\nlabel = "plain"\nanything = None\nrandom_class = "C"',
      ["parameters"]),
     ("code", 'raise RuntimeError("typed notebooks are never run")'),
 ]
@@ -716,6 +716,7 @@ def test_list_honours_selection_and_shows_types_and_allowed_values(typed_dir, ca
         "    weights = [1, 2]  (list)",
         "    label = 'plain'  (str)",
         "    anything = None  (None)",
+        "    random_class = 'C'  (str, one of 'A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'; ISO 8608; None: the bump alone)",
     ):
         assert expected in lines, (expected, lines)
     assert any(line.startswith("    rear_spring = '3800'  (str, one of '3800', '38000'") for line in lines), lines
@@ -749,6 +750,8 @@ def test_list_of_an_unknown_notebook_is_an_error(typed_dir, capsys):
         ("comfort", "null", "01_typed: parameter 'comfort' must be one of 'weighted', 'unweighted' "
                             "(its default is 'weighted'); got None (None)"),
         ("rear_spring", "380", "01_typed: parameter 'rear_spring' must be one of '3800', '38000'"),
+        ("random_class", "c", "01_typed: parameter 'random_class' must be one of 'A', 'B', 'C', 'D', 'E', "
+                              "'F', 'G', 'H' or None (its default is 'C'); got 'c' (str)"),
     ],
 )
 def test_wrong_parameter_type_is_rejected_before_running(typed_dir, tmp_path, capsys, name, text, message):
@@ -786,6 +789,8 @@ def test_accepted_types(typed_dir):
     assert type(resolved["alpha"]) is int, "an int is passed as it is where a float is expected"
     assert study.resolve_parameters(typed, available, {"wheel_constraint": "road"})["01_typed"] == {
         "wheel_constraint": "road"}
+    assert study.resolve_parameters(typed, available, {"random_class": None})["01_typed"] == {
+        "random_class": None}, "None: the bump alone"
 
 
 def test_unknown_parameter_suggests_the_closest(typed_dir, tmp_path, capsys):
