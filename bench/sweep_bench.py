@@ -6,7 +6,7 @@ measured in the same run. Nothing here asserts a wall-clock time.
    the same points solved one after the other in this process. Printed per round: the
    serial time; the cluster's start-up (LocalCluster, then one small point on each worker so
    that its imports and first call are paid, as this process has paid its own); the parallel
-   compute (``run_calls`` of the 16 points, each stored as run_sweep stores it); a whole
+   compute (``engine.run_calls`` of the 16 points, each stored as run_sweep stores it); a whole
    ``run_sweep`` of the same spec into a fresh folder (spec checks, compute, results.csv and
    summary.html) on the started cluster; and the ratios serial / compute, serial / run_sweep
    and serial / (start-up + run_sweep), with the fraction of the last lost to start-up.
@@ -36,7 +36,7 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from suspension_helpers import sweep  # noqa: E402
+from suspension_helpers import engine, sweep  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 SPEC = {"problem": "qc_cb", "fixed": {"population_size": 100, "generations": 50},
@@ -77,8 +77,8 @@ def sweep_round(tmp: Path) -> dict[str, float]:
         raw = time.perf_counter() - start
 
     start = time.perf_counter()
-    with sweep.local_client(2) as client:
-        sweep.run_calls(client, [(p, _warm, (target, p.values)) for p in warm], lambda name, result: None)
+    with engine.local_client(2) as client:
+        engine.run_calls(client, [(p, _warm, (target, p.values)) for p in warm], lambda name, result: None)
         started = time.perf_counter() - start
 
         out = tmp / "calls"
@@ -87,7 +87,7 @@ def sweep_round(tmp: Path) -> dict[str, float]:
         calls = [(p, sweep._compute_point, (target, p.values, sweep.point_key(target, p.values, code), out, code))
                  for p in parsed.points]
         start = time.perf_counter()
-        sweep.run_calls(client, calls, lambda name, record: results.append(record))
+        engine.run_calls(client, calls, lambda name, record: results.append(record))
         compute = time.perf_counter() - start
         assert len(results) == 16 and all(r["status"] == "ok" for r in results), results
 

@@ -18,7 +18,7 @@ notebooks' parameters with default, type and allowed values.
 
 ``-j N`` runs up to N notebooks at a time (default: the number of cores), each
 in one of N single-thread dask worker processes (a ``distributed.LocalCluster``,
-see :mod:`suspension_helpers.sweep`), whose notebook kernels are their own
+see :mod:`suspension_helpers.engine`), whose notebook kernels are their own
 processes; ``-j 1``, or a single notebook, runs them one after the other in this
 process, without dask. The outputs are the same either way: the same folders
 and reports, the summary table in notebook order, the same study_runs.json and
@@ -1068,7 +1068,7 @@ def _run_parallel(selected: Sequence[Notebook], parameters: Mapping[str, Mapping
     (:data:`READS_THE_STUDY`) start after all the others have finished. On Ctrl-C, or a
     notebook interrupted in its worker, every running notebook is stopped (its run is
     recorded as interrupted), the others do not start, and KeyboardInterrupt is raised."""
-    from suspension_helpers import sweep
+    from suspension_helpers import engine
 
     key, value = READS_THE_STUDY
     later = [nb for nb in selected if parameters[nb.name].get(key) == value]
@@ -1081,18 +1081,18 @@ def _run_parallel(selected: Sequence[Notebook], parameters: Mapping[str, Mapping
     environment = runner_environment()
 
     def finished(nb: Notebook, run: Any) -> bool:
-        if isinstance(run, sweep.Lost):  # its worker died, or the task failed outside run_notebook
+        if isinstance(run, engine.Lost):  # its worker died, or the task failed outside run_notebook
             run = NotebookRun(nb.name, "failed", 0.0, error=run.error,
                               parameters=dict(parameters[nb.name]), finished=_utc_now())
         runs.append(run)
         _report_finished(f"[{len(runs)}/{total}] {nb.name}", run, quiet)
         return run.interrupted  # stops the study, as in the serial runner
 
-    with sweep.local_client(workers) as client:
+    with engine.local_client(workers) as client:
         for phase in phases:
             calls = [(nb, _notebook_task, (nb, dict(parameters[nb.name]), output_root, html, environment))
                      for nb in phase]
-            sweep.run_calls(client, calls, finished)
+            engine.run_calls(client, calls, finished)
 
 
 def _notebook_task(notebook: Notebook, parameters: dict[str, Any], output_root: Path, html: bool,

@@ -52,8 +52,8 @@ to choose), or ``--scheduler ADDRESS`` for a running cluster (an unreachable add
 error within ``--connect-timeout`` seconds). Workers of a running cluster must have this
 package installed at the same code version (a point computed by a worker whose code
 differs fails, naming both versions), and notebook sweeps need the output folder on a file
-system they share. The study runner's ``-j`` uses the same engine (:func:`local_client`,
-:func:`run_calls`).
+system they share. The engine itself (the cluster, the calls, Ctrl-C) is
+:mod:`suspension_helpers.engine`, which the study runner's ``-j`` uses too.
 
 Outputs in OUTPUT_DIR (default ``output/sweeps/<spec name>/``): ``points/``, ``results.csv``
 (and ``results.parquet`` if pyarrow is installed), ``summary.html`` (counts, the fixed
@@ -73,36 +73,30 @@ import hashlib
 import io
 import itertools
 import json
-import logging
 import math
 import os
 import secrets
-import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from html import escape
 from pathlib import Path
 from typing import Any
 
 import yaml
-from distributed.diagnostics.plugin import WorkerPlugin
 
 from suspension_helpers import study
-from suspension_helpers.study import INTERRUPTED, STOP, StudyError, request_stop
+from suspension_helpers.engine import (CONNECT_TIMEOUT, ClusterError, Lost, check_workers, default_workers,
+                                       local_client, remote_client, run_calls)
+from suspension_helpers.study import INTERRUPTED, STOP, StudyError
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 POINTS_DIR = "points"
 RUNS_DIR = "runs"
-CONNECT_TIMEOUT = 5.0   # s: how long to try to reach a --scheduler
-STOP_WAIT = 60.0        # s: how long a Ctrl-C waits for the running calls to stop
 MAX_POINTS = 100_000    # a bigger grid is more likely a typo than a plan
 METRICS = ("a_w", "peak_sprung_acc", "peak_travel", "peak_tyre_deflection")
-NOT_STARTED = "suspension_helpers.sweep: not started"          # a stopped call that never ran
-STOPPED = "suspension_helpers.sweep: stopped outside its work"  # a stop that hit a call's edges
 
 
 class SweepError(Exception):
@@ -110,210 +104,31 @@ class SweepError(Exception):
 
 
 # --------------------------------------------------------------------------
-# the engine: dask clusters and calls on them
+# the cluster a sweep runs on (suspension_helpers.engine)
 # --------------------------------------------------------------------------
-def default_workers() -> int:
-    """One worker per core this process may use."""
-    return study.default_jobs()
-
-
 def _check_workers(workers: Any) -> int:
-    if workers is None:
-        return default_workers()
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise SweepError(f"workers (-j) must be a whole number of worker processes, at least 1; got {workers!r}")
-    return workers
-
-
-def _ignore_sigint() -> None:
-    """Worker processes ignore Ctrl-C: it reaches the whole process group, and the client
-    stops their work itself (:func:`run_calls`), so that finished work is recorded."""
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-class _IgnoreSigint(WorkerPlugin):
-    """Worker plugin: :func:`_ignore_sigint` in every worker, restarted ones included."""
-
-    name = "suspension-helpers-ignore-sigint"
-    idempotent = True
-
-    def setup(self, worker) -> None:
-        _ignore_sigint()
-
-
-@contextlib.contextmanager
-def _sigint_ignored_here() -> Iterator[None]:
-    """SIGINT ignored in this process while worker processes are spawned (they inherit it)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-@contextlib.contextmanager
-def local_client(workers: int | None = None):
-    """A ``distributed.Client`` on a new LocalCluster of *workers* (default: one per core)
-    single-thread worker processes, closed with all its processes on exit.
-
-    The scheduler's HTTP server listens on a free loopback port (the dashboard needs bokeh,
-    which is not installed), logs below ERROR are silenced, the workers ignore SIGINT, and
-    :data:`CLUSTER_CONFIG` holds the settings that differ from dask's defaults. This
-    process's environment is left as it was (dask's nanny copies the workers' variables
-    into it).
-    """
-    import dask
-    from distributed import Client, LocalCluster
-
-    n = _check_workers(workers)
-    environment = dict(os.environ)
-    try:
-        with dask.config.set(CLUSTER_CONFIG), _sigint_ignored_here():
-            # the scheduler's HTTP server always starts: on a free loopback port, never a fixed one
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
-        _restore_environment(environment)
-        with cluster, Client(cluster, set_as_default=False) as client:
-            client.register_plugin(_IgnoreSigint())
-            yield client
-    finally:
-        _restore_environment(environment)
-
-
-def _restore_environment(environment: Mapping[str, str]) -> None:
-    for name in set(os.environ) - set(environment):
-        del os.environ[name]
-    os.environ.update(environment)
-
-
-# What a LocalCluster of ours changes in dask's configuration, and why.
-CLUSTER_CONFIG = {
-    # one task per single-thread worker at a time: the next goes to the first worker free
-    "distributed.scheduler.worker-saturation": 1.0,
-    # no statistical profiler sampling every task thread's stack every 10 ms
-    "distributed.worker.profile.enabled": False,
-    # no MALLOC_TRIM_THRESHOLD_ in the workers: set, it fixes glibc's mmap threshold, and
-    # every large numpy array of a simulation is then a fresh mmap (page faults each time)
-    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
-}
-
-
-@contextlib.contextmanager
-def remote_client(address: str, timeout: float = CONNECT_TIMEOUT):
-    """A ``distributed.Client`` of the running scheduler at *address*; SweepError naming the
-    address if it cannot be reached within *timeout* seconds."""
-    from distributed import Client
-
-    try:
-        client = Client(address, timeout=timeout, set_as_default=False)
-    except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError for a bad address ...
-        raise SweepError(
-            f"cannot reach the dask scheduler at {address!r} within {timeout:g} s "
-            f"({study._one_line(exc)}); start one with `dask scheduler` and its workers with "
-            f"`dask worker ADDRESS --nthreads 1`"
-        ) from None
-    with client:
-        yield client
+        return check_workers(workers)
+    except ClusterError as exc:
+        raise SweepError(str(exc)) from None
 
 
 @contextlib.contextmanager
 def _client_for(workers=None, scheduler=None, client=None, timeout=CONNECT_TIMEOUT):
+    """The given client, one of the running scheduler, or one of a new LocalCluster; a
+    scheduler that cannot be reached is a SweepError (nothing ran)."""
     if client is not None:
         yield client
     elif scheduler:
-        with remote_client(scheduler, timeout) as connected:
+        try:
+            connected = remote_client(scheduler, timeout)
+        except ClusterError as exc:
+            raise SweepError(str(exc)) from None
+        with connected:
             yield connected
     else:
         with local_client(workers) as local:
             yield local
-
-
-@dataclasses.dataclass
-class Lost:
-    """A call whose result never came back: its worker died too often, it raised, or it
-    was stopped outside its own handling (``error == study.INTERRUPTED``)."""
-
-    error: str
-
-
-def _call(fn: Callable, args: tuple, token: str):
-    """What a worker runs: ``fn(*args, stop=token)``, unless run *token* was stopped first."""
-    if STOP.stopped(token):
-        return NOT_STARTED
-    try:
-        return fn(*args, stop=token)
-    except KeyboardInterrupt:
-        return STOPPED
-
-
-def _outcome(future) -> Any:
-    """A finished future's result; None for a call that never started; :class:`Lost`."""
-    from distributed import KilledWorker
-
-    try:
-        result = future.result()
-    except KilledWorker:
-        return Lost("its worker process died every time it ran it (distributed.KilledWorker)")
-    except Exception as exc:  # noqa: BLE001 - the call raised, or was cancelled
-        return Lost(f"{type(exc).__name__}: {study._one_line(exc)}")
-    if isinstance(result, str) and result == NOT_STARTED:
-        return None
-    if isinstance(result, str) and result == STOPPED:
-        return Lost(INTERRUPTED)
-    return result
-
-
-def run_calls(client, calls: Sequence[tuple[Any, Callable, tuple]],
-              on_result: Callable[[Any, Any], bool | None], *, stop_wait: float = STOP_WAIT) -> None:
-    """Run each ``(name, fn, args)`` of *calls* on *client*'s cluster as ``fn(*args, stop=token)``
-    and call ``on_result(name, result)`` here as each finishes (in that order; *result* is a
-    :class:`Lost` for a call that did not return). *fn* makes the parts it can stop
-    ``study.STOP.interruptible(stop)``.
-
-    If ``on_result`` returns True, or on Ctrl-C (KeyboardInterrupt), every worker is asked to
-    stop this run's calls (:func:`suspension_helpers.study.request_stop`): the running ones
-    stop, the others do not start. Their results (for at most *stop_wait* s) still go to
-    ``on_result``, then KeyboardInterrupt is raised.
-    """
-    from distributed import as_completed
-
-    token = secrets.token_hex(8)
-    futures = {client.submit(_call, fn, args, token, key=f"call-{i}-{token}", pure=False): name
-               for i, (name, fn, args) in enumerate(calls)}
-    remaining = dict(futures)
-    try:
-        for future in as_completed(list(futures), loop=client.loop):
-            name = remaining.pop(future)
-            result = _outcome(future)
-            if result is not None and on_result(name, result):
-                raise KeyboardInterrupt
-    except KeyboardInterrupt:
-        _stop_calls(client, token, remaining, on_result, stop_wait)
-        raise
-    finally:
-        if remaining:
-            client.cancel(list(remaining))
-
-
-def _stop_calls(client, token: str, remaining: dict, on_result, stop_wait: float) -> None:
-    """Ask every worker to stop run *token* and hand the results of the calls that still
-    come back (within *stop_wait* s) to *on_result*."""
-    from distributed import as_completed
-
-    with contextlib.suppress(Exception):
-        client.run(request_stop, token)
-    if not remaining:
-        return
-    with contextlib.suppress(TimeoutError):  # the calls still running then are cancelled
-        for future in as_completed(list(remaining), loop=client.loop, timeout=stop_wait):
-            name = remaining.pop(future)
-            result = _outcome(future)
-            if result is not None:
-                on_result(name, result)
 
 
 # --------------------------------------------------------------------------

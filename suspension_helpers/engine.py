@@ -1,0 +1,230 @@
+"""Independent runs on dask.distributed, for the sweeps (:mod:`suspension_helpers.sweep`) and
+the study runner's ``-j`` (:mod:`suspension_helpers.study`).
+
+* :func:`local_client`: a LocalCluster of single-thread worker processes (one per core by
+  default) that ignore Ctrl-C, with the few settings that differ from dask's
+  (:data:`CLUSTER_CONFIG`); :func:`remote_client`: a running scheduler, or a clear error
+  within a timeout.
+* :func:`run_calls`: each call ``fn(*args, stop=token)`` on the cluster, its result handed back
+  in the order they finish. A call whose worker died is run again by dask on another worker;
+  one that never returns is a :class:`Lost`. Ctrl-C (or ``on_result`` returning True) asks every
+  worker to stop this run's calls (``study.STOP``): the running ones stop where they allow it,
+  the others never start, and what did finish is still handed back.
+
+Nothing here is about suspensions: a call is any picklable function.
+"""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import logging
+import os
+import secrets
+import signal
+import threading
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Any
+
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from suspension_helpers.study import INTERRUPTED, STOP, _one_line, default_jobs, request_stop
+
+CONNECT_TIMEOUT = 5.0   # s: how long to try to reach a running scheduler
+STOP_WAIT = 60.0        # s: how long a Ctrl-C waits for the running calls to stop
+NOT_STARTED = "suspension_helpers.engine: not started"          # a stopped call that never ran
+STOPPED = "suspension_helpers.engine: stopped outside its work"  # a stop that hit a call's edges
+
+
+class ClusterError(Exception):
+    """A worker count or a scheduler address that cannot be used: nothing was run."""
+
+
+def default_workers() -> int:
+    """One worker per core this process may use."""
+    return default_jobs()
+
+
+def check_workers(workers: Any) -> int:
+    """The number of local worker processes (None: :func:`default_workers`), or ClusterError."""
+    if workers is None:
+        return default_workers()
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ClusterError(f"workers (-j) must be a whole number of worker processes, at least 1; got {workers!r}")
+    return workers
+
+
+def _ignore_sigint() -> None:
+    """Worker processes ignore Ctrl-C: it reaches the whole process group, and the client
+    stops their work itself (:func:`run_calls`), so that finished work is recorded."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class _IgnoreSigint(WorkerPlugin):
+    """Worker plugin: :func:`_ignore_sigint` in every worker, restarted ones included."""
+
+    name = "suspension-helpers-ignore-sigint"
+    idempotent = True
+
+    def setup(self, worker) -> None:
+        _ignore_sigint()
+
+
+@contextlib.contextmanager
+def _sigint_ignored_here() -> Iterator[None]:
+    """SIGINT ignored in this process while worker processes are spawned (they inherit it)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def local_client(workers: int | None = None):
+    """A ``distributed.Client`` on a new LocalCluster of *workers* (default: one per core)
+    single-thread worker processes, closed with all its processes on exit.
+
+    The scheduler's HTTP server listens on a free loopback port (the dashboard needs bokeh,
+    which is not installed), logs below ERROR are silenced, the workers ignore SIGINT, and
+    :data:`CLUSTER_CONFIG` holds the settings that differ from dask's defaults. This
+    process's environment is left as it was (dask's nanny copies the workers' variables
+    into it).
+    """
+    import dask
+    from distributed import Client, LocalCluster
+
+    n = check_workers(workers)
+    environment = dict(os.environ)
+    try:
+        with dask.config.set(CLUSTER_CONFIG), _sigint_ignored_here():
+            # the scheduler's HTTP server always starts: on a free loopback port, never a fixed one
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+        _restore_environment(environment)
+        with cluster, Client(cluster, set_as_default=False) as client:
+            client.register_plugin(_IgnoreSigint())
+            yield client
+    finally:
+        _restore_environment(environment)
+
+
+def _restore_environment(environment: Mapping[str, str]) -> None:
+    for name in set(os.environ) - set(environment):
+        del os.environ[name]
+    os.environ.update(environment)
+
+
+# What a LocalCluster of ours changes in dask's configuration, and why.
+CLUSTER_CONFIG = {
+    # one task per single-thread worker at a time: the next goes to the first worker free
+    "distributed.scheduler.worker-saturation": 1.0,
+    # no statistical profiler sampling every task thread's stack every 10 ms
+    "distributed.worker.profile.enabled": False,
+    # no MALLOC_TRIM_THRESHOLD_ in the workers: set, it fixes glibc's mmap threshold, and
+    # every large numpy array of a simulation is then a fresh mmap (page faults each time)
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+}
+
+
+def remote_client(address: str, timeout: float = CONNECT_TIMEOUT):
+    """A ``distributed.Client`` connected to the running scheduler at *address* (close it,
+    or use it in a ``with``); ClusterError naming the address if it cannot be reached within
+    *timeout* seconds."""
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=timeout, set_as_default=False)
+    except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError for a bad address ...
+        raise ClusterError(
+            f"cannot reach the dask scheduler at {address!r} within {timeout:g} s "
+            f"({_one_line(exc)}); start one with `dask scheduler` and its workers with "
+            f"`dask worker ADDRESS --nthreads 1`"
+        ) from None
+
+
+@dataclasses.dataclass
+class Lost:
+    """A call whose result never came back: its worker died too often, it raised, or it
+    was stopped outside its own handling (``error == study.INTERRUPTED``)."""
+
+    error: str
+
+
+def _call(fn: Callable, args: tuple, token: str):
+    """What a worker runs: ``fn(*args, stop=token)``, unless run *token* was stopped first."""
+    if STOP.stopped(token):
+        return NOT_STARTED
+    try:
+        return fn(*args, stop=token)
+    except KeyboardInterrupt:
+        return STOPPED
+
+
+def _outcome(future) -> Any:
+    """A finished future's result; None for a call that never started; :class:`Lost`."""
+    from distributed import KilledWorker
+
+    try:
+        result = future.result()
+    except KilledWorker:
+        return Lost("its worker process died every time it ran it (distributed.KilledWorker)")
+    except Exception as exc:  # noqa: BLE001 - the call raised, or was cancelled
+        return Lost(f"{type(exc).__name__}: {_one_line(exc)}")
+    if isinstance(result, str) and result == NOT_STARTED:
+        return None
+    if isinstance(result, str) and result == STOPPED:
+        return Lost(INTERRUPTED)
+    return result
+
+
+def run_calls(client, calls: Sequence[tuple[Any, Callable, tuple]],
+              on_result: Callable[[Any, Any], bool | None], *, stop_wait: float = STOP_WAIT) -> None:
+    """Run each ``(name, fn, args)`` of *calls* on *client*'s cluster as ``fn(*args, stop=token)``
+    and call ``on_result(name, result)`` here as each finishes (in that order; *result* is a
+    :class:`Lost` for a call that did not return). *fn* makes the parts it can stop
+    ``study.STOP.interruptible(stop)``.
+
+    If ``on_result`` returns True, or on Ctrl-C (KeyboardInterrupt), every worker is asked to
+    stop this run's calls (:func:`suspension_helpers.study.request_stop`): the running ones
+    stop, the others do not start. Their results (for at most *stop_wait* s) still go to
+    ``on_result``, then KeyboardInterrupt is raised.
+    """
+    from distributed import as_completed
+
+    token = secrets.token_hex(8)
+    futures = {client.submit(_call, fn, args, token, key=f"call-{i}-{token}", pure=False): name
+               for i, (name, fn, args) in enumerate(calls)}
+    remaining = dict(futures)
+    try:
+        for future in as_completed(list(futures), loop=client.loop):
+            name = remaining.pop(future)
+            result = _outcome(future)
+            if result is not None and on_result(name, result):
+                raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        _stop_calls(client, token, remaining, on_result, stop_wait)
+        raise
+    finally:
+        if remaining:
+            client.cancel(list(remaining))
+
+
+def _stop_calls(client, token: str, remaining: dict, on_result, stop_wait: float) -> None:
+    """Ask every worker to stop run *token* and hand the results of the calls that still
+    come back (within *stop_wait* s) to *on_result*."""
+    from distributed import as_completed
+
+    with contextlib.suppress(Exception):
+        client.run(request_stop, token)
+    if not remaining:
+        return
+    with contextlib.suppress(TimeoutError):  # the calls still running then are cancelled
+        for future in as_completed(list(remaining), loop=client.loop, timeout=stop_wait):
+            name = remaining.pop(future)
+            result = _outcome(future)
+            if result is not None:
+                on_result(name, result)
