@@ -270,6 +270,11 @@ def explorer_benchmark(rng, moves: int = 20):
     quick, full = np.median(quick) * 1e3, np.median(full) * 1e3
     print(f"explorer: one slider move {quick:.0f} ms (median of {moves}; floor 100 ms), "
           f"with a full redraw {full:.0f} ms: {full / quick:.1f}x")
+    live.update(road="C", road_speed=20.0)          # 20 s of an ISO 8608 road and its exact a_w
+    random = [live.update(kp=float(rng.uniform(5000, 30000)), cs=float(rng.uniform(800, 1500)))
+              for _ in range(moves)]
+    print(f"explorer on ISO 8608 class C at 20 m/s: one slider move {np.median(random) * 1e3:.0f} ms "
+          f"(median of {moves}; floor 100 ms)")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,9 @@
 """An explorer of the quarter car: move Ks, Cs, Kp, Ki, Kd and the road, see the response.
 
+The road is the paper's double bump (its height, length and speed on sliders) or an ISO 8608
+class (``road``, at the same speed): then 20 s of a profile of that class (seed 1), and the
+car's exact stationary a_w on it (``random_roads.stationary_response``) beside the record's.
+
 * :class:`QuarterCarExplorer`: one figure (Wk-weighted body acceleration, travel, tyre
   deflection, actuator force) and a metrics table, recomputed and rendered to a PNG by
   :meth:`update` for any values; the sliders of :func:`explorer_widget` call it and show the
@@ -22,6 +26,7 @@ from .comfort import comfort_band
 from .models import quarter_car, with_weighting
 from .objectives import LIMITS
 from .parameters import QuarterCarParameters
+from .random_roads import ISO_CLASSES, RandomRoadSettings, quarter_car_random_road, stationary_response
 from .roads import RoadSettings, quarter_car_road
 from .simulation import simulate
 
@@ -37,6 +42,8 @@ SLIDERS = {
     "road_length": (1.0, 10.0, 0.5, "m"),
     "road_speed": (0.5, 20.0, 0.5, "m/s"),
 }
+ROADS = ("bump", *ISO_CLASSES)       # the road chooser: the paper's bump or an ISO 8608 class
+RANDOM_ROAD_SECONDS = 20.0          # s of a random road in one update
 SIGNALS = (("zs_acc_Wk", "body acceleration, Wk-weighted [m/s²]"),
            ("travel_qc", "suspension travel [m]"),
            ("tyre_deflection_qc", "tyre deflection [m]"),
@@ -51,15 +58,21 @@ def start_values(params: QuarterCarParameters | None = None) -> dict:
     gains = published_designs()["quarter_car"]["ga_lqr"]
     road = RoadSettings()
     return {"ks": params.ks, "cs": params.cs, **{g: float(gains[g]) for g in ("kp", "ki", "kd")},
-            "road_height": road.height, "road_length": road.length, "road_speed": road.speed}
+            "road_height": road.height, "road_length": road.length, "road_speed": road.speed,
+            "road": "bump"}
 
 
 def check_values(values: dict) -> dict:
-    """Every value a number within its slider's range (the error names it and the range)."""
-    unknown = sorted(set(values) - set(SLIDERS))
+    """Every value a number within its slider's range, ``road`` one of :data:`ROADS` (the
+    error names the value and what it may be)."""
+    unknown = sorted(set(values) - set(SLIDERS) - {"road"})
     if unknown:
-        raise ValueError(f"unknown explorer value(s) {unknown}; known: {list(SLIDERS)}")
+        raise ValueError(f"unknown explorer value(s) {unknown}; known: {[*SLIDERS, 'road']}")
+    if "road" in values and (not isinstance(values["road"], str) or values["road"] not in ROADS):
+        raise ValueError(f"road must be one of {ROADS} (the bump, or an ISO 8608 class); got {values['road']!r}")
     for name, value in values.items():
+        if name == "road":
+            continue
         low, high, _, unit = SLIDERS[name]
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
                 or not low <= value <= high:
@@ -67,16 +80,33 @@ def check_values(values: dict) -> dict:
     return values
 
 
+def random_road(road_class: str, speed: float, seconds: float = RANDOM_ROAD_SECONDS, seed: int = 1):
+    """``seconds`` of an ISO 8608 profile of ``road_class`` at ``speed``: one period of a
+    profile of that length, wavelengths from the length itself down to 0.1 m, a fade-in over
+    the first quarter (at most 10 m), at least 5 samples per 0.1 m."""
+    length = seconds * speed
+    settings = RandomRoadSettings(road_class=road_class, speed=speed, length=length, seed=seed,
+                                  band=(1.001 / length, 10.0), lead_in=min(10.0, length / 4),
+                                  dt=min(0.002, 0.02 / speed))
+    return quarter_car_random_road(settings)
+
+
 def response(values: dict, params: QuarterCarParameters | None = None):
     """(t, signals {name: (T,)}, metrics {label: value}) of one quarter-car design on the
     double bump of the given height, length and speed (the horizon long enough for the car
-    to settle: the road's end plus 5 s)."""
+    to settle: the road's end plus 5 s), or on :func:`random_road` (``road`` an ISO 8608
+    class): there a_w is the exact stationary value, and the record's own beside it (after
+    the fade-in)."""
     values = check_values(values)
     params = params or QuarterCarParameters.from_table()
-    settings = RoadSettings(height=values["road_height"], length=values["road_length"],
-                            speed=values["road_speed"])
-    settings = settings.replace(horizon=float(np.ceil(settings.road_length / settings.speed)) + 5.0)
-    road = quarter_car_road(settings)
+    road_class = values.get("road", "bump")
+    if road_class == "bump":
+        settings = RoadSettings(height=values["road_height"], length=values["road_length"],
+                                speed=values["road_speed"])
+        settings = settings.replace(horizon=float(np.ceil(settings.road_length / settings.speed)) + 5.0)
+        road = quarter_car_road(settings)
+    else:
+        road = random_road(road_class, values["road_speed"])
     system = with_weighting(quarter_car(params, ks=values["ks"], cs=values["cs"], kp=values["kp"],
                                         ki=values["ki"], kd=values["kd"]), "zs_acc", "Wk")
     result = simulate(system, road, outputs=["zs_acc"] + [name for name, _ in SIGNALS])
@@ -84,8 +114,13 @@ def response(values: dict, params: QuarterCarParameters | None = None):
         return road.t, None, {"stable": False}
     signals = {name: result[name][0] for name in result.names}
     a_w = float(np.sqrt(np.mean(signals["zs_acc_Wk"] ** 2)))
+    extra = {}
+    if road_class != "bump":
+        after_fade = road.t >= road.settings.lead_in / road.settings.speed
+        extra = {"a_w of this record [m/s²]": float(np.sqrt(np.mean(signals["zs_acc_Wk"][after_fade] ** 2)))}
+        a_w = float(stationary_response(system, road_class, values["road_speed"]).a_w[0])
     metrics = {
-        "a_w [m/s²]": a_w, "ISO 2631-1 (public transport)": comfort_band(a_w),
+        "a_w [m/s²]": a_w, **extra, "ISO 2631-1 (public transport)": comfort_band(a_w),
         "peak body acceleration [m/s²]": float(np.abs(signals["zs_acc"]).max()),
         "peak travel [m]": float(np.abs(signals["travel_qc"]).max()),
         "peak tyre deflection [m]": float(np.abs(signals["tyre_deflection_qc"]).max()),
@@ -151,9 +186,11 @@ class QuarterCarExplorer:
                 ax.set_ylim(-1.1 * span - 1e-9, 1.1 * span + 1e-9)
                 ax.set_xlim(0.0, t[-1])
                 redraw = True
+        where = ("the bump" if values["road"] == "bump"
+                 else f"ISO 8608 class {values['road']} at {values['road_speed']:g} m/s, exact")
         self.title.set_text("unstable: the closed loop fails the stability rule" if signals is None
                             else f"a_w {self.metrics['a_w [m/s²]']:.3f} m/s² "
-                                 f"({self.metrics['ISO 2631-1 (public transport)']})")
+                                 f"({self.metrics['ISO 2631-1 (public transport)']}; {where})")
         self.png = self._render(redraw)
         return time.perf_counter() - started
 
@@ -179,8 +216,9 @@ class QuarterCarExplorer:
 
 
 def explorer_widget(explorer: QuarterCarExplorer | None = None):
-    """Sliders for every value of :data:`SLIDERS` beside the explorer's figure and metrics,
-    each move redrawing both (ipywidgets; shown live in JupyterLab)."""
+    """Sliders for every value of :data:`SLIDERS` and a chooser of the road (:data:`ROADS`)
+    beside the explorer's figure and metrics, each move redrawing both (ipywidgets; shown
+    live in JupyterLab)."""
     import ipywidgets as widgets
     import pandas as pd
 
@@ -197,6 +235,9 @@ def explorer_widget(explorer: QuarterCarExplorer | None = None):
                                             step=step, description=f"{name} [{unit}]",
                                             continuous_update=False,
                                             style={"description_width": "initial"})
+    sliders["road"] = widgets.Dropdown(options=ROADS, value=explorer.values["road"],
+                                       description="road (bump or ISO 8608 class)",
+                                       style={"description_width": "initial"})
 
     def moved(change):
         explorer.update(**{name: s.value for name, s in sliders.items()})

@@ -23,7 +23,7 @@ DEFAULTS = {
     "wheel_constraint": None, "bounds": {}, "lqr_weights": {}, "road_height": 0.10,
     "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5, "road_start": 1.25,
     "left_right_delay": 0.25, "horizon": 10.0, "dt": 0.002, "rear_spring": "3800",
-    "vehicle": {}, "designs_from": "references", "start": {},
+    "vehicle": {}, "designs_from": "references", "start": {}, "road": "bump",
     "front_population": 80, "front_generations": 50, "front_seeds": 5, "road_class": "C",
     "random_speed": 20.0, "random_class": "C", "random_length": 2000.0, "road_seed": 1,
     "road_classes": ["A", "B", "C", "D", "E"],

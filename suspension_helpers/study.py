@@ -374,6 +374,10 @@ def _allowed_values(name: str) -> tuple[tuple, str] | None:
         return tuple(REAR_SPRING_CHOICES), "in N/m, also given as the numbers 3800 or 38000"
     if name == "road_shape":
         return tuple(SHAPES), ""
+    if name == "road":                    # notebook 10's road chooser
+        from suspension_helpers.explorer import ROADS
+
+        return tuple(ROADS), "the bump, or an ISO 8608 class"
     if name in ("road_class", "random_class"):
         from suspension_helpers.random_roads import ISO_CLASSES
 
@@ -475,7 +479,7 @@ def describe_parameter(name: str, default: Any) -> str:
             details = [f"None or {text}"]
         else:
             details.append(text)
-        if note and (default is None or name in ("rear_spring", "road_class", "random_class")):
+        if note and (default is None or name in ("rear_spring", "road", "road_class", "random_class")):
             notes.append(note)
     value_range = _value_range(name)
     if value_range:

@@ -28,6 +28,23 @@ def test_response_matches_the_cb_objectives_comfort():
     assert metrics["peak travel [m]"] == pytest.approx(np.abs(signals["travel_qc"]).max())
 
 
+def test_on_a_random_road_a_w_is_the_exact_stationary_value():
+    """road = an ISO 8608 class: a_w is the Lyapunov value of random_roads for this design,
+    and the 20 s record (one period of its profile) comes close to it."""
+    from suspension_helpers import random_roads
+    from suspension_helpers.models import quarter_car
+
+    values = {**explorer.start_values(), "road": "C", "road_speed": 20.0, "kp": 10000.0}
+    t, signals, metrics = explorer.response(values)
+    design = {v: values[v] for v in ("ks", "cs", "kp", "ki", "kd")}
+    exact = random_roads.stationary_response(quarter_car(**design), "C", 20.0)
+    assert metrics["a_w [m/s²]"] == pytest.approx(exact.a_w[0], rel=1e-12)
+    assert metrics["a_w of this record [m/s²]"] == pytest.approx(exact.a_w[0], rel=0.25)
+    assert t[-1] == pytest.approx(explorer.RANDOM_ROAD_SECONDS, abs=0.01)
+    live = explorer.QuarterCarExplorer(values=values)
+    assert "ISO 8608 class C at 20 m/s" in live.title.get_text()
+
+
 def test_a_quick_update_draws_what_a_full_redraw_draws():
     live = explorer.QuarterCarExplorer()
     live.update(kp=float(live.values["kp"]) * 1.02)           # small move: no redraw of the axes
@@ -51,7 +68,7 @@ def test_the_sliders_drive_the_explorer():
     live = explorer.QuarterCarExplorer()
     widget = explorer.explorer_widget(live)
     sliders = {s.description.split(" ")[0]: s for s in widget.children[0].children}
-    assert set(sliders) == set(explorer.SLIDERS)
+    assert set(sliders) == set(explorer.SLIDERS) | {"road"}
     before = live.png
     sliders["cs"].value = 3000.0
     assert live.values["cs"] == 3000.0
@@ -72,6 +89,9 @@ def test_static_panel_and_sweep_cover_every_variable():
     ({"road_speed": 0.0}, "road_speed must be a number in [0.5, 20] m/s; got 0.0"),
     ({"ks": True}, "ks must be a number in [15000, 80000] N/m; got True"),
     ({"mass": 300.0}, "unknown explorer value(s) ['mass']"),
+    ({"road": "Z"}, "road must be one of ('bump', 'A', 'B', 'C', 'D', 'E', 'F', 'G', 'H') (the bump, "
+                    "or an ISO 8608 class); got 'Z'"),
+    ({"road": None}, "road must be one of"),
 ])
 def test_values_outside_the_sliders_are_refused(values, message):
     with pytest.raises(ValueError) as err:
