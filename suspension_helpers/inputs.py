@@ -98,17 +98,20 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
         values = {**values, "rear_spring": rear_spring_choice(values["rear_spring"])}
     random_road = None
     if "random_class" in values:
-        random_road = random_road_settings(**{k: values[k] for k in RANDOM_ROAD_PARAMETERS if k in values})
+        random_road = random_road_settings(**{k: values[k] for k in RANDOM_ROAD_PARAMETERS if k in values},
+                                           longest_wavelength=1000.0 if model == "full" else 100.0)
     return NotebookInputs(params, road, options, log_genes,
                           {k: v for k, v in values.items() if k != "output_dir"}, random_road)
 
 
 def random_road_settings(random_class=None, random_speed=20.0, random_length=2000.0,
-                         road_seed=1) -> RandomRoadSettings | None:
+                         road_seed=1, longest_wavelength=100.0) -> RandomRoadSettings | None:
     """The ISO 8608 road a notebook rides besides the bump (``random_roads``): class
     ``random_class`` (None: no random road) at ``random_speed`` m/s, ``random_length`` m of
-    profile from seed ``road_seed``; the time step 1 ms, or less at speeds above 20 m/s (five
-    samples a 0.1 m wavelength, the shortest of the profile). Errors name the notebook's
+    profile from seed ``road_seed``, wavelengths from ``longest_wavelength`` (100 m; the full
+    car 1000 m: with independent tracks its warp is stationary down to the longest, and those
+    above 100 m hold 0.5-5 % of the travel's variance) down to 0.1 m; the time step 1 ms, or
+    less at speeds above 20 m/s (five samples a 0.1 m wavelength). Errors name the notebook's
     parameters."""
     if random_class is None:
         return None
@@ -123,6 +126,6 @@ def random_road_settings(random_class=None, random_speed=20.0, random_length=200
                          f"({MAX_SAMPLES:,} samples of {dt * 1e3:.3g} ms); got {random_length!r}")
     try:
         return RandomRoadSettings(road_class=random_class, speed=random_speed, length=random_length,
-                                  seed=road_seed, dt=dt)
+                                  seed=road_seed, dt=dt, band=(1 / longest_wavelength, 10.0))
     except ValueError as err:
         raise _renamed(err, RANDOM_ROAD_PARAMETERS) from None

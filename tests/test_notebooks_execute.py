@@ -133,6 +133,8 @@ def test_bad_parameter_fails_that_notebook_with_a_clear_message(tmp_path):
                                     "least the longest wavelength of the band, 1 / 0.01 cycles/m); got 50.0"),
     ("01", {"random_length": 5e5}, "parameter 'random_length' must be at most 40000 m at 20 m/s "
                                    "(2,000,000 samples of 1 ms); got 500000.0"),
+    ("04", {"random_length": 500.0}, "parameter 'random_length' must be a number in [1000, 1e+06] m (at "
+                                     "least the longest wavelength of the band, 1 / 0.001 cycles/m); got 500.0"),
     ("08", {"road_classes": ["A", "I"]}, "parameter 'road_classes' must be one of the ISO 8608 classes "
                                          "('A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'); got 'I'"),
     ("08", {"speeds": [10.0, 0.0]}, "parameter 'speeds' must be a number in [0.1, 70] m/s; got 0.0"),
