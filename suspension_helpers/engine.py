@@ -127,6 +127,13 @@ CLUSTER_CONFIG = {
     # no MALLOC_TRIM_THRESHOLD_ in the workers: set, it fixes glibc's mmap threshold, and
     # every large numpy array of a simulation is then a fresh mmap (page faults each time)
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    # fewer wake-ups of the bookkeeping threads, which on a machine with as many workers as
+    # cores take their time from the workers: the event-loop health check (a blocked loop is
+    # still reported after 3 s), the dashboard's CPU/memory samples (no dashboard here) and
+    # the memory-limit checks (a point needs tens of MB)
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "2s",
 }
 
 
