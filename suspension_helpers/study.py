@@ -83,6 +83,7 @@ import difflib
 import filecmp
 from html import escape
 import json
+import logging
 import os
 import re
 import secrets
@@ -831,6 +832,30 @@ def _fail(run: NotebookRun, error: str) -> None:
     run.error = f"{run.error}; {error}" if run.error else error
 
 
+class _RepeatedKernelDeath(logging.Filter):
+    """Drops the two log lines a kernel that died (or was shut down by a Ctrl-C) under a
+    running cell leaves besides the run's own failure: nbclient's "Kernel died while waiting
+    for execute reply." and, when the cell's task was abandoned by the interrupt, asyncio's
+    "Task exception was never retrieved" with its DeadKernelError traceback. The run records
+    that failure itself ("DeadKernelError: Kernel died", or "interrupted")."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        message = record.getMessage()
+        if message == "Kernel died while waiting for execute reply.":
+            return False
+        exc = record.exc_info[1] if record.exc_info else None
+        return not (message.startswith("Task exception was never retrieved")
+                    and type(exc).__name__ == "DeadKernelError")
+
+
+def _quiet_repeated_kernel_death() -> None:
+    """:class:`_RepeatedKernelDeath` on the loggers that write those lines, once a process."""
+    for name in ("papermill", "asyncio"):
+        logger = logging.getLogger(name)
+        if not any(isinstance(f, _RepeatedKernelDeath) for f in logger.filters):
+            logger.addFilter(_RepeatedKernelDeath())
+
+
 def run_notebook(
     notebook: Notebook,
     parameters: Mapping[str, Any],
@@ -854,6 +879,7 @@ def run_notebook(
     output_root = Path(output_root).resolve()
     final_dir = output_root / name
     run = NotebookRun(name, "ok", 0.0, parameters=dict(parameters))
+    _quiet_repeated_kernel_death()
     if final_dir.exists() and not final_dir.is_dir():
         _fail(run, f"{final_dir} is a file, not a folder: the notebook was not run (move the file away)")
         run.finished = _utc_now()

@@ -1004,3 +1004,30 @@ def test_parameter_names(tmp_path, make_notebook):
     )
     assert parameter_names(path) == ["output_dir", "seed", "a", "b"]
     assert parameter_names(make_notebook(tmp_path / "02_none.ipynb", [("code", "x = 1")])) == []
+
+
+def test_the_lines_a_dead_kernel_repeats_are_dropped_and_nothing_else():
+    """After a Ctrl-C (or any kernel death) the run's own error says what happened; nbclient's
+    "Kernel died while waiting for execute reply." and asyncio's "Task exception was never
+    retrieved" for the abandoned cell task (a DeadKernelError) are not printed as well."""
+    import logging
+
+    from nbclient.exceptions import DeadKernelError
+
+    study._quiet_repeated_kernel_death()
+    study._quiet_repeated_kernel_death()                   # once a process, not twice
+    assert sum(isinstance(f, study._RepeatedKernelDeath) for f in logging.getLogger("asyncio").filters) == 1
+
+    def record(logger, message, exc=None):
+        exc_info = (type(exc), exc, None) if exc else None
+        return logging.getLogger(logger).makeRecord(logger, logging.ERROR, __file__, 1, message, (), exc_info)
+
+    def kept(rec):
+        return logging.getLogger(rec.name).filter(rec)
+
+    assert not kept(record("papermill", "Kernel died while waiting for execute reply."))
+    assert not kept(record("asyncio", "Task exception was never retrieved\nfuture: <Task ...>",
+                           DeadKernelError("Kernel died")))
+    assert kept(record("asyncio", "Task exception was never retrieved\nfuture: <Task ...>", ValueError("x")))
+    assert kept(record("papermill", "Executing notebook with kernel: python3"))
+    assert kept(record("asyncio", "Unclosed client session"))
