@@ -29,6 +29,7 @@ the top of ISO 2631-1's "uncomfortable", 1.6 m/s², on the random road), the ref
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -194,9 +195,14 @@ def pareto_front(problem: TradeOffProblem, population_size=100, generations=100,
         rng = np.random.default_rng(seed)
         rest = lower + rng.random((population_size - len(X0), lower.size)) * (upper - lower)
         sampling = Population.new("X", np.vstack([X0, rest]))
-    result = minimize(_pymoo_problem(problem, archive),
-                      NSGA2(pop_size=population_size, sampling=sampling),
-                      ("n_gen", generations), seed=seed, verbose=False)
+    with warnings.catch_warnings():
+        # pymoo's SBX crossover raises every child's base to a power and keeps the valid
+        # ones by a mask; the discarded negative bases warn
+        warnings.filterwarnings("ignore", "invalid value encountered in power", RuntimeWarning,
+                                r"pymoo\.operators\.crossover\.sbx")
+        result = minimize(_pymoo_problem(problem, archive),
+                          NSGA2(pop_size=population_size, sampling=sampling),
+                          ("n_gen", generations), seed=seed, verbose=False)
     X, F, G = (np.concatenate(parts) for parts in zip(*archive))
     feasible = np.flatnonzero(np.all(G <= 0, axis=1))
     X, F = X[feasible], F[feasible]

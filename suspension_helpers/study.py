@@ -698,7 +698,8 @@ def _engine_options() -> dict[str, Any]:
 
 
 def _kernel_manager_class() -> type:
-    """nbclient's kernel manager, except that Ctrl-C kills the kernel at once.
+    """nbclient's kernel manager, except that Ctrl-C kills the kernel at once and no
+    shutdown interrupts the kernel first.
 
     On Ctrl-C the KeyboardInterrupt reaches nbclient while a cell runs, and
     nbclient shuts the kernel down in a ``finally``. The usual graceful
@@ -706,6 +707,14 @@ def _kernel_manager_class() -> type:
     cell's reply, and ipykernel prints a traceback for it. So a shutdown that
     happens while a KeyboardInterrupt unwinds kills the kernel instead; every
     other shutdown stays graceful (the kernel runs its exit handlers).
+
+    jupyter_client sends SIGINT to every kernel it shuts down, to break it out of
+    running code. Here a kernel is shut down only once its notebook has stopped
+    (finished, failed or killed), so that signal can only land in the handler that
+    is still finishing the last reply, and ipykernel then logs "KeyboardInterrupt
+    caught in kernel." on the runner's terminal. A shutdown sends no interrupt; a
+    kernel that does not answer the shutdown request is still killed after
+    jupyter_client's wait.
     """
     from jupyter_client.manager import AsyncKernelManager
 
@@ -713,6 +722,10 @@ def _kernel_manager_class() -> type:
         async def shutdown_kernel(self, now: bool = False, restart: bool = False) -> None:
             interrupted = isinstance(sys.exc_info()[1], KeyboardInterrupt)
             await super().shutdown_kernel(now=now or interrupted, restart=restart)
+
+        async def _async_interrupt_kernel(self) -> None:
+            if not self.shutting_down:
+                await super()._async_interrupt_kernel()
 
     return KernelManager
 

@@ -962,8 +962,9 @@ def _figure_png(table, parameter: str, metrics: Sequence[str]) -> str:
     positions = {v: (v if numeric else i) for i, v in enumerate(values)}
     columns = min(len(metrics), 3)
     rows = math.ceil(len(metrics) / columns)
-    fig = Figure(figsize=(4.2 * columns, 3.2 * rows))
-    # fixed margins: a layout engine would cost more than drawing the figure
+    # fixed margins, whatever the style in use sets: a layout engine would cost more than
+    # drawing the figure
+    fig = Figure(figsize=(4.2 * columns, 3.2 * rows), layout="none")
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.14 if rows == 1 else 0.08, top=0.9 if rows == 1 else 0.94,
                         wspace=0.3, hspace=0.45)
     for i, metric in enumerate(metrics):
