@@ -646,16 +646,28 @@ def _unknown_parameter(param: str, selected: Sequence[Notebook], available: Sequ
 # execution and reports
 # --------------------------------------------------------------------------
 @contextlib.contextmanager
-def _kernel_environment():
-    old = os.environ.get("MPLBACKEND")
-    os.environ["MPLBACKEND"] = KERNEL_MPLBACKEND
+def environment_variables(values: Mapping[str, str | None]):
+    """Set (or, for None, unset) these variables of ``os.environ`` for the block; a worker
+    runs one task at a time, so nothing else sees them."""
+    saved = {name: os.environ.get(name) for name in values}
     try:
+        _set_environment(values)
         yield
     finally:
-        if old is None:
-            os.environ.pop("MPLBACKEND", None)
+        _set_environment(saved)
+
+
+def _set_environment(values: Mapping[str, str | None]) -> None:
+    for name, value in values.items():
+        if value is None:
+            os.environ.pop(name, None)
         else:
-            os.environ["MPLBACKEND"] = old
+            os.environ[name] = value
+
+
+def _kernel_environment():
+    """The kernels' matplotlib backend, for the block that starts them."""
+    return environment_variables({"MPLBACKEND": KERNEL_MPLBACKEND})
 
 
 def _kernel_python_warning() -> str | None:
@@ -1164,24 +1176,6 @@ def runner_environment() -> dict[str, str | None]:
     return {name: os.environ.get(name) for name in sorted(names)}
 
 
-@contextlib.contextmanager
-def environment_variables(values: Mapping[str, str | None]):
-    """Set (or, for None, unset) these variables of ``os.environ`` for the block; a worker
-    runs one task at a time, so nothing else sees them."""
-    saved = {name: os.environ.get(name) for name in values}
-    try:
-        for name, value in values.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
-        yield
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
 
 
 def _close_thread_event_loop() -> None:
