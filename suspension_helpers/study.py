@@ -527,17 +527,23 @@ def _yaml_problem(exc: yaml.YAMLError) -> str:
     return " ".join(f"{problem}{where}".split())
 
 
-def load_parameter_file(path: Path | str) -> dict[str, Any]:
-    """The mapping in a ``-f`` YAML file; StudyError naming the file if it cannot be used."""
+def read_yaml_file(path: Path | str, label: str, error: type[Exception] = StudyError) -> Any:
+    """The YAML document in *path* (``1e4`` is a float); *error* ("``label`` path: ...") if
+    the file is missing, unreadable or not YAML."""
     try:
         with open(path, encoding="utf-8") as handle:
-            data = yaml.load(handle, Loader=_Loader)
+            return yaml.load(handle, Loader=_Loader)
     except FileNotFoundError:
-        raise StudyError(f"parameters file {path}: no such file") from None
+        raise error(f"{label} {path}: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise StudyError(f"parameters file {path}: cannot read it: {_one_line(exc)}") from None
+        raise error(f"{label} {path}: cannot read it: {_one_line(exc)}") from None
     except yaml.YAMLError as exc:
-        raise StudyError(f"parameters file {path}: not valid YAML: {_yaml_problem(exc)}") from None
+        raise error(f"{label} {path}: not valid YAML: {_yaml_problem(exc)}") from None
+
+
+def load_parameter_file(path: Path | str) -> dict[str, Any]:
+    """The mapping in a ``-f`` YAML file; StudyError naming the file if it cannot be used."""
+    data = read_yaml_file(path, "parameters file")
     if data is None:
         return {}
     if not isinstance(data, dict):

@@ -453,15 +453,7 @@ class Sweep:
 
 def load_spec(path: Path | str) -> dict[str, Any]:
     """The mapping in a spec file (YAML; ``1e4`` is a float); SweepError naming the file."""
-    try:
-        with open(path, encoding="utf-8") as handle:
-            data = yaml.load(handle, Loader=study._Loader)
-    except FileNotFoundError:
-        raise SweepError(f"spec {path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SweepError(f"spec {path}: cannot read it: {study._one_line(exc)}") from None
-    except yaml.YAMLError as exc:
-        raise SweepError(f"spec {path}: not valid YAML: {study._yaml_problem(exc)}") from None
+    data = study.read_yaml_file(path, "spec", SweepError)
     if not isinstance(data, dict):
         raise SweepError(f"spec {path}: expected a mapping with problem: or notebook:, and grid: "
                          f"or points:; got {'nothing' if data is None else 'a ' + type(data).__name__}")
