@@ -33,16 +33,20 @@ def _of_all(flags):
     return "reproduced" if all(flags) else "partly" if any(flags) else "not reproduced"
 
 
-def reduced(id, claim, passive, actives, columns, what):
-    """Each of ``columns`` lower than passive under every variant."""
+def _against_passive(passive, actives, columns, holds):
+    """(ours, flags): per variant the ``columns`` against passive as text (:func:`_pct`), and
+    ``holds(active, passive)`` for every variant and column."""
     ours, flags = {}, []
     for variant, row in actives.items():
-        parts = []
-        for column in columns:
-            p, a = float(passive[column]), float(row[column])
-            flags.append(a < p * (1 - CHANGE))
-            parts.append(_pct(column, a, p))
-        ours[variant] = ", ".join(parts)
+        pairs = [(float(row[column]), float(passive[column])) for column in columns]
+        flags += [holds(a, p) for a, p in pairs]
+        ours[variant] = ", ".join(_pct(column, a, p) for column, (a, p) in zip(columns, pairs))
+    return ours, flags
+
+
+def reduced(id, claim, passive, actives, columns, what):
+    """Each of ``columns`` lower than passive under every variant."""
+    ours, flags = _against_passive(passive, actives, columns, lambda a, p: a < p * (1 - CHANGE))
     verdict = _of_all(flags)
     reason = {"reproduced": f"{what} lower than passive under both variants",
               "partly": f"{what} lower than passive only in some cases (see the figures)",
@@ -52,14 +56,7 @@ def reduced(id, claim, passive, actives, columns, what):
 
 def unchanged(id, claim, passive, actives, columns, what):
     """Each of ``columns`` within 10 % of passive under every variant."""
-    ours, flags = {}, []
-    for variant, row in actives.items():
-        parts = []
-        for column in columns:
-            p, a = float(passive[column]), float(row[column])
-            flags.append(abs(a - p) <= UNCHANGED * p)
-            parts.append(_pct(column, a, p))
-        ours[variant] = ", ".join(parts)
+    ours, flags = _against_passive(passive, actives, columns, lambda a, p: abs(a - p) <= UNCHANGED * p)
     verdict = _of_all(flags)
     reason = {"reproduced": f"{what} within 10 % of passive",
               "partly": f"{what} within 10 % of passive only in some cases",
