@@ -202,8 +202,7 @@ def cost_with_force(design: LQRDesign, passive: LinearSystem, road, force,
                     cost_horizon="infinite") -> float:
     """The GA-LQR cost of the LQR closed loop with an added actuator force (corners, T), as the
     objectives compute a PID's: the rectangle rule on the samples, plus the exact tail."""
-    from .objectives import lyapunov_tail
-    from .simulation import simulate
+    from .simulation import lyapunov_tail, simulate
 
     names, weights = design.names, design.weights
     system = closed_loop(design, passive)

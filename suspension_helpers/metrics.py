@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .models import FULL_CAR_CORNERS, quarter_car
+from .models import FULL_CAR_CORNERS, mode_margins, quarter_car
 from .parameters import FullCarParameters, QuarterCarParameters
-from .simulation import simulate
+from .simulation import lyapunov_tail, simulate
 
 SETTLING_BAND = 0.02
 
@@ -69,31 +69,72 @@ def corner_sprung_masses(params: FullCarParameters) -> tuple[float, float]:
 
 def full_car_frequencies(params: FullCarParameters, ksf=None, ksr=None, csf=None,
                          csr=None) -> dict:
-    """Front and rear ride/damped frequencies, damping ratios, and pitch and roll frequencies."""
+    """Front and rear ride/damped frequencies, damping ratios, and pitch and roll frequencies
+    of the passive springs and dampers (:func:`corner_frequencies` with each axle's values)."""
     ksf = params.ksf if ksf is None else np.asarray(ksf, float)
     ksr = params.ksr if ksr is None else np.asarray(ksr, float)
     csf = params.csf if csf is None else np.asarray(csf, float)
     csr = params.csr if csr is None else np.asarray(csr, float)
-    mf, mr = corner_sprung_masses(params)
+    corners = corner_frequencies(params, np.stack(np.broadcast_arrays(ksf, ksf, ksr, ksr), -1),
+                                 np.stack(np.broadcast_arrays(csf, csf, csr, csr), -1))
     out = {}
-    for axle, ks, cs, m in (("front", ksf, csf, mf), ("rear", ksr, csr, mr)):
-        fn = ride_frequency(ks, params.kt, m)
-        zeta = damping_ratio(cs, ks, m)
-        out[f"{axle}_ride_rate"] = ride_rate(ks, params.kt)
-        out[f"{axle}_ride_frequency"] = fn
-        out[f"{axle}_damping_ratio"] = zeta
-        out[f"{axle}_damped_frequency"] = damped_frequency(fn, zeta)
-    rrf, rrr = out["front_ride_rate"], out["rear_ride_rate"]
-    a, b, h = params.a, params.b, params.w / 2
-    for mode, k, c, inertia in (
-            ("pitch", 2 * (rrf * a ** 2 + rrr * b ** 2), 2 * (csf * a ** 2 + csr * b ** 2),
-             params.iyy),
-            ("roll", 2 * h ** 2 * (rrf + rrr), 2 * h ** 2 * (csf + csr), params.ixx)):
+    for axle, c in (("front", 0), ("rear", 2)):
+        for key in ("ride_rate", "ride_frequency", "damping_ratio", "damped_frequency"):
+            out[f"{axle}_{key}"] = corners[key][..., c]
+    out.update({k: v for k, v in corners.items() if k.startswith(("pitch", "roll"))})
+    return out
+
+
+def corner_frequencies(params: FullCarParameters, ks, cs) -> dict:
+    """The paper's section 4.2 formulas per corner of the full car, for springs ``ks`` and
+    dampers ``cs`` of shape (..., 4) in the order fl, fr, rl, rr: ``ride_rate``,
+    ``ride_frequency``, ``damping_ratio`` and ``damped_frequency`` (..., 4), each corner with
+    its axle-load share of the body mass; and the pitch and roll frequencies, damping ratios
+    and damped frequencies (...,) of the body on the corners' ride rates and dampers, with
+    the lever arms of eq. 2.12 (``k_theta = sum RR x^2``, ``k_phi = sum RR (w/2)^2``; see the
+    module docstring)."""
+    ks, cs = np.asarray(ks, float), np.asarray(cs, float)
+    mf, mr = corner_sprung_masses(params)
+    mass = np.array([mf, mf, mr, mr])
+    fn = ride_frequency(ks, params.kt, mass)
+    zeta = damping_ratio(cs, ks, mass)
+    out = {"ride_rate": ride_rate(ks, params.kt), "ride_frequency": fn,
+           "damping_ratio": zeta, "damped_frequency": damped_frequency(fn, zeta)}
+    arm = np.array([params.a, params.a, params.b, params.b])
+    half_track = params.w / 2
+    for mode, lever, inertia in (("pitch", arm, params.iyy), ("roll", half_track, params.ixx)):
+        k = (out["ride_rate"] * lever ** 2).sum(axis=-1)
+        c = (cs * lever ** 2).sum(axis=-1)
         fn = np.sqrt(k / inertia) / (2 * np.pi)
         zeta = c / (2 * np.sqrt(k * inertia))
         out[f"{mode}_frequency"] = fn
         out[f"{mode}_damping_ratio"] = zeta
         out[f"{mode}_damped_frequency"] = damped_frequency(fn, zeta)
+    return out
+
+
+def closed_loop_frequencies(system) -> dict:
+    """The section 4.2 formulas on the closed loop's equivalent suspension: each corner's
+    spring ``Ks + Kp`` and damper ``Cs + Kd`` (the PID's P and D terms act as a spring and a
+    damper in parallel with the passive ones, docs/decisions.md §4). A smooth function of the
+    design, so a small change of a design moves these frequencies a little (unlike picking
+    the closed loop's eigenmodes, which can jump from one mode to another). The I term is left
+    out: at the ride frequency it acts as a negative damper, ``-Ki / omega^2``, whose effect
+    the mode constraints (``models.mode_margins``) see on the exact eigenvalues.
+
+    Quarter car: ``{"body": fd}``; full car: ``{"fl": fd, ..., "rr": fd, "pitch": fd,
+    "roll": fd}``, damped frequencies in Hz, one per design."""
+    p, d = system.params, system.designs                 # design arrays of N (or N x 4)
+    gain = {g: d.get(g, 0.0) for g in ("kp", "kd")}
+    if system.model == "quarter":
+        fr = quarter_car_frequencies(p, d["ks"] + gain["kp"], d["cs"] + gain["kd"])
+        return {"body": fr["damped_frequency"]}
+    axle = lambda front, rear: np.stack([front, front, rear, rear], axis=-1)
+    ks = axle(d["ksf"], d["ksr"]) + gain["kp"]
+    cs = axle(d["csf"], d["csr"]) + gain["kd"]
+    fr = corner_frequencies(p, ks, cs)
+    out = {c: fr["damped_frequency"][:, i] for i, c in enumerate(FULL_CAR_CORNERS)}
+    out.update(pitch=fr["pitch_damped_frequency"], roll=fr["roll_damped_frequency"])
     return out
 
 
@@ -299,7 +340,10 @@ def response_metrics(result) -> "pandas.DataFrame":
 
 def compare_designs(objective, designs: dict) -> "pandas.DataFrame":
     """:func:`response_metrics` of named designs on the objective's road, one row each, with
-    the ISO 2631-1 comfort measures of the body's Wk-weighted acceleration.
+    the ISO 2631-1 comfort measures of the body's Wk-weighted acceleration, the share of that
+    signal's energy that comes after the horizon (its exact tail, ``simulation.lyapunov_tail``)
+    and the closed loop's mode margins (``models.mode_margins``: the slowest decay rate, the
+    smallest damping ratio, and whether the design is near the stability boundary).
 
     ``designs`` maps a label to a design as a dict of the objective's variables; variables a
     design does not name take the vehicle's value (springs, dampers) or 0 (gains), so ``{}``
@@ -313,5 +357,14 @@ def compare_designs(objective, designs: dict) -> "pandas.DataFrame":
     weighted = with_weighting(system, body, "Wk")
     result = simulate(weighted, objective.road, outputs=[*system.outputs, f"{body}_Wk"])
     table = response_metrics(result)
+    run = np.sum(result[f"{body}_Wk"] ** 2, axis=1)
+    tail = lyapunov_tail(weighted, [f"{body}_Wk"], np.ones(1), result.final_state,
+                         objective.road.dt, result.stable)
+    table["energy_after_horizon"] = np.where(result.stable, tail / np.maximum(run + tail, 1e-300),
+                                             np.nan)
+    margins = mode_margins(system)
+    table["slowest_decay_rate"] = margins["decay_rate"]
+    table["smallest_damping_ratio"] = margins["damping_ratio"]
+    table["near_boundary"] = margins["near_boundary"]
     table.index = list(designs)
     return table

@@ -68,6 +68,12 @@ class LinearSystem:
     def n_states(self) -> int:
         return self.A.shape[1]
 
+    @property
+    def road_states(self) -> np.ndarray:
+        """Marks the road heights under the wheels (``zr_<corner>``), states that integrate the
+        road velocity inputs."""
+        return np.array([name.startswith("zr_") for name in self.state_names])
+
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues that decide stability, shape (N, n_mech); see :func:`stability_eigenvalues`."""
         return stability_eigenvalues(self.A, self.mechanical)
@@ -187,6 +193,57 @@ def is_stable(A: np.ndarray, mechanical: np.ndarray) -> np.ndarray:
     """
     eig = stability_eigenvalues(A, mechanical)
     return np.all(np.isfinite(eig), axis=1) & (eig.real.max(axis=1) < -MIN_DECAY_RATE)
+
+
+# A stable design can still be one a reader cannot use: a mode that rings long after the road
+# has ended, or a slow creep that the horizon never sees (docs/decisions.md §1, §6). These are
+# the study's thresholds for "near the stability boundary": every oscillating mode of the car
+# must have a damping ratio of at least MIN_DAMPING_RATIO (Table 2's passive quarter car has
+# 0.106 on its body mode, its wheel hop 0.14) and every mode a decay rate of at least
+# MIN_MODE_DECAY_RATE (a time constant of at most 100 s, ten default horizons; a PID integral
+# mode decays at about Ki / (Ks + Kp), so this asks Ki >= 0.01 (Ks + Kp), about 350 N/(m s) on
+# Table 2's springs). The physical variant of every objective holds its designs to them
+# (objectives.MODE_CONSTRAINTS); the reports flag every design that misses them.
+MIN_DAMPING_RATIO = 0.1
+MIN_MODE_DECAY_RATE = 0.01    # 1/s
+
+
+def car_eigenvalues(system: "LinearSystem") -> np.ndarray:
+    """The eigenvalues of the car's own modes, (N, n_mech), NaN-padded: the ``mechanical``
+    states without the read-out integrators of zero Ki gains (which only integrate the travel),
+    so every entry belongs to a motion of the car or of a PID integral that acts on it."""
+    idx = np.flatnonzero(system.mechanical)
+    A = system.A[:, idx[:, None], idx[None, :]]
+    read_out = np.all(A == 0, axis=1)                        # state j's column is all zero
+    lam = np.full(A.shape[:2], np.nan, dtype=complex)
+    for pattern in np.unique(read_out, axis=0):
+        rows = np.flatnonzero(np.all(read_out == pattern, axis=1))
+        keep = np.flatnonzero(~pattern)
+        lam[rows, :keep.size] = np.linalg.eigvals(A[rows][:, keep[:, None], keep[None, :]])
+    return lam
+
+
+def mode_margins(system: "LinearSystem") -> dict:
+    """Per design: ``decay_rate`` (1/s), the slowest decay ``-Re(lambda)`` of any of the car's
+    modes (:func:`car_eigenvalues`); ``damping_ratio``, the smallest ``-Re(lambda)/|lambda|``
+    of its oscillating modes (1 when none oscillates); ``near_boundary``, True when either is
+    below its threshold (:data:`MIN_MODE_DECAY_RATE`, :data:`MIN_DAMPING_RATIO`) or the design
+    fails the stability rule; and ``frequency`` (Hz) of the least damped oscillating mode
+    (nan when none oscillates)."""
+    lam = car_eigenvalues(system)
+    valid = ~np.isnan(lam)
+    decay = np.where(valid, -lam.real, np.inf)
+    oscillating = valid & (lam.imag > 1e-9 * np.abs(lam))
+    zeta = np.where(oscillating, -lam.real / np.where(valid, np.abs(lam), 1.0), np.inf)
+    least = np.argmin(zeta, axis=1)
+    rows = np.arange(lam.shape[0])
+    damping = np.minimum(zeta.min(axis=1), 1.0)
+    frequency = np.where(oscillating[rows, least], np.abs(lam[rows, least].imag) / (2 * np.pi),
+                         np.nan)
+    slowest = decay.min(axis=1)
+    near = (~system.stable()) | (slowest < MIN_MODE_DECAY_RATE) | (damping < MIN_DAMPING_RATIO)
+    return {"decay_rate": slowest, "damping_ratio": damping, "near_boundary": near,
+            "frequency": frequency}
 
 
 def _as_design_array(name: str, value, corners: int = 0):

@@ -37,13 +37,30 @@ option                 ``variant="printed"`` (default)    ``variant="physical"``
                        ``|Zu| <= 0.07 m``, which cannot   (``"off"`` drops them)
                        hold on a 0.1 m bump (every
                        design pays about alpha * 0.03)
-``frequencies``        ``"passive"``: g6, g15-g20 from    ``"closed_loop"``: the closed loop's
-                       the formulas of section 4.2 on     body, corner, pitch and roll modes
-                       the passive Ks and Cs              (``metrics.body_modes``), which see
-                                                          the PID's stiffness and damping
-``cost_horizon`` (LQR) ``"run"``: the integral over the   ``"infinite"``: the run plus the
-                       simulated horizon                  exact tail
+``frequencies``        ``"passive"``: g6, g15-g20 from    ``"closed_loop"``: the same formulas
+                       the formulas of section 4.2 on     on the closed loop's equivalent
+                       the passive Ks and Cs              suspension, Ks + Kp and Cs + Kd per
+                                                          corner (``metrics.
+                                                          closed_loop_frequencies``): smooth in
+                                                          the design, no mode picking
+``cost_horizon``       ``"run"``: the LQR integral and    ``"infinite"``: the whole response,
+                       f over the simulated horizon       the run plus its exact tail (f: the
+                                                          tail's energy added before the mean
+                                                          over the run's samples)
+``mode_limits``        ``"off"``                          ``"on"``: every mode damped (g_damping,
+                                                          ratio >= 0.1) and decaying (g_decay,
+                                                          >= 0.01 /s), :data:`MODE_CONSTRAINTS`;
+                                                          on the LQR cost with weight
+                                                          :data:`MODE_PENALTY`
 =====================  =================================  ===================================
+
+Why the physical variant is built so (docs/decisions.md §6): an optimiser exploits what an
+objective does not measure. Measured over the run alone, a body mode left nearly undamped
+(damping ratio 4e-5, its energy mostly after the horizon) looked optimal; a frequency window met
+by picking one of the closed loop's eigenmodes could be met by a jump from one mode to another.
+The whole response, limits on every mode and frequencies that move smoothly with the design
+close those doors. The printed variant keeps the paper's formulas, with these flaws, so that
+its optima can be set beside the paper's.
 
 Every objective checks its designs against the physical ranges (``parameters.RANGES``) and
 its GA bounds (Table 1, with optional overrides) when it is made, converts a design vector to
@@ -58,11 +75,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .ga import GAOptions, GAResult, ga
-from .metrics import body_modes, full_car_frequencies, quarter_car_frequencies
-from .models import FULL_CAR_CORNERS, MIN_DECAY_RATE, full_car, quarter_car, with_weighting
+from .metrics import closed_loop_frequencies, full_car_frequencies, quarter_car_frequencies
+from .models import (FULL_CAR_CORNERS, MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE, full_car,
+                     mode_margins, quarter_car, with_weighting)
 from .parameters import RANGES, FullCarParameters, QuarterCarParameters, range_text
 from .roads import RoadInput, full_car_road, quarter_car_road
-from .simulation import discretise, simulate_peaks
+from .simulation import lyapunov_tail, simulate_peaks
 
 UNSTABLE_COST = 1e12
 
@@ -115,15 +133,24 @@ for _i, _c in enumerate(FULL_CAR_CORNERS):
     FULL_CAR_CONSTRAINTS[f"g{21 + _i}"] = (
         f"max |Fa {_c}| - {'1000' if _c[0] == 'f' else '1500'} N")
 
+# The physical variant's limits on the closed loop's modes (models.mode_margins), in the units
+# of their thresholds: a damping ratio and a decay rate in 1/s.
+MODE_CONSTRAINTS = {
+    "g_damping": f"smallest damping ratio of an oscillating mode below {MIN_DAMPING_RATIO:g}",
+    "g_decay": f"slowest decay rate of a mode below {MIN_MODE_DECAY_RATE:g} /s",
+}
+MODE_PENALTY = 1e4      # Table 1's alpha, for the GA-LQR cost (which has no alpha of its own)
+
 WHEEL_CONSTRAINTS = ("printed", "road", "off")
 VARIANTS = {
     "printed": {"comfort": "weighted", "wheel_constraint": "printed", "frequencies": "passive",
-                "cost_horizon": "run"},
+                "cost_horizon": "run", "mode_limits": "off"},
     "physical": {"comfort": "weighted", "wheel_constraint": "road",
-                 "frequencies": "closed_loop", "cost_horizon": "infinite"},
+                 "frequencies": "closed_loop", "cost_horizon": "infinite", "mode_limits": "on"},
 }
 CHOICES = {"comfort": ("weighted", "unweighted"), "wheel_constraint": WHEEL_CONSTRAINTS,
-           "frequencies": ("passive", "closed_loop"), "cost_horizon": ("run", "infinite")}
+           "frequencies": ("passive", "closed_loop"), "cost_horizon": ("run", "infinite"),
+           "mode_limits": ("off", "on")}
 FULL_CAR_GAIN_NAMES = [f"{g}_{c}" for c in FULL_CAR_CORNERS for g in ("kp", "ki", "kd")]
 
 
@@ -151,6 +178,15 @@ def variant_options(variant: str, **options) -> dict:
 
 def _window(f, low, high):
     return np.maximum(0.0, low - f) + np.maximum(0.0, f - high)
+
+
+def mode_constraints(system) -> dict:
+    """g_damping and g_decay (:data:`MODE_CONSTRAINTS`) of every design: the thresholds of
+    ``models.mode_margins`` minus the design's smallest damping ratio and slowest decay rate,
+    so ``g <= 0`` holds them."""
+    margins = mode_margins(system)
+    return {"g_damping": MIN_DAMPING_RATIO - margins["damping_ratio"],
+            "g_decay": MIN_MODE_DECAY_RATE - margins["decay_rate"]}
 
 
 @dataclass
@@ -324,24 +360,43 @@ class _CB:
         self.alpha = check_alpha(alpha)
         self.variant = variant
         chosen = variant_options(variant, **options)
-        self.comfort, self.wheel_constraint, self.frequencies = (
-            chosen["comfort"], chosen["wheel_constraint"], chosen["frequencies"])
-        self.constraints = list(default_constraints if constraints is None else constraints)
-        unknown = [c for c in self.constraints if c not in all_constraints]
+        self.comfort, self.wheel_constraint, self.frequencies, self.cost_horizon, self.mode_limits = (
+            chosen["comfort"], chosen["wheel_constraint"], chosen["frequencies"],
+            chosen["cost_horizon"], chosen["mode_limits"])
+        if constraints is None:
+            constraints = list(default_constraints) + (
+                list(MODE_CONSTRAINTS) if self.mode_limits == "on" else [])
+        self.constraints = list(constraints)
+        known = {**all_constraints, **MODE_CONSTRAINTS}
+        unknown = [c for c in self.constraints if c not in known]
         if unknown:
-            raise ValueError(f"unknown constraint(s) {unknown}; known: {list(all_constraints)}")
+            raise ValueError(f"unknown constraint(s) {unknown}; known: {list(known)}")
         self._set_bounds(bounds)
 
     def _peaks(self, system, acceleration, outputs):
         """simulate_peaks of the outputs, with f: the RMS of the acceleration, Wk-weighted
-        (``comfort="weighted"``, the filter appended to the model) or not."""
+        (``comfort="weighted"``, the filter appended to the model) or not. With
+        ``cost_horizon="infinite"`` f counts the whole response: the energy after the run (its
+        exact tail, :func:`lyapunov_tail`) is added to the run's before the mean over the
+        run's samples, ``f = sqrt(mean(a^2) + tail / n_samples)``, so a design that still
+        rings when the horizon ends pays for it."""
         if self.comfort == "weighted":
             system = with_weighting(system, acceleration, "Wk")
             outputs = [f"{acceleration}_Wk"] + outputs
         else:
             outputs = [acceleration] + [o for o in outputs if o != acceleration]
         s = simulate_peaks(system, self.road, outputs, rms_outputs=outputs[:1])
-        return dict(zip(outputs, s.peak.T)), s.rms[:, 0], s.stable
+        f = s.rms[:, 0]
+        if self.cost_horizon == "infinite":
+            tail = lyapunov_tail(system, outputs[:1], np.ones(1), s.final_state, self.road.dt,
+                                 s.stable)
+            f = np.sqrt(f ** 2 + tail / self.road.t.size)
+        return dict(zip(outputs, s.peak.T)), f, s.stable
+
+    def _mode_constraints(self, system, g: dict):
+        """g_damping and g_decay into ``g`` (the values are computed either way, so a table
+        can show them; they count only when listed in ``constraints``)."""
+        g.update(mode_constraints(system))
 
 
 class QuarterCarCB(_CB, _QuarterCar):
@@ -350,20 +405,23 @@ class QuarterCarCB(_CB, _QuarterCar):
     Stages of the paper: ``("ks", "cs")`` passive with g1-g5; ``("kp", "ki", "kd")`` PID gains
     with Table 2 springs, g1-g8; all five together, g1-g8. ``constraints`` overrides the list;
     ``bounds`` overrides Table 1's (see ``_set_bounds``); ``variant`` and the options
-    ``comfort``, ``wheel_constraint``, ``frequencies``: see the module docstring.
+    ``comfort``, ``wheel_constraint``, ``frequencies``, ``cost_horizon``, ``mode_limits``: see
+    the module docstring. With ``mode_limits="on"`` the constraints g_damping and g_decay
+    (:data:`MODE_CONSTRAINTS`) are added to the stage's list.
     """
 
     def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
                  road: RoadInput | None = None, alpha: float = 1e4, wheel_constraint=None,
                  constraints=None, bounds=None, variant="printed", comfort=None,
-                 frequencies=None):
+                 frequencies=None, cost_horizon=None, mode_limits=None):
         active = any(kind(v) in ("kp", "ki", "kd") for v in variables)
         self._init_cb(variables, params or QuarterCarParameters.from_table(),
                       road or quarter_car_road(), alpha, constraints, bounds,
                       QUARTER_CAR_CONSTRAINTS,
                       list(QUARTER_CAR_CONSTRAINTS) if active else ["g1", "g2", "g3", "g4", "g5"],
                       variant, dict(comfort=comfort, wheel_constraint=wheel_constraint,
-                                    frequencies=frequencies))
+                                    frequencies=frequencies, cost_horizon=cost_horizon,
+                                    mode_limits=mode_limits))
 
     def evaluate(self, X) -> Evaluation:
         kw = self.model_keywords(X)
@@ -374,7 +432,7 @@ class QuarterCarCB(_CB, _QuarterCar):
         if self.frequencies == "passive":
             fd = quarter_car_frequencies(self.params, kw.get("ks"), kw.get("cs"))["damped_frequency"]
         else:
-            fd = body_modes(system)["body"][0]
+            fd = closed_loop_frequencies(system)["body"]
         fd = np.broadcast_to(fd, (system.n_designs,))
         L = LIMITS
         g = {
@@ -388,6 +446,7 @@ class QuarterCarCB(_CB, _QuarterCar):
             "g7": peak["zs_jerk"] - L["jerk"],
             "g8": peak["force_qc"] - L["force_qc"],
         }
+        self._mode_constraints(system, g)
         return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
@@ -398,19 +457,22 @@ class FullCarCB(_CB, _FullCar):
     (kp_fl, ki_fl, kd_fl, kp_fr, ...). Without gains it is the passive full-car stage.
     All of g1-g24 apply (the force constraints are zero for a passive design). With
     ``frequencies="closed_loop"``, g15 and g16 hold each front and each rear corner's ride
-    mode to the window (their violations summed), g18 asks each side's front corner to be
-    above its rear one, g19 and g20 take the pitch and roll modes (``metrics.body_modes``).
+    frequency to the window (their violations summed), g18 asks each side's front corner to
+    be above its rear one, g19 and g20 take the pitch and roll frequencies, all from the closed
+    loop's equivalent suspension (``metrics.closed_loop_frequencies``).
     """
 
     def __init__(self, variables=None, params=None, road: RoadInput | None = None,
                  alpha: float = 1e4, wheel_constraint=None, constraints=None, bounds=None,
-                 variant="printed", comfort=None, frequencies=None):
+                 variant="printed", comfort=None, frequencies=None, cost_horizon=None,
+                 mode_limits=None):
         params = params or FullCarParameters.from_table()
         self._init_cb(self.allowed if variables is None else variables, params,
                       road or full_car_road(wheelbase=params.wheelbase), alpha, constraints,
                       bounds, FULL_CAR_CONSTRAINTS, list(FULL_CAR_CONSTRAINTS), variant,
                       dict(comfort=comfort, wheel_constraint=wheel_constraint,
-                           frequencies=frequencies))
+                           frequencies=frequencies, cost_horizon=cost_horizon,
+                           mode_limits=mode_limits))
 
     def evaluate(self, X) -> Evaluation:
         kw = self.model_keywords(X)
@@ -445,13 +507,14 @@ class FullCarCB(_CB, _FullCar):
             g["g19"] = _window(fr["pitch_damped_frequency"], lo, hi)
             g["g20"] = _window(fr["roll_damped_frequency"], lo, hi)
         else:
-            modes = {name: fd for name, (fd, _) in body_modes(system).items()}
+            modes = closed_loop_frequencies(system)
             g["g15"] = _window(modes["fl"], lo, hi) + _window(modes["fr"], lo, hi)
             g["g16"] = _window(modes["rl"], lo, hi) + _window(modes["rr"], lo, hi)
             g["g18"] = (np.maximum(0.0, modes["rl"] - modes["fl"])
                         + np.maximum(0.0, modes["rr"] - modes["fr"]))
             g["g19"] = _window(modes["pitch"], lo, hi)
             g["g20"] = _window(modes["roll"], lo, hi)
+        self._mode_constraints(system, g)
         return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
@@ -492,7 +555,8 @@ def full_car_lqr_weights() -> dict[str, float]:
 class _LQR:
     """Shared set-up and cost of the two GA-LQR objectives (gains only)."""
 
-    def _init_lqr(self, params, road, weights, defaults, bounds, variant, cost_horizon):
+    def _init_lqr(self, params, road, weights, defaults, bounds, variant, cost_horizon,
+                  mode_limits):
         weights = {} if weights is None else weights
         if not isinstance(weights, dict):
             raise ValueError(f"parameter 'lqr_weights' must be a dict of output name -> "
@@ -509,14 +573,27 @@ class _LQR:
         self.road = road
         self.weights = {**defaults, **weights}
         self.variant = variant
-        self.cost_horizon = variant_options(variant, cost_horizon=cost_horizon)["cost_horizon"]
+        chosen = variant_options(variant, cost_horizon=cost_horizon, mode_limits=mode_limits)
+        self.cost_horizon, self.mode_limits = chosen["cost_horizon"], chosen["mode_limits"]
         self._set_bounds(bounds)
 
     def evaluate(self, X) -> Evaluation:
+        """The LQR cost J with its parts per weighted output (``g``, named ``J[output]``);
+        with ``mode_limits="on"`` also g_damping and g_decay, whose violations add
+        ``MODE_PENALTY * max(0, g)`` to J (``f`` keeps the LQR cost alone)."""
         names = list(self.weights)
-        J, parts, stable = lqr_cost(self.system(X), self.road, self.weights, self.cost_horizon)
-        return Evaluation(J, J, parts, [f"J[{k}]" for k in names], stable,
-                          self.road.settings.horizon)
+        system = self.system(X)
+        f, parts, stable = lqr_cost(system, self.road, self.weights, self.cost_horizon)
+        columns = [f"J[{k}]" for k in names]
+        J = f
+        if self.mode_limits == "on":
+            modes = mode_constraints(system)
+            G = np.stack([np.where(stable, modes[k], 0.0) for k in MODE_CONSTRAINTS], axis=1)
+            J = _finite(np.where(stable, f + MODE_PENALTY * np.maximum(G, 0.0).sum(axis=1),
+                                 UNSTABLE_COST))
+            parts = np.hstack([parts, np.where(stable[:, None], G, UNSTABLE_COST)])
+            columns += list(MODE_CONSTRAINTS)
+        return Evaluation(J, f, parts, columns, stable, self.road.settings.horizon)
 
 
 def lqr_cost(system, road, weights: dict, cost_horizon: str):
@@ -538,37 +615,16 @@ def lqr_cost(system, road, weights: dict, cost_horizon: str):
     return J, parts, s.stable
 
 
-def lyapunov_tail(system, names, weights, x_T, dt, stable) -> np.ndarray:
-    """``x_T' P x_T`` per design, ``P = sum_(j >= 0) (Ad^j)' Q Ad^j`` with ``Q = C' diag(q) C``:
-    the sum of ``sum_i q_i y_i[k]^2`` over every sample from T on, the road having ended (no
-    input). Over the car's own states (the road's are back at 0 at T); the sum by doubling,
-    ``P <- P + M' P M``, ``M <- M^2``, enough times to cover e^-40 of the slowest decay the
-    stability rule allows (``MIN_DECAY_RATE``). Zero for the designs not simulated."""
-    out = np.zeros(system.n_designs)
-    if not stable.any():
-        return out
-    mech = np.flatnonzero(system.mechanical)
-    A = system.A[stable][:, mech[:, None], mech[None, :]]
-    C = system.output_matrices(names)[0][stable][:, :, mech]
-    P = np.einsum("npi,p,npj->nij", C, weights, C)
-    M, _ = discretise(A, np.zeros((A.shape[0], A.shape[1], 0)), dt)
-    for _ in range(int(np.ceil(np.log2(40.0 / (MIN_DECAY_RATE * dt))))):
-        P = P + M.transpose(0, 2, 1) @ P @ M
-        M = M @ M
-    x = x_T[stable][:, mech]
-    out[stable] = np.einsum("ni,nij,nj->n", x, P, x)
-    return out
-
-
 class QuarterCarLQR(_LQR, _QuarterCar):
     """GA-LQR cost of the quarter car over the PID gains (kp, ki, kd), Table 2 springs."""
 
     variables = ("kp", "ki", "kd")
 
     def __init__(self, params=None, road=None, weights=None, bounds=None, variant="printed",
-                 cost_horizon=None):
+                 cost_horizon=None, mode_limits=None):
         self._init_lqr(params or QuarterCarParameters.from_table(), road or quarter_car_road(),
-                       weights, QUARTER_CAR_LQR_WEIGHTS, bounds, variant, cost_horizon)
+                       weights, QUARTER_CAR_LQR_WEIGHTS, bounds, variant, cost_horizon,
+                       mode_limits)
 
 
 class FullCarLQR(_LQR, _FullCar):
@@ -577,10 +633,10 @@ class FullCarLQR(_LQR, _FullCar):
     variables = tuple(FULL_CAR_GAIN_NAMES)
 
     def __init__(self, params=None, road=None, weights=None, bounds=None, variant="printed",
-                 cost_horizon=None):
+                 cost_horizon=None, mode_limits=None):
         params = params or FullCarParameters.from_table()
         self._init_lqr(params, road or full_car_road(wheelbase=params.wheelbase), weights,
-                       full_car_lqr_weights(), bounds, variant, cost_horizon)
+                       full_car_lqr_weights(), bounds, variant, cost_horizon, mode_limits)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -57,6 +57,10 @@ METRICS = {
     "settling_time_pitch": ("settling time (pitch, from the start)", "s", 1.0),
     "settling_time_roll": ("settling time (roll, from the start)", "s", 1.0),
     "settling_time_pitch_acc": ("settling time (pitch acceleration, from the start)", "s", 1.0),
+    "energy_after_horizon": ("share of the a_w energy after the horizon", "", 1.0),
+    "slowest_decay_rate": ("slowest decay rate of a mode", "1/s", 1.0),
+    "smallest_damping_ratio": ("smallest damping ratio of a mode", "", 1.0),
+    "near_boundary": ("near the stability boundary", "", None),
 }
 CORNER_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
 UNITS = {"ks": "N/m", "cs": "N s/m", "kp": "N/m", "ki": "N/(m s)", "kd": "N s/m"}
@@ -107,13 +111,18 @@ def _text(value) -> str:
     return str(value)
 
 
+# columns for which a larger value is not worse (flags, and margins where larger is better)
+NOT_WORSE_WHEN_LARGER = ("stable", "near_boundary", "slowest_decay_rate",
+                         "smallest_damping_ratio", "energy_after_horizon")
+
+
 def worse_than_passive(table, passive: str, active: str, tolerance: float = 0.01) -> list[str]:
     """Sentences naming every metric on which design ``active`` is worse (larger) than
     ``passive`` by more than ``tolerance``, with both values and the factor. A metrics table
     as from ``metrics.compare_designs`` (designs as rows)."""
     sentences = []
     for column in table.columns:
-        if column == "stable" or column.startswith("peak_force"):
+        if column in NOT_WORSE_WHEN_LARGER or column.startswith("peak_force"):
             continue                              # a passive car has no actuator
         p, a = float(table.loc[passive, column]), float(table.loc[active, column])
         if not (np.isfinite(p) and np.isfinite(a)) or p <= 0 or a <= p * (1 + tolerance):
@@ -219,3 +228,52 @@ def named_designs(optimised: dict, model: str) -> dict:
     for v in ("printed", "physical"):
         designs[f"GA-CB {v}"] = optimised[cb][f"{v}: {active_stage}"]
     return designs
+
+
+def mode_table(table):
+    """The closed loop's margins of every design of a metrics table (``metrics.compare_designs``):
+    the slowest decay rate of a mode, the smallest damping ratio, the share of the a_w energy
+    that comes after the horizon, and whether the design is near the stability boundary by the
+    study's thresholds (``models.mode_margins``)."""
+    import pandas as pd
+
+    return pd.DataFrame({
+        "slowest decay rate [1/s]": table["slowest_decay_rate"].astype(float),
+        "smallest damping ratio": table["smallest_damping_ratio"].astype(float),
+        "a_w energy after the horizon [%]": 100 * table["energy_after_horizon"].astype(float),
+        "near the stability boundary": np.where(table["near_boundary"], "yes", "no"),
+    }, index=table.index)
+
+
+def near_boundary(table, where: str = "") -> list[str]:
+    """One sentence per design of a metrics table that is near the stability boundary (its
+    numbers shown with the caveat), or one saying that none is; ``where`` (e.g. "On the full
+    car,") opens each sentence."""
+    from .models import MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE
+
+    opening = f"{where} " if where else ""
+    flagged = [label for label in table.index if bool(table.loc[label, "near_boundary"])]
+    if not flagged:
+        every = f"{opening}every" if where else "Every"
+        return [f"{every} design here has each mode damped (damping ratio at least "
+                f"{MIN_DAMPING_RATIO:g}) and decaying (at least {MIN_MODE_DECAY_RATE:g} /s)."]
+    sentences = []
+    for label in flagged:
+        row = table.loc[label]
+        decay, zeta = float(row["slowest_decay_rate"]), float(row["smallest_damping_ratio"])
+        sentences.append(
+            f"{opening}{label} is near the stability boundary: its slowest mode decays at "
+            f"{decay:.2g} /s (a time constant of {_duration(1 / decay)}) and its least damped mode "
+            f"has a damping ratio of {zeta:.2g} (thresholds {MIN_MODE_DECAY_RATE:g} /s and "
+            f"{MIN_DAMPING_RATIO:g}); {100 * float(row['energy_after_horizon']):.2g} % of its a_w "
+            "energy comes after the horizon. Its numbers are shown with that caveat.")
+    return sentences
+
+
+def _duration(seconds: float) -> str:
+    """A time constant in s, min or h."""
+    if seconds < 120:
+        return f"{seconds:.3g} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.3g} min"
+    return f"{seconds / 3600:.3g} h"

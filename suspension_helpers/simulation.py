@@ -40,7 +40,7 @@ import numpy as np
 import scipy.linalg
 from threadpoolctl import ThreadpoolController
 
-from .models import LinearSystem
+from .models import MIN_DECAY_RATE, LinearSystem
 from .roads import RoadInput
 
 
@@ -377,3 +377,27 @@ def simulate_frame(system: LinearSystem, road: RoadInput, force=None):
             f"the closed loop is not stable: eigenvalue {worst:.4g} decays slower than the "
             f"minimum rate (design {({k: v[0].tolist() for k, v in system.designs.items()})})")
     return simulate(system, road, force=force).frame(0)
+
+
+def lyapunov_tail(system, names, weights, x_T, dt, stable) -> np.ndarray:
+    """``x_T' P x_T`` per design, ``P = sum_(j >= 0) (Ad^j)' Q Ad^j`` with ``Q = C' diag(q) C``:
+    the sum of ``sum_i q_i y_i[k]^2`` over every sample from T on, the road having ended (no
+    input). Over every state but the road heights (back at 0 at T): the car's, the PID
+    integrals' and any comfort filter's; the sum by doubling, ``P <- P + M' P M``,
+    ``M <- M^2``, enough times to cover e^-40 of the slowest decay the stability rule allows
+    (``MIN_DECAY_RATE``). Zero for the designs not simulated."""
+    out = np.zeros(system.n_designs)
+    if not stable.any():
+        return out
+    kept = np.flatnonzero(~system.road_states)
+    A = system.A[stable][:, kept[:, None], kept[None, :]]
+    C = system.output_matrices(names)[0][stable][:, :, kept]
+    P = np.einsum("npi,p,npj->nij", C, weights, C)
+    with single_threaded_blas():
+        M, _ = discretise(A, np.zeros((A.shape[0], A.shape[1], 0)), dt)
+        for _ in range(int(np.ceil(np.log2(40.0 / (MIN_DECAY_RATE * dt))))):
+            P = P + M.transpose(0, 2, 1) @ P @ M
+            M = M @ M
+    x = x_T[stable][:, kept]
+    out[stable] = np.einsum("ni,nij,nj->n", x, P, x)
+    return out

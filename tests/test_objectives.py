@@ -986,32 +986,144 @@ def test_weighted_comfort_is_the_iso_weighted_rms_of_the_acceleration():
         assert np.all(weighted < 0.6 * metrics.rms(res, name))   # the slow bump is weighted down
 
 
-def test_closed_loop_frequencies_see_the_pid():
-    """``frequencies="closed_loop"``: g6 is the window on the closed loop's body mode; for a
-    passive design it is near the printed formula's, with a stiff PID (Kp 150000) the body
-    mode moves out of the window, which the printed formula (on the passive Ks) cannot see."""
-    from suspension_helpers import metrics
+def _damped(k, c, m, kt=None):
+    """The paper's section 4.2 formulas, typed here: ride rate k kt/(k + kt) (or k alone for
+    pitch and roll stiffness), fn = sqrt(RR/m)/2pi, zeta = c/sqrt(4 k m), fd = fn sqrt(1 - zeta^2)
+    (0 for zeta >= 1)."""
+    rr = k if kt is None else k * kt / (k + kt)
+    fn = np.sqrt(rr / m) / (2 * np.pi)
+    zeta = c / np.sqrt(4 * (k if kt is None else k) * m) if kt is not None else c / (2 * np.sqrt(rr * m))
+    return fn * np.sqrt(max(0.0, 1 - zeta ** 2))
 
+
+def test_closed_loop_frequencies_are_the_equivalent_suspension():
+    """``frequencies="closed_loop"``: g6 (quarter car) and g15-g20 (full car) take the section
+    4.2 formulas on the closed loop's equivalent suspension, each corner's Ks + Kp and Cs + Kd
+    (docs/decisions.md §6); typed here from the formulas. With zero gains they are the printed
+    variant's; a stiff PID (Kp 150000) moves the body out of the window, which the printed
+    variant (the passive Ks) cannot see."""
     closed = QuarterCarCB(frequencies="closed_loop", constraints=["g6"], alpha=1.0)
     printed = QuarterCarCB(constraints=["g6"], alpha=1.0)
-    X = np.array([[35000.0, 1000.0, 0.0, 0.0, 0.0], [35000.0, 1000.0, 150000.0, 1.0, 1.0]])
-    f_body = metrics.body_modes(closed.system(X))["body"][0]
-    np.testing.assert_allclose(col(closed.evaluate(X), "g6"),
-                               np.maximum(0, 0.8 - f_body) + np.maximum(0, f_body - 1.5))
+    X = np.array([[35000.0, 1000.0, 0.0, 0.0, 0.0], [35000.0, 1000.0, 150000.0, 1.0, 1.0],
+                  [50000.0, 2000.0, 3000.0, 5000.0, 900.0]])
+    window = lambda f: max(0.0, F_LOW - f) + max(0.0, f - F_HIGH)   # noqa: E731
+    for x, g in zip(X, col(closed.evaluate(X), "g6")):
+        assert g == pytest.approx(window(_damped(x[0] + x[2], x[1] + x[4], QC["ms"], QC["kt"])),
+                                  rel=1e-12, abs=1e-15)
+    assert col(printed.evaluate(X), "g6")[0] == col(closed.evaluate(X), "g6")[0] == 0.0
     assert col(printed.evaluate(X), "g6")[1] == 0.0          # the passive Ks is in the window
-    assert col(closed.evaluate(X), "g6")[1] > 0.9             # the closed loop is at 2.47 Hz
+    assert col(closed.evaluate(X), "g6")[1] > 0.9             # Ks + Kp: 3.4 Hz
+
     full = FullCarCB(frequencies="closed_loop", constraints=["g15", "g16", "g18", "g19", "g20"],
                      alpha=1.0)
-    Xf = full.design_vector(FC_PUBLISHED_CB)[None]
-    modes = {k: v[0] for k, v in metrics.body_modes(full.system(Xf)).items()}
-    window = lambda f: max(0, 0.8 - f[0]) + max(0, f[0] - 1.5)   # noqa: E731
-    ev = full.evaluate(Xf)
-    assert col(ev, "g15")[0] == pytest.approx(window(modes["fl"]) + window(modes["fr"]))
-    assert col(ev, "g16")[0] == pytest.approx(window(modes["rl"]) + window(modes["rr"]))
-    assert col(ev, "g18")[0] == pytest.approx(max(0, modes["rl"][0] - modes["fl"][0])
-                                              + max(0, modes["rr"][0] - modes["fr"][0]))
-    assert col(ev, "g19")[0] == pytest.approx(window(modes["pitch"]))
-    assert col(ev, "g20")[0] == pytest.approx(window(modes["roll"]))
+    d = FC_PUBLISHED_CB
+    mf, mr = FC["ms"] * FC["b"] / (FC["a"] + FC["b"]) / 2, FC["ms"] * FC["a"] / (FC["a"] + FC["b"]) / 2
+    ks = {c: (d["ksf"] if c[0] == "f" else d["ksr"]) + d[f"kp_{c}"] for c in CORNERS}
+    cs = {c: (d["csf"] if c[0] == "f" else d["csr"]) + d[f"kd_{c}"] for c in CORNERS}
+    fd = {c: _damped(ks[c], cs[c], mf if c[0] == "f" else mr, FC["kt"]) for c in CORNERS}
+    rr = {c: ks[c] * FC["kt"] / (ks[c] + FC["kt"]) for c in CORNERS}
+    arm = {"fl": FC["a"], "fr": FC["a"], "rl": FC["b"], "rr": FC["b"]}
+    pitch = _damped(sum(rr[c] * arm[c] ** 2 for c in CORNERS), sum(cs[c] * arm[c] ** 2 for c in CORNERS), FC["iyy"])
+    roll = _damped(sum(rr[c] * (FC["w"] / 2) ** 2 for c in CORNERS),
+                   sum(cs[c] * (FC["w"] / 2) ** 2 for c in CORNERS), FC["ixx"])
+    ev = full.evaluate(full.design_vector(d)[None])
+    assert col(ev, "g15")[0] == pytest.approx(window(fd["fl"]) + window(fd["fr"]), abs=1e-12)
+    assert col(ev, "g16")[0] == pytest.approx(window(fd["rl"]) + window(fd["rr"]), abs=1e-12)
+    assert col(ev, "g18")[0] == pytest.approx(max(0, fd["rl"] - fd["fl"]) + max(0, fd["rr"] - fd["fr"]),
+                                              abs=1e-12)
+    assert col(ev, "g19")[0] == pytest.approx(window(pitch), abs=1e-12)
+    assert col(ev, "g20")[0] == pytest.approx(window(roll), abs=1e-12)
+
+
+def test_closed_loop_frequencies_move_smoothly_where_mode_picking_jumps():
+    """The physical g6 must not jump under a small change of the design (issue: the quarter
+    car's physical optimum met the window "by a fluke of mode picking": -5 % or +4 % on the
+    damper moved the picked mode to 2.79 or 2.01 Hz). Over a sweep of the damper in 0.1 %
+    steps around that design, the equivalent-suspension frequency never moves by more than
+    0.05 Hz a step, while the closed loop's picked body mode (metrics.body_modes) jumps."""
+    from suspension_helpers import metrics
+
+    objective = QuarterCarCB(variant="physical")
+    cs = 5297.87 * np.exp(np.linspace(np.log(0.9), np.log(1.1), 200))
+    X = np.column_stack([np.full(cs.size, 15000.0), cs, np.ones(cs.size), np.ones(cs.size),
+                         np.ones(cs.size)])
+    system = objective.system(X)
+    smooth = metrics.closed_loop_frequencies(system)["body"]
+    picked = metrics.body_modes(system)["body"][0]
+    assert np.abs(np.diff(smooth)).max() < 0.05
+    assert np.abs(np.diff(picked)).max() > 0.5           # the picking this replaces
+
+
+def test_mode_margins_against_the_characteristic_polynomial():
+    """models.mode_margins on the passive quarter car: the roots of its characteristic
+    polynomial det(M s^2 + C s + K) = 0, expanded by hand here (an oracle independent of the
+    state-space assembly and of numpy's eig on it), give the same slowest decay rate and
+    smallest damping ratio; a PID integral mode decays at about Ki / (Ks + Kp), as the
+    thresholds' comment says."""
+    from suspension_helpers.models import mode_margins
+
+    ms, mu, ks, cs, kt, ct = (QC[k] for k in ("ms", "mu", "ks", "cs", "kt", "ct"))
+    roots = np.roots([ms * mu, ms * (cs + ct) + mu * cs, ms * (ks + kt) + mu * ks + cs * ct,
+                      cs * kt + ct * ks, ks * kt])
+    m = mode_margins(quarter_car())
+    assert m["decay_rate"][0] == pytest.approx(np.min(-roots.real), rel=1e-9)
+    assert m["damping_ratio"][0] == pytest.approx(np.min(-roots.real / np.abs(roots)), rel=1e-9)
+    assert not m["near_boundary"][0]
+    for ki, kp in ((1.0, 1.0), (350.0, 1000.0), (30.0, 20000.0)):
+        decay = mode_margins(quarter_car(kp=kp, ki=ki, kd=500.0))["decay_rate"][0]
+        assert decay == pytest.approx(ki / (ks + kp), rel=0.02)
+
+
+def test_mode_constraints_in_the_physical_variant_only():
+    """g_damping and g_decay (MODE_CONSTRAINTS) join the physical variant's constraints, at
+    their thresholds (damping ratio 0.1, decay rate 0.01 /s), and the printed variant's list is
+    the paper's; the printed quarter-car GA-CB optimum of the earlier references (a 2.48 Hz
+    body mode with damping ratio 4e-5) violates g_damping by about 0.1; on the LQR cost a
+    violation adds MODE_PENALTY times it."""
+    from suspension_helpers.models import MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE
+
+    assert (MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE) == (0.1, 0.01)
+    assert "g_damping" not in QuarterCarCB().constraints
+    physical = QuarterCarCB(variant="physical")
+    assert physical.constraints[-2:] == ["g_damping", "g_decay"]
+    assert FullCarCB(variant="physical").constraints[-2:] == ["g_damping", "g_decay"]
+    ringing = np.array([[40245.1, 400.0, 150000.0, 97675.1, 1.0]])
+    assert col(physical.evaluate(ringing), "g_damping")[0] == pytest.approx(0.1, abs=1e-3)
+    lqr_printed, lqr_physical = QuarterCarLQR(cost_horizon="infinite"), QuarterCarLQR(variant="physical")
+    creeping = np.array([[1.0, 1.0, 12008.7]])                # Ki = 1: decays at 2.9e-5 /s
+    ev = lqr_physical.evaluate(creeping)
+    g_decay = ev.g[0, ev.constraint_names.index("g_decay")]
+    assert g_decay == pytest.approx(0.01 - 1 / 35001, rel=1e-3)
+    assert ev.J[0] == pytest.approx(lqr_printed(creeping)[0] + O.MODE_PENALTY * g_decay, rel=1e-9)
+    assert ev.f[0] == pytest.approx(lqr_printed(creeping)[0], rel=1e-12)
+
+
+@pytest.mark.parametrize("design", [[40245.1, 400.0, 150000.0, 97675.1, 1.0],   # rings on
+                                    [35000.0, 1000.0, 0.0, 0.0, 0.0]])         # passive
+def test_physical_comfort_counts_the_whole_response(design):
+    """With cost_horizon="infinite" (the physical variant) f is the Wk-weighted acceleration's
+    energy over the whole response, the 10 s run and its exact tail, over the run's samples.
+    The tail from 10 s on must equal a simulation from 10 s to 300 s plus the tail from 300 s
+    on (nothing for the passive car; for the ringing design, whose mode decays at 6.7e-4 /s,
+    two thirds of its energy is still to come at 300 s)."""
+    from suspension_helpers.models import with_weighting
+
+    short = QuarterCarCB(variant="physical")
+    run_only = QuarterCarCB(variant="physical", cost_horizon="run")
+    x = np.array([design])
+    settings = short.road.settings.replace(horizon=300.0)
+    long_road = quarter_car_road(settings)
+    weighted = with_weighting(short.system(x), "zs_acc", "Wk")
+    energy = float(np.sum(simulate(weighted, long_road, outputs=["zs_acc_Wk"])["zs_acc_Wk"] ** 2))
+    n = short.road.t.size
+    f_whole, f_run = short.evaluate(x).f[0], run_only.evaluate(x).f[0]
+    assert f_whole >= f_run
+    tail_after_300 = QuarterCarCB(variant="physical", road=long_road).evaluate(x).f[0] ** 2 * long_road.t.size - energy
+    assert f_whole ** 2 * n == pytest.approx(energy + tail_after_300, rel=1e-6)
+    if design[2] == 0.0:
+        assert f_whole == pytest.approx(f_run, rel=1e-3)      # the passive car has settled by 10 s
+    else:
+        assert f_whole > 1.2 * f_run                           # nearly half the energy comes later
 
 
 @pytest.mark.parametrize("make, design", [

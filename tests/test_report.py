@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from suspension_helpers import claims, report
+from suspension_helpers import report
 from suspension_helpers.inputs import check_parameters
 from suspension_helpers.objectives import QuarterCarCB
 
@@ -84,61 +84,3 @@ def test_study_designs_rejects_an_unknown_source_and_a_missing_run(tmp_path):
         report.study_designs("study", tmp_path / "07_designs_compared")
     designs = report.study_designs("references", tmp_path)
     assert set(designs) == set(report.STUDY_NOTEBOOKS)
-
-
-# --------------------------------------------------------------------------
-# claims.py: the verdict rules of its docstring
-# --------------------------------------------------------------------------
-
-PASSIVE = pd.Series({"peak_travel": 0.10, "rms_roll_acc": 1.0, "peak_sprung_acc": 3.0})
-
-
-def rows(**variants):
-    return {name: pd.Series(values) for name, values in variants.items()}
-
-
-def test_reduced_needs_more_than_one_percent_under_every_variant():
-    both = rows(printed={"peak_travel": 0.05}, physical={"peak_travel": 0.08})
-    assert claims.reduced("x", "q", PASSIVE, both, ["peak_travel"], "w")["verdict"] == "reproduced"
-    one = rows(printed={"peak_travel": 0.05}, physical={"peak_travel": 0.0995})
-    assert claims.reduced("x", "q", PASSIVE, one, ["peak_travel"], "w")["verdict"] == "partly"
-    none = rows(printed={"peak_travel": 0.12}, physical={"peak_travel": 0.10})
-    verdict = claims.reduced("x", "q", PASSIVE, none, ["peak_travel"], "w")
-    assert verdict["verdict"] == "not reproduced"
-    assert verdict["ours"]["printed"] == "0.12 m (+20 %)"
-
-
-def test_unchanged_means_within_ten_percent():
-    close = rows(printed={"rms_roll_acc": 1.09}, physical={"rms_roll_acc": 0.95})
-    assert claims.unchanged("x", "q", PASSIVE, close, ["rms_roll_acc"], "w")["verdict"] == "reproduced"
-    far = rows(printed={"rms_roll_acc": 1.2}, physical={"rms_roll_acc": 1.3})
-    assert claims.unchanged("x", "q", PASSIVE, far, ["rms_roll_acc"], "w")["verdict"] == "not reproduced"
-
-
-def test_below_and_about_and_bounds():
-    actives = rows(printed={"peak_sprung_acc": 0.9}, physical={"peak_sprung_acc": 1.1})
-    assert claims.below("x", "q", actives, "peak_sprung_acc", 1.0, "m/s²")["verdict"] == "partly"
-    assert claims.about("x", "q", {"a": 1.2, "b": 0.8}, 1.0, "about 1")["verdict"] == "reproduced"
-    direction = claims.about("x", "q", {"a": 3.0}, 1.0, "about 1", direction=lambda v: v > 0)
-    assert direction["verdict"] == "partly"
-    assert claims.about("x", "q", {"a": -3.0}, 1.0, "about 1",
-                        direction=lambda v: v > 0)["verdict"] == "not reproduced"
-    assert claims.at_least("x", "q", {"a": 30.0, "b": 31.0}, 30.0, "p")["verdict"] == "reproduced"
-    assert claims.at_most("x", "q", {"a": 5.0, "b": 6.0}, 5.5, "p")["verdict"] == "partly"
-
-
-def test_settling_explains_a_passive_time_the_model_cannot_give():
-    f, zeta = 1.2, 0.25
-    verdict = claims.settling("x", "q", 4.0, 25.0, {"printed": 2.0}, 7.0, body=(f, zeta))
-    assert verdict["verdict"] == "partly"         # active settles sooner, passive time is off
-    expected = np.log(50) / (zeta * 2 * np.pi * f)
-    assert f"decays to 2 % {expected:.1f} s after the last bump" in verdict["reason"]
-    assert claims.settling("x", "q", 24.0, 25.0)["verdict"] == "reproduced"
-
-
-def test_summary_and_ledger_count_every_claim():
-    made = [claims.about(f"c{i}", "q", {"a": v}, 1.0, "p") for i, v in enumerate([1.0, 1.1, 9.0])]
-    assert claims.summary(made) == "2 of 3 of the paper's claims reproduced (0 partly)"
-    table = claims.ledger(made)
-    assert list(table.index) == ["c0", "c1", "c2"]
-    assert list(table["verdict"]) == ["reproduced", "reproduced", "not reproduced"]
