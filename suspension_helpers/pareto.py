@@ -45,10 +45,11 @@ RANDOM_LABELS = {"comfort": "a_w", "road_holding": "RMS tyre load / static load"
                  "travel": "RMS travel"}
 MIN_POPULATION_PER_OBJECTIVE = 4          # below this NSGA-II cannot hold a front of any width
 
-# constraints kept (the objectives' own limits g2/g4 stay, so every front point is feasible)
-QUARTER_CAR_KEPT = ("g2", "g3", "g4", "g7", "g8")
+# constraints kept (the objectives' own limits g2/g4 stay, so every front point is feasible;
+# every mode damped and decaying, as in the physical variant's GA, objectives.MODE_CONSTRAINTS)
+QUARTER_CAR_KEPT = ("g2", "g3", "g4", "g7", "g8", "g_damping", "g_decay")
 FULL_CAR_KEPT = ("g2", "g3", "g4", "g5", "g6", "g7", "g8", "g9", "g10", "g17",
-                 "g21", "g22", "g23", "g24")
+                 "g21", "g22", "g23", "g24", "g_damping", "g_decay")
 
 
 def _check_objectives(objectives) -> tuple[str, ...]:

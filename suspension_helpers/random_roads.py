@@ -73,7 +73,8 @@ import scipy.special
 
 from .metrics import corner_sprung_masses
 from .models import LinearSystem, full_car_geometry, with_weighting
-from .objectives import Evaluation, _check_variables, _combine, _FullCar, _QuarterCar, check_alpha
+from .objectives import (MODE_CONSTRAINTS, Evaluation, _check_variables, _combine, _FullCar, _QuarterCar,
+                         check_alpha, mode_constraints)
 from .parameters import FullCarParameters, QuarterCarParameters
 from .roads import ROAD_RANGES, RoadInput
 from .simulation import simulate
@@ -599,15 +600,17 @@ def simulated_response(system: LinearSystem, roads, travel_limit: float = TRAVEL
 RANDOM_ROAD_CONSTRAINTS = {
     "g1": "RMS dynamic tyre load / static wheel load - 1/3 (3 sigma keeps the tyre loaded)",
     "g2": "RMS suspension travel - 0.127/3 m (3 sigma stays within the 0.127 m travel)",
+    **MODE_CONSTRAINTS,     # every mode damped and decaying, as in the physical variant's GA
 }
 
 
 class _RandomRoadObjective:
     """Shared by the two random-road GA objectives (objectives.py's conventions): ``J = a_w +
-    alpha (max(0, g1) + max(0, g2))``, ``a_w`` the exact stationary Wk-weighted RMS body
+    alpha (max(0, g1) + max(0, g2) + ...)``, ``a_w`` the exact stationary Wk-weighted RMS body
     (heave, on the full car) acceleration (ISO 2631-1, :func:`stationary_response`), g1 and g2
     of :data:`RANDOM_ROAD_CONSTRAINTS` with the limits ``tyre_load_limit`` and
-    ``travel_rms_limit`` (the worst corner on the full car); unstable designs cost
+    ``travel_rms_limit`` (the worst corner on the full car), and the physical variant's limits on
+    every closed-loop mode (``objectives.MODE_CONSTRAINTS``); unstable designs cost
     ``objectives.UNSTABLE_COST``. Table 1's bounds, overridable; ``Evaluation.horizon`` is inf."""
 
     def _init_random_road(self, variables, params, road_class, speed, alpha, tyre_load_limit,
@@ -624,9 +627,10 @@ class _RandomRoadObjective:
         self._set_bounds(bounds)
 
     def evaluate(self, X) -> Evaluation:
-        r = stationary_response(self.system(X), self.road_class, self.speed, **self._road_options())
+        system = self.system(X)
+        r = stationary_response(system, self.road_class, self.speed, **self._road_options())
         g = {"g1": r.tyre_load.max(axis=1) - self.tyre_load_limit,
-             "g2": r.travel.max(axis=1) - self.travel_rms_limit}
+             "g2": r.travel.max(axis=1) - self.travel_rms_limit, **mode_constraints(system)}
         return _combine(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
 
     def _road_options(self) -> dict:

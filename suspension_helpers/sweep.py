@@ -199,7 +199,7 @@ class GAProblem(Target):
     """
 
     kind = "ga"
-    metrics = ("J",) + METRICS
+    metrics = ("J", "penalty") + METRICS
 
     def __init__(self, name: str, description: str, model: str,
                  objective: Callable[[Any, dict], Any], options: Mapping[str, Any] | None = None):
@@ -234,7 +234,10 @@ class GAProblem(Target):
             optimum = objective.as_dict(run.x)
             table = compare_designs(objective, {"optimum": optimum})
         row = table.iloc[0]
-        fields: dict[str, Any] = {"J": float(run.fun)}
+        evaluation = objective.evaluate(run.x)
+        # the constraint part of J (J - f): zero when the optimum meets every limit
+        fields: dict[str, Any] = {"J": float(run.fun),
+                                  "penalty": float(evaluation.J[0] - evaluation.f[0])}
         for metric in METRICS:  # the full car's per corner: the largest corner
             if metric in table.columns:
                 fields[metric] = float(row[metric])

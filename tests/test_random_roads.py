@@ -19,7 +19,7 @@ from scipy.signal import welch
 
 from suspension_helpers import objectives
 from suspension_helpers.ga import GAOptions
-from suspension_helpers.models import full_car, quarter_car
+from suspension_helpers.models import full_car, mode_margins, quarter_car
 from suspension_helpers.parameters import FullCarParameters, QuarterCarParameters
 from suspension_helpers import random_roads as rr
 
@@ -453,9 +453,13 @@ def test_objective_cost_penalties_bounds_and_ga():
     r = rr.stationary_response(objective.system(X), "C", 20.0)
     assert list(e.stable) == [True, False, True] and e.J[1] == objectives.UNSTABLE_COST
     np.testing.assert_allclose(e.f[[0, 2]], r.a_w[[0, 2]], rtol=1e-12)
-    g = np.stack([r.tyre_load[:, 0] - 1 / 3, r.travel[:, 0] - 0.127 / 3], axis=1)
+    modes = mode_margins(objective.system(X))          # every mode damped and decaying too
+    g = np.stack([r.tyre_load[:, 0] - 1 / 3, r.travel[:, 0] - 0.127 / 3,
+                  0.1 - modes["damping_ratio"], 0.01 - modes["decay_rate"]], axis=1)
+    assert e.constraint_names == ["g1", "g2", "g_damping", "g_decay"]
     np.testing.assert_allclose(e.g[[0, 2]], g[[0, 2]], rtol=1e-12)
     assert g[2, 0] > 0                              # stiff and underdamped: tyre load too high
+    assert g[0, 3] > 0                              # Ki = 1: the integral mode creeps
     np.testing.assert_allclose(e.J[[0, 2]], r.a_w[[0, 2]] + 1e4 * np.maximum(g[[0, 2]], 0).sum(1))
     np.testing.assert_array_equal(objective(X), e.J)
     run = objective.optimise(GAOptions(population_size=20, max_generations=5, seed=1))
@@ -471,7 +475,9 @@ def test_full_car_objective_is_the_worst_corner_of_the_exact_response():
     e = objective.evaluate(X)
     r = rr.stationary_response(objective.system(X), "C", 15.0, coherence="identical")
     np.testing.assert_allclose(e.f, r.a_w, rtol=1e-12)
-    g = np.stack([r.tyre_load.max(axis=1) - 1 / 3, r.travel.max(axis=1) - 0.127 / 3], axis=1)
+    modes = mode_margins(objective.system(X))
+    g = np.stack([r.tyre_load.max(axis=1) - 1 / 3, r.travel.max(axis=1) - 0.127 / 3,
+                  0.1 - modes["damping_ratio"], 0.01 - modes["decay_rate"]], axis=1)
     np.testing.assert_allclose(e.g, g, rtol=1e-12)
     assert g[1, 0] > 0 > g[0, 0]                    # stiff and underdamped: tyre load too high
     np.testing.assert_allclose(e.J, r.a_w + 1e4 * np.maximum(g, 0).sum(1), rtol=1e-12)
