@@ -39,6 +39,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.integrate
 import scipy.linalg
 
 from .models import LinearSystem
@@ -161,6 +162,203 @@ def riccati_cost(design: LQRDesign, intensity: float = 1.0) -> float:
     return float(0.5 * intensity * np.trace(B_w.T @ design.P @ B_w))
 
 
+# ---------------------------------------------------------------------------------------------
+# the bound on a known road: the discrete problem the engine simulates, solved exactly
+
+@dataclass
+class SampledProblem:
+    """The passive car on ``road`` as the engine simulates it (``simulation.discrete_problem``),
+    with the actuator force free: ``x[k+1] = Ad x[k] + B_road s[k] + B_force u[k]``, outputs
+    ``y[k] = C x[k] + D_road s[k] + D_force u[k]``, from rest. ``x`` is the engine's state (the
+    model's states, then, on a smooth road, the road velocity under each wheel); ``s`` the
+    road's known inputs (the slopes of the velocity on a smooth road, else the velocity), ``u``
+    the force, held over each sample. The cost is ``1/2 dt sum_k y[k]' Q y[k]``."""
+
+    Ad: np.ndarray
+    B_road: np.ndarray
+    B_force: np.ndarray
+    C: np.ndarray
+    D_road: np.ndarray
+    D_force: np.ndarray
+    road_inputs: np.ndarray   # (T, inputs): s[k]
+    Q: np.ndarray
+    mechanical: np.ndarray    # indices of the car's states (those the tail is taken over)
+    dt: float
+
+
+def sampled_problem(passive: LinearSystem, road, weights: dict) -> SampledProblem:
+    """The engine's own discretisation of ``passive`` (one passive design) on ``road``, with
+    the force columns kept (a force of ones is passed so that none is dropped as unused)."""
+    from .simulation import discrete_problem
+
+    if passive.n_designs != 1 or passive.active:
+        raise ValueError("the preview optimum takes one passive design (the plant)")
+    names = list(weights)
+    n_c = len(passive.corners)
+    stable, (Ad, Bd, C, D, U) = discrete_problem(passive, road, names,
+                                                 force=np.ones((n_c, road.t.size)))
+    if not stable[0]:
+        raise ValueError("the passive car fails the stability rule")
+    known = slice(0, Bd.shape[2] - n_c)                  # the road's columns the engine kept
+    force = slice(Bd.shape[2] - n_c, None)
+    return SampledProblem(Ad[0], Bd[0][:, known], Bd[0][:, force], C[0], D[0][:, known],
+                          D[0][:, force], U[:, known], _weights(weights, names),
+                          np.flatnonzero(passive.mechanical), road.dt)
+
+
+def terminal_cost(problem: SampledProblem) -> tuple[np.ndarray, np.ndarray]:
+    """(P, K) over the car's states after the run: the least cost-to-go of any force held over
+    each sample, ``sum_(k >= T) y[k]' Q y[k] = x' P x`` (the discrete algebraic Riccati
+    equation of the same discretised cost, the cross term ``C' Q D_force`` included), and the
+    force that achieves it, ``u[k] = -K x[k]``. The road is at rest after the run; like
+    ``objectives.lyapunov_tail`` the road's own states are left out (back at 0)."""
+    m = problem.mechanical
+    Ad, Bu = problem.Ad[np.ix_(m, m)], problem.B_force[m]
+    C, Du, Q = problem.C[:, m], problem.D_force, problem.Q
+    R, S = Du.T @ Q @ Du, C.T @ Q @ Du
+    P = scipy.linalg.solve_discrete_are(Ad, Bu, C.T @ Q @ C, R, s=S)
+    K = np.linalg.solve(R + Bu.T @ P @ Bu, Bu.T @ P @ Ad + S.T)
+    return P, K
+
+
+@dataclass
+class PreviewSolution:
+    """The least GA-LQR cost ``J`` on a known road and the force (corners, T) that achieves
+    it; ``final_state``: the engine's state one sample after the run; for
+    ``cost_horizon="infinite"`` the force after the run is ``-tail_gain @ x`` (the car's states),
+    at the cost ``1/2 dt x' tail_P x``."""
+
+    J: float
+    force: np.ndarray
+    final_state: np.ndarray
+    cost_horizon: str
+    problem: SampledProblem
+    tail_P: np.ndarray | None
+    tail_gain: np.ndarray | None
+
+    def continuation(self, samples: int) -> np.ndarray:
+        """The optimal force over ``samples`` samples after the run (corners, samples): the
+        tail's feedback on the free car (no road), from ``final_state``."""
+        if self.tail_gain is None:
+            raise ValueError("cost_horizon='run': the cost stops at the run's end; no force after it")
+        pb, m = self.problem, self.problem.mechanical
+        Ad, Bu = pb.Ad[np.ix_(m, m)], pb.B_force[m]
+        x = self.final_state[m]
+        out = np.empty((Bu.shape[1], samples))
+        for k in range(samples):
+            out[:, k] = -self.tail_gain @ x
+            x = Ad @ x + Bu @ out[:, k]
+        return out
+
+
+def _check_horizon(cost_horizon):
+    if cost_horizon not in ("run", "infinite"):
+        raise ValueError(f"cost_horizon must be 'run' or 'infinite'; got {cost_horizon!r}")
+
+
+def _check_at_rest(road):
+    """The infinite-horizon tail assumes the road ends at rest, at height 0 (as the
+    objectives' own tail does)."""
+    scale = max(1.0, float(np.abs(road.z).max()))
+    if np.abs(road.z[:, -1]).max() > 1e-9 * scale or np.abs(road.z_dot[:, -1]).max() > 1e-9 * scale:
+        raise ValueError("cost_horizon='infinite' needs a road that ends at rest at height 0 "
+                         "(the tail after the run has no road)")
+
+
+def preview_solution(passive: LinearSystem, weights: dict, road,
+                     cost_horizon: str = "infinite") -> PreviewSolution:
+    """The exact minimum of the study's discrete GA-LQR cost on ``road`` (module docstring)
+    over every force history held over each sample, by a backward Riccati recursion with the
+    known road as an affine term, then the forward run of its optimal force."""
+    _check_horizon(cost_horizon)
+    pb = sampled_problem(passive, road, weights)
+    Ad, Bs, Bu, C, Ds, Du, Q = pb.Ad, pb.B_road, pb.B_force, pb.C, pb.D_road, pb.D_force, pb.Q
+    n, m = Bu.shape
+    T = pb.road_inputs.shape[0]
+    P = np.zeros((n, n))
+    tail_P = tail_gain = None
+    if cost_horizon == "infinite":
+        _check_at_rest(road)
+        tail_P, tail_gain = terminal_cost(pb)
+        P[np.ix_(pb.mechanical, pb.mechanical)] = tail_P
+    p = np.zeros(n)                                      # V_k(x) = x'P x + 2 p'x + const
+    CQC, DQC, DQD = C.T @ Q @ C, Du.T @ Q @ C, Du.T @ Q @ Du
+    a_all = pb.road_inputs @ Ds.T                        # D_road s[k], (T, outputs)
+    b_all = pb.road_inputs @ Bs.T                        # B_road s[k], (T, n)
+    gains = np.empty((T, m, n + 1))                      # u[k] = -gains[k] @ [x; 1]
+    for k in range(T - 1, -1, -1):
+        a, b = a_all[k], b_all[k]
+        PB = P @ Bu
+        H = DQD + Bu.T @ PB
+        S = DQC + PB.T @ Ad                              # the feedback's row
+        h = Du.T @ (Q @ a) + Bu.T @ (P @ b + p)           # the road's feedforward
+        L = np.linalg.solve(H, np.column_stack([S, h]))
+        gains[k] = L
+        p = C.T @ (Q @ a) + Ad.T @ (P @ b + p) - S.T @ L[:, -1]
+        P = CQC + Ad.T @ P @ Ad - S.T @ L[:, :-1]
+        P = 0.5 * (P + P.T)
+    x = np.zeros(n)
+    force = np.empty((m, T))
+    total = 0.0
+    for k in range(T):
+        u = -(gains[k, :, :-1] @ x + gains[k, :, -1])
+        y = C @ x + a_all[k] + Du @ u
+        total += y @ Q @ y
+        force[:, k] = u
+        x = Ad @ x + b_all[k] + Bu @ u
+    if tail_P is not None:
+        xm = x[pb.mechanical]
+        total += xm @ tail_P @ xm
+    return PreviewSolution(0.5 * pb.dt * total, force, x, cost_horizon, pb, tail_P, tail_gain)
+
+
+def _check_design(design: LQRDesign, passive: LinearSystem):
+    if passive.n_designs != 1 or passive.active:
+        raise ValueError("the preview optimum takes one passive design (the plant)")
+    sc = static_coordinates(passive, 0, design.names)
+    if sc.A.shape != design.coordinates.A.shape or not np.allclose(sc.A, design.coordinates.A):
+        raise ValueError("'design' was not made for this passive car (lqr_gain(passive, ...))")
+
+
+def preview_optimum(design: LQRDesign, passive: LinearSystem, road, cost_horizon="infinite"):
+    """(J, force): the least GA-LQR cost on ``road`` of the passive car ``passive`` (the plant
+    of ``design``, whose weights are used) over every actuator force history held over each
+    sample, and that force (corners, T): the bound of the module docstring, on the same
+    samples and rectangle rule as the objectives, with, for ``cost_horizon="infinite"``, the
+    least cost-to-go after the run (the force after it optimal too; :func:`preview_solution`
+    gives it). :func:`cost_with_force` of the force gives J back."""
+    _check_design(design, passive)
+    solution = preview_solution(passive, design.weights, road, cost_horizon)
+    return solution.J, solution.force
+
+
+def cost_with_force(design: LQRDesign, passive: LinearSystem, road, force,
+                    cost_horizon="infinite") -> float:
+    """The GA-LQR cost of the passive car driven by the actuator force (corners, T), held over
+    each sample, as the objectives compute a PID's: the engine's simulation, the rectangle
+    rule on the samples, and for ``cost_horizon="infinite"`` the tail after the run under the
+    best force after it, ``1/2 dt x_T' P x_T`` (:func:`terminal_cost`): the least cost of any
+    force history that is ``force`` over the run."""
+    from .simulation import simulate
+
+    _check_horizon(cost_horizon)
+    _check_design(design, passive)
+    names, weights = design.names, design.weights
+    result = simulate(passive, road, outputs=names, force=force)
+    q = np.array([weights[k] for k in names])
+    J = 0.5 * road.dt * float(np.einsum("kt,k,kt->", result.signals[0], q, result.signals[0]))
+    if cost_horizon == "infinite":
+        _check_at_rest(road)
+        pb = sampled_problem(passive, road, weights)
+        P, _ = terminal_cost(pb)
+        x = result.final_state[0][pb.mechanical]
+        J += 0.5 * road.dt * float(x @ P @ x)
+    return J
+
+
+# ---------------------------------------------------------------------------------------------
+# the continuous-time limit
+
 def _first_order_hold(F, G, dt):
     """``x[k+1] = Phi x[k] + G0 u[k] + G1 u[k+1]`` for ``x' = F x + G u``, u linear between
     samples (exact)."""
@@ -172,19 +370,25 @@ def _first_order_hold(F, G, dt):
     return Phi, Gamma1 - Gamma2, Gamma2
 
 
-def preview_optimum(design: LQRDesign, passive: LinearSystem, road, cost_horizon="infinite"):
-    """(J, force): the least GA-LQR cost on ``road`` of any control of the passive car
-    ``passive`` (the plant of ``design``), and the actuator force (corners, T) that achieves
-    it: the LQR gain and the feedforward of the known road (module docstring). J is computed
-    as the objectives compute a PID's (the rectangle rule on the samples, plus the exact tail
-    for ``cost_horizon="infinite"``), by simulating the LQR closed loop with the feedforward
-    force (held over each sample, so J is at most a rounding above the continuous optimum)."""
+def continuous_optimum(design: LQRDesign, road) -> float:
+    """The continuous-time limit of the bound (``cost_horizon="infinite"``): the least
+    ``1/2 integral_0^inf y' Q y dt`` of any force at all on the road's continuous profile.
+    Pontryagin's principle gives the optimum as the LQR gain plus a feedforward of the known
+    road, ``u = -K e - R^-1 nu``, ``nu = D'Q r + B_u' g``, with
+    ``-g' = (A - B_u K)' g + P B_w w + (C - D K)' Q r``, ``g = 0`` after the road and
+    ``r = C_road z_r`` (zero for the quarter car); its cost from rest is
+    ``1/2 integral (r'Q r + 2 g' B_w w - nu' R^-1 nu) dt``. g is exact on the samples (the
+    road velocity linear between them), the integral the trapezoid rule: the error is
+    O(dt^2), against the discrete bound's O(dt)."""
+    if not road.smooth:
+        raise ValueError("the continuous limit needs a road with a velocity (the cosine bump)")
+    _check_at_rest(road)
     sc = design.coordinates
     Q = _weights(design.weights, design.names)
     R = sc.D_u.T @ Q @ sc.D_u
     A_cl = sc.A - sc.B_u @ design.K
     w = road.z_dot                                       # (wheels, T), the road velocity
-    r = sc.C_road @ road.z                               # (outputs, T), zero for the quarter car
+    r = sc.C_road @ road.z                               # (outputs, T)
     inputs = np.vstack([w, r])
     G = np.hstack([design.P @ sc.B_w, (sc.C - sc.D_u @ design.K).T @ Q])
     # backward in time: h(tau) = g(T - tau), dh/dtau = A_cl' h + G (inputs at T - tau)
@@ -194,23 +398,7 @@ def preview_optimum(design: LQRDesign, passive: LinearSystem, road, cost_horizon
     for k in range(road.t.size - 1):
         h[k + 1] = Phi @ h[k] + G0 @ reversed_inputs[:, k] + G1 @ reversed_inputs[:, k + 1]
     g = h[::-1].T                                        # (states, T)
-    force = -np.linalg.solve(R, sc.D_u.T @ Q @ r + sc.B_u.T @ g)
-    return cost_with_force(design, passive, road, force, cost_horizon), force
-
-
-def cost_with_force(design: LQRDesign, passive: LinearSystem, road, force,
-                    cost_horizon="infinite") -> float:
-    """The GA-LQR cost of the LQR closed loop with an added actuator force (corners, T), as the
-    objectives compute a PID's: the rectangle rule on the samples, plus the exact tail."""
-    from .objectives import lyapunov_tail
-    from .simulation import simulate
-
-    names, weights = design.names, design.weights
-    system = closed_loop(design, passive)
-    result = simulate(system, road, outputs=names, force=force)
-    q = np.array([weights[k] for k in names])
-    J = 0.5 * road.dt * float(np.einsum("kt,k,kt->", result.signals[0], q, result.signals[0]))
-    if cost_horizon == "infinite":
-        J += 0.5 * road.dt * float(lyapunov_tail(system, names, q, result.final_state, road.dt,
-                                                 result.stable)[0])
-    return J
+    nu = sc.D_u.T @ Q @ r + sc.B_u.T @ g
+    integrand = (np.einsum("it,ij,jt->t", r, Q, r) + 2 * np.einsum("it,ij,jt->t", g, sc.B_w, w)
+                 - np.einsum("it,ij,jt->t", nu, np.linalg.inv(R), nu))
+    return float(0.5 * scipy.integrate.trapezoid(integrand, dx=road.dt))
