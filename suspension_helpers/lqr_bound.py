@@ -1,38 +1,68 @@
-"""The best linear state feedback under the GA-LQR cost, and how far a PID is from it.
+"""The best any control can do under the GA-LQR cost, and how far a PID is from it.
 
-The GA-LQR objective (``objectives.QuarterCarLQR``, ``FullCarLQR``) weighs outputs:
-``J = 1/2 integral(y' Q y) dt`` with y the body acceleration, the travel and tyre deflection
-of each corner and the actuator forces u, ``y = C x + D u``. Expanded, that is the standard
-LQR cost ``x' C'QC x + 2 x' C'QD u + u' D'QD u`` (the force weights make ``D'QD`` positive
-definite). The car's displacements are measured from the static equilibrium on the road under
-it, ``e = x_car + A_cc^-1 A_cr z_r`` (z_r: the road heights, states that integrate the road
-velocity w; A_cc, A_cr: the car's rows of A). Then ``e' = A_cc e + B_u u + (B_w + A_cc^-1 A_cr)
-w``: the road heights themselves drop out, and scipy's ``solve_continuous_are`` gives the
-optimal gain ``u = -K e`` (:func:`lqr_gain`), a feedback on every state, the road heights
-included.
+The GA-LQR objective (``objectives.QuarterCarLQR``, ``FullCarLQR``) weighs outputs ``y = C x +
+D u``: the body acceleration, the travel and tyre deflection of each corner and the actuator
+forces u (the force weights make ``D'QD`` positive definite). On the bump it is computed on
+the samples: ``J = 1/2 dt sum_(k<T) y[k]' Q y[k]`` (the rectangle rule), plus, for
+``cost_horizon="infinite"``, the same sum over every sample after the run. A bound must be
+the minimum of that same quantity, or both sides must be taken to their continuous-time
+limits; this module has one of each.
 
-Two costs compare it with a PID:
+**On the bump** (:func:`preview_optimum`, :func:`preview_solution`): the exact minimum of the
+study's discrete cost over every actuator force history held over each sample (zero-order
+hold), the whole road known in advance. The problem is the one the engine simulates
+(``simulation.discrete_problem`` of the passive car, used as is): the force held over each
+sample, the road velocity linear between samples (its slopes held, the velocity a state), the
+outputs read on the samples with the force's feed-through ``D`` (the cross term ``C'QD``). A
+backward Riccati recursion takes the known road as an affine term: with ``V_k(x) = x'P_k x +
+2 p_k'x + c_k`` the least cost from sample k on, ``u[k] = -K_k x[k] - k_k`` (feedback and
+feedforward), down to k = 0 from rest; the optimal force is then run forward. For
+``cost_horizon="infinite"`` the force after the run is free too: the road is at rest, so the
+cost-to-go is ``x' P x`` over the car's states with P the discrete algebraic Riccati solution
+of the same discretised cost (:func:`terminal_cost`; the optimal force after the run is its
+feedback, :meth:`PreviewSolution.continuation`). For ``cost_horizon="run"`` the cost stops at
+the run's end. :func:`cost_with_force` rates any force history with the engine (simulate, the
+rectangle rule, and that tail): it gives the preview optimum's own force J back, and the
+engine with the objectives' own Lyapunov tail, on the road run longer with the force after the
+run appended, gives the same value (tests/test_lqr_bound.py, with an independent sparse KKT
+solve of the same problem).
 
-* :func:`random_road_cost`, the expected cost per second on a road whose velocity is white
-  noise (ISO 8608 roads, waviness 2, are such roads at every speed): ``1/2 tr(C_e' Q C_e S)``
-  with S the stationary covariance (a Lyapunov equation). For the quarter car every output is
-  a function of e and u alone (the travel, the tyre deflection and the acceleration vanish at
-  the static equilibrium), so this is the H2 problem, whose optimum over every causal
-  controller, dynamic ones such as a PID included, is the LQR gain: **a true lower bound**;
-  its value is ``1/2 W tr(B_w' P B_w)`` from the Riccati solution P. The ratio of a PID's cost
-  to it is the same on every class and at every speed (both scale with W).
-* :func:`preview_optimum`, the GA-LQR cost on a known road (the paper's bump): the least cost
-  of any control at all, even one that knows the whole road in advance. Pontryagin's principle
-  gives it as the LQR gain plus a feedforward, ``u = -K e - R^-1 (D'Q r + B_u' g)``, with
-  ``-g' = (A - B_u K)' g + P B_w w + (C - D K)' Q r``, ``g = 0`` after the road, and
-  ``r = C_road z_r`` (zero for the quarter car). No PID can cost less: **a lower bound** on
-  the bump. The LQR gain alone, which does not know the bump is coming, is no bound there
-  (:func:`closed_loop` with ``objectives.lqr_cost``): on a slow bump it holds the body still
-  against the road and pays in travel and force.
+Why it bounds: it is a minimum over every sampled force history, so no controller whose force
+is held over each sample (a digital controller at the grid's rate, with or without preview,
+or any open-loop force) costs less, on the study's own grid and rule. The study's PIDs (and
+the continuous LQR gain) act in continuous time, their force changing within a sample, so at
+a finite step their discrete cost is bounded by it as a measured fact, not a theorem (tested
+for every design of the study, the paper's, the passive car and random PIDs in Table 1's box,
+on both cars and under both horizons): their discrete costs converge to their integrals at
+O(dt^2), the bound rises to the continuous optimum at O(dt) from below (Table 2's quarter car:
+2.2678, 2.2778, 2.2820, 2.2839 at 8, 4, 2, 1 ms, limit 2.2857), and in the limit the bound is
+a theorem.
 
-On the full car the tyre deflections do not vanish under a static twist of the road (its four
-heights are not a plane), so :func:`random_road_cost` refuses it; the preview optimum covers
-both cars.
+The continuous-time limit (:func:`continuous_optimum`, ``cost_horizon="infinite"``): the least
+``1/2 integral y'Qy dt`` of any force at all. The car's displacements are measured from the
+static equilibrium on the road under it, ``e = x_car + A_cc^-1 A_cr z_r`` (z_r: the road
+heights; A_cc, A_cr: the car's rows of A), so ``e' = A_cc e + B_u u + (B_w + A_cc^-1 A_cr) w``
+and scipy's ``solve_continuous_are`` gives the LQR gain ``u = -K e`` (:func:`lqr_gain`).
+Pontryagin's principle adds a feedforward of the known road, ``u = -K e - R^-1 (D'Q r + B_u'
+g)``, with ``-g' = (A - B_u K)' g + P B_w w + (C - D K)' Q r``, ``g = 0`` after the road and ``r
+= C_road z_r`` (zero for the quarter car). Costed on the 2 ms grid that control is not the
+discrete minimum (Table 2's quarter car: 2.3055, against 2.2820): this module once reported
+it as the bound.
+
+**On a random road** (:func:`random_road_cost`, :func:`riccati_cost`): the expected cost per
+second on a road whose velocity is white noise (ISO 8608 roads, waviness 2, are such roads at
+every speed), ``1/2 tr(C_e' Q C_e S)`` with S the stationary covariance (a Lyapunov equation),
+continuous-time on both sides. For the quarter car every output is a function of e and u alone
+(the travel, the tyre deflection and the acceleration vanish at the static equilibrium), so
+this is the H2 problem, whose optimum over every causal controller, dynamic ones such as a PID
+included, is the LQR gain: **a true lower bound**, ``1/2 W tr(B_w' P B_w)`` from the Riccati
+solution P. The ratio of a PID's cost to it is the same on every class and at every speed (both
+scale with W). On the full car the tyre deflections do not vanish under a static twist of the
+road (its four heights are not a plane), so :func:`random_road_cost` refuses it.
+
+The LQR gain alone, which does not know the bump is coming, is no bound on the bump
+(:func:`closed_loop` with ``objectives.lqr_cost``): on a slow bump it holds the body still
+against the road and pays in travel and force.
 """
 from __future__ import annotations
 
