@@ -257,8 +257,11 @@ def test_no_pid_nor_the_lqr_gain_beats_the_quarter_car_bound(springs, variant):
     alone = objectives.lqr_cost(lqr_bound.closed_loop(design, passive), objective.road,
                                 objective.weights, horizon(variant))[0][0]
     assert alone > bound
-    # the closest of them, the paper's GA-CB gains on Table 5's springs, is 39 % above it
-    assert J[-2] / bound > (1.3 if springs == "Table 5" else 1.0)
+    # not by a rounding: the closest of them (a random PID on Table 5's springs) is 25 % above
+    # it, the paper's GA-CB design (its gains on Table 5's springs) 39 %
+    assert J.min() / bound > 1.2
+    if springs == "Table 5":
+        assert J[-2] / bound == pytest.approx(1.3912, abs=1e-4)
 
 
 @pytest.mark.parametrize("variant", ["physical", "printed"])
@@ -321,14 +324,16 @@ def test_bound_and_pid_costs_converge_to_the_continuous_limit():
     assert min(pid) > limit * 1.4
 
 
-def test_the_old_construction_is_not_the_minimum(quarter):
-    """The continuous-time optimum's own value is above the discrete bound at the study's step
-    (the preview optimum was once that control costed on the grid, 2.3055): the bound is the
-    discrete minimum (2.2820), 0.16 % below the continuous limit."""
-    objective, passive, design = quarter
+@pytest.mark.parametrize("springs, bound, limit", [("Table 2", 2.28199, 2.28568),
+                                                   ("Table 5", 2.55656, 2.56034)])
+def test_the_quarter_car_bounds_at_the_studys_step(springs, bound, limit):
+    """The values of issue 18: the discrete minimum at 2 ms (once reported as 2.3055 and 2.5935,
+    the continuous optimum's control costed on the grid), below the continuous limit."""
+    objective = lqr_objective("quarter", springs={} if springs == "Table 2" else TABLE_5)
+    passive, design = plant_and_gain(objective)
     J, _ = lqr_bound.preview_optimum(design, passive, objective.road)
-    assert J == pytest.approx(2.28199, abs=1e-5)
-    assert lqr_bound.continuous_optimum(design, objective.road) > J * 1.001
+    assert J == pytest.approx(bound, abs=1e-5)
+    assert lqr_bound.continuous_optimum(design, objective.road) == pytest.approx(limit, abs=1e-5)
 
 
 def test_preview_optimum_checks_its_arguments(quarter, full):
