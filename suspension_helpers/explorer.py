@@ -94,8 +94,8 @@ def random_road(road_class: str, speed: float, seconds: float = RANDOM_ROAD_SECO
 def response(values: dict, params: QuarterCarParameters | None = None):
     """(t, signals {name: (T,)}, metrics {label: value}) of one quarter-car design on the
     double bump of the given height, length and speed (the study's 10 s horizon, as in every
-    notebook, or the road's end plus 5 s if that is later, so the same design has the same
-    a_w here and in notebooks 02 and 07), or on :func:`random_road` (``road`` an ISO 8608
+    notebook, so the same design has the same a_w here and in notebooks 02 and 07; the road's
+    end plus 5 s when the road lasts longer), or on :func:`random_road` (``road`` an ISO 8608
     class): there a_w is the exact stationary value, and the record's own beside it (after
     the fade-in)."""
     values = check_values(values)
@@ -104,8 +104,9 @@ def response(values: dict, params: QuarterCarParameters | None = None):
     if road_class == "bump":
         settings = RoadSettings(height=values["road_height"], length=values["road_length"],
                                 speed=values["road_speed"])
-        settings = settings.replace(horizon=max(settings.horizon,
-                                                float(np.ceil(settings.road_length / settings.speed)) + 5.0))
+        end = settings.road_length / settings.speed
+        if end + 1.0 > settings.horizon:               # a slow bump: 5 s beyond the road's end
+            settings = settings.replace(horizon=float(np.ceil(end)) + 5.0)
         road = quarter_car_road(settings)
     else:
         road = random_road(road_class, values["road_speed"])

@@ -28,6 +28,17 @@ def test_response_matches_the_cb_objectives_comfort():
     assert metrics["peak travel [m]"] == pytest.approx(np.abs(signals["travel_qc"]).max())
 
 
+def test_the_explorer_uses_the_studys_horizon():
+    """The same design has the same a_w in the explorer as in notebooks 02, 03 and 07 (the
+    study's default road and 10 s horizon; the explorer once cut it at 7 s)."""
+    values = explorer.start_values()
+    t, _, metrics = explorer.response(values)
+    assert t[-1] == pytest.approx(RoadSettings().horizon, abs=RoadSettings().dt)
+    objective = QuarterCarCB(("ks", "cs"), road=quarter_car_road())
+    f = objective.evaluate([[values["ks"], values["cs"]]]).f[0]
+    assert metrics["a_w [m/s²]"] == pytest.approx(f, rel=1e-12)
+
+
 def test_on_a_random_road_a_w_is_the_exact_stationary_value():
     """road = an ISO 8608 class: a_w is the Lyapunov value of random_roads for this design,
     and the 20 s record (one period of its profile) comes close to it."""
