@@ -34,8 +34,8 @@ def test_the_explorer_uses_the_studys_horizon():
     values = explorer.start_values()
     t, _, metrics = explorer.response(values)
     assert t[-1] == pytest.approx(RoadSettings().horizon, abs=RoadSettings().dt)
-    objective = QuarterCarCB(("ks", "cs"), road=quarter_car_road())
-    f = objective.evaluate([[values["ks"], values["cs"]]]).f[0]
+    objective = QuarterCarCB(("ks", "cs", "kp", "ki", "kd"), road=quarter_car_road())
+    f = objective.evaluate([[values[v] for v in ("ks", "cs", "kp", "ki", "kd")]]).f[0]
     assert metrics["a_w [m/s²]"] == pytest.approx(f, rel=1e-12)
 
 
