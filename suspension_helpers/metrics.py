@@ -299,6 +299,7 @@ def response_metrics(result) -> "pandas.DataFrame":
         "peak_sprung_acc": peak(result, f"{body}_acc"),
         "peak_jerk": peak(result, f"{body}_jerk"),
         "peak_sprung_disp": peak(result, body),
+        "peak_sprung_vel": peak(result, f"{body}_dot"),
     }
     weighted = f"{body}_acc_Wk"
     if weighted in result.names:
@@ -311,6 +312,8 @@ def response_metrics(result) -> "pandas.DataFrame":
             "peak_travel": peak(result, "travel_qc"),
             "peak_tyre_deflection": peak(result, "tyre_deflection_qc"),
             "peak_unsprung_disp": peak(result, "zu"),
+            "peak_unsprung_vel": peak(result, "zu_dot"),
+            "peak_unsprung_acc": peak(result, "zu_acc"),
             "rms_unsprung_acc": rms(result, "zu_acc"),
             "peak_force": peak(result, "force_qc"),
             "settling_time": settling_time(result, "zs"),
@@ -320,6 +323,9 @@ def response_metrics(result) -> "pandas.DataFrame":
             "peak_pitch": peak(result, "theta"),
             "peak_roll": peak(result, "phi"),
             "peak_pitch_rate": peak(result, "theta_dot"),
+            "peak_roll_rate": peak(result, "phi_dot"),
+            "peak_pitch_acc": peak(result, "theta_acc"),
+            "peak_roll_acc": peak(result, "phi_acc"),
             "rms_pitch_acc": rms(result, "theta_acc"),
             "rms_roll_acc": rms(result, "phi_acc"),
         })

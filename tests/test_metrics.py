@@ -16,7 +16,7 @@ from suspension_helpers import (
     quarter_car_road,
     simulate,
 )
-from suspension_helpers import metrics
+from suspension_helpers import metrics, report
 from suspension_helpers.roads import RoadInput
 from suspension_helpers.simulation import SimulationResult
 
@@ -221,7 +221,9 @@ def test_response_metrics_quarter_car():
               "peak_jerk": ("zs_jerk", "peak"), "peak_sprung_disp": ("zs", "peak"),
               "peak_travel": ("travel_qc", "peak"),
               "peak_tyre_deflection": ("tyre_deflection_qc", "peak"),
-              "peak_unsprung_disp": ("zu", "peak"), "peak_force": ("force_qc", "peak")}
+              "peak_unsprung_disp": ("zu", "peak"), "peak_force": ("force_qc", "peak"),
+              "peak_sprung_vel": ("zs_dot", "peak"), "peak_unsprung_vel": ("zu_dot", "peak"),
+              "peak_unsprung_acc": ("zu_acc", "peak"), "rms_unsprung_acc": ("zu_acc", "rms")}
     for column, (name, kind) in expect.items():
         sig = res[name][0]
         want = np.abs(sig).max() if kind == "peak" else np.sqrt(np.mean(sig ** 2))
@@ -356,6 +358,11 @@ def test_response_metrics_full_car_columns():
                                                        rel=1e-14)
     assert table.loc[0, "rms_sprung_acc"] == pytest.approx(
         np.sqrt(np.mean(res["z_acc"][0] ** 2)), rel=1e-14)
+    for col, name in (("peak_sprung_vel", "z_dot"), ("peak_pitch_acc", "theta_acc"),
+                      ("peak_roll_rate", "phi_dot"), ("peak_roll_acc", "phi_acc")):
+        assert table.loc[0, col] == pytest.approx(np.abs(res[name][0]).max(), rel=1e-14), col
+    for col in table.columns.drop("stable"):                # every column has a readable label
+        assert report.metric_label(col)[0]
     for col, name in (("settling_time", "z"), ("settling_time_pitch", "theta"),
                       ("settling_time_roll", "phi")):
         assert table.loc[0, col] == metrics.settling_time(res, name)[0]
