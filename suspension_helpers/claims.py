@@ -38,6 +38,17 @@ The rules (docs/decisions.md §7), the same for every kind of claim:
    below L, less than L                       below L; marked "holds for passive too" when
                                               the passive car is below L as well (the limit
                                               then tells nothing about the design)
+   outperformed (no measure worse)            no measure above passive by more than 1 %
+   the constraints are followed, met          every g_i at most 1e-3 (Table 1's constraint
+                                              tolerance)
+   similar (to another design)                on every quantity named, the same direction of
+                                              change against passive as the other design
+                                              (lower by more than 1 %, within 1 %, or higher
+                                              by at least 1 %)
+   the best (among the designs compared)      at most every other design's value
+   the best balance (of two measures)         non-dominated: against every other design,
+                                              lower or equal on at least one measure
+                                              (``min(a / a_other, b / b_other) <= 1``)
    =========================================  ==============================================
 
    Direction alone never earns "partly": where the paper gives a number, the number is tested.
@@ -57,6 +68,7 @@ VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")
 BANDS = {"reduced": 0.01, "significant": 0.10, "considerable": 0.15, "unchanged": 0.10,
          "slight": 0.05, "about": 0.25}
 IN_EFFECT_PASSIVE = 0.01        # peak force below 1 % of its limit (rule 4)
+CONSTRAINT_TOLERANCE = 1e-3     # Table 1's constraint tolerance: g_i <= 1e-3 counts as met
 FORCE_LIMITS = {"qc": 400.0, "fl": 1000.0, "fr": 1000.0, "rl": 1500.0, "rr": 1500.0}
 CORNERS = ("fl", "fr", "rl", "rr")
 
@@ -162,13 +174,15 @@ def _evidence(checks, row=None, model=None, active=False) -> dict:
     """One variant's evidence: its checks, and (``active``) whether the design is in effect
     passive (rule 4); ``holds`` when every check holds and the design can carry the claim."""
     e = {"checks": checks}
-    ok = all(check_holds(c["test"], c["value"], c["reference"], c["band"]) for c in checks)
-    if active:
-        e["force_ratio"] = force_ratio(row, model)
+    ok = bool(checks) and all(check_holds(c["test"], c["value"], c["reference"], c["band"])
+                              for c in checks)
+    rows = row if isinstance(row, (list, tuple)) else [] if row is None else [row]
+    if active:                  # several designs: the least active one decides (rule 4)
+        e["force_ratio"] = min(force_ratio(r, model) for r in rows)
         e["in_effect_passive"] = e["force_ratio"] < IN_EFFECT_PASSIVE
         ok = ok and not e["in_effect_passive"]
-    if row is not None:
-        e["near_boundary"] = _near(row)
+    if rows:
+        e["near_boundary"] = any(_near(r) for r in rows)
     e["holds"] = bool(ok)
     return e
 
@@ -182,9 +196,16 @@ def _value(column, value) -> str:
     from .report import metric_label
 
     _, unit, factor = metric_label(column)
-    corner = column.rsplit("_", 1)[1]
+    corner = column.rsplit("_", 1)[-1]
     prefix = f"{corner} " if corner in CORNERS else ""
     return f"{prefix}{value * (factor or 1.0):.4g} {unit}"
+
+
+def metric_name(column) -> str:
+    """The readable name of a metrics column, corners spelled out (``report.metric_label``)."""
+    from .report import metric_label
+
+    return metric_label(column)[0]
 
 
 def _model_of(columns) -> str:
@@ -198,22 +219,29 @@ def against_passive(id, section, claim, passive, actives, columns, what, wording
                     model=None, active=True):
     """Each of ``columns`` of every variant's design (``actives``: variant -> metrics row)
     against the passive car's: ``wording`` "reduced", "significant", "considerable" (lower by
-    the band), "unchanged" or "slight" (within the band), or a number X for "reduced by more
+    the band), "unchanged" or "slight" (within the band), "not_worse" (at most 1 % above:
+    the reference stored is passive's value times 1.01), or a number X for "reduced by more
     than X %" (rule 3)."""
     model = model or _model_of(columns)
     test, band = (("within", BANDS[wording]) if wording in ("unchanged", "slight") else
+                  ("at_most", BANDS["reduced"]) if wording == "not_worse" else
                   ("lower", wording / 100 if isinstance(wording, (int, float)) else BANDS[wording]))
     paper = (f"lower by more than {wording:g} %" if isinstance(wording, (int, float)) else
              {"reduced": "lower than passive", "significant": "significantly lower (>= 10 %)",
               "considerable": "considerably lower (>= 15 %)",
               "unchanged": "no significant change (within 10 %)",
-              "slight": "a slight difference (within 5 %)"}[wording])
+              "slight": "a slight difference (within 5 %)",
+              "not_worse": "no measure worse than passive (by more than 1 %)"}[wording])
+    scale = 1 + BANDS["reduced"] if wording == "not_worse" else 1.0
     evidence, ours = {}, {}
     for variant, row in actives.items():
-        checks = [_check(c, row[c], passive[c], test, band) for c in columns]
+        checks = [_check(c, row[c], passive[c] * scale, test, band) for c in columns]
         evidence[variant] = _evidence(checks, row, model, active)
-        ours[variant] = ", ".join(f"{_value(c, float(row[c]))} ({_change(float(row[c]), float(passive[c]))})"
-                                  for c in columns)
+        named = len({c[:-3] if c.endswith(CORNERS) else c for c in columns}) > 1
+        ours[variant] = ", ".join(
+            (f"{metric_name(c[:-3] if c.endswith(CORNERS) else c)} " if named else "")
+            + f"{_value(c, float(row[c]))} ({_change(float(row[c]), float(passive[c]))})"
+            for c in columns)
     return _claim(id, section, claim, paper, evidence, ours, what)
 
 
@@ -299,19 +327,149 @@ def lower_than(id, section, claim, designs: dict, others: dict, column, what, mo
 
 
 def within_of(id, section, claim, designs: dict, others: dict, column, what, model, wording):
-    """Per variant, ``designs[v][column]`` within the band of ``wording`` of
-    ``others[v][column]``; both active (rule 4)."""
+    """Per variant, ``designs[v][column]`` (one column or a list, every one) within the band of
+    ``wording`` of ``others[v][column]``; both active (rule 4)."""
+    columns = [column] if isinstance(column, str) else list(column)
     evidence, ours = {}, {}
     for v in designs:
-        e = _evidence([_check(column, designs[v][column], others[v][column], "within",
-                              BANDS[wording])], designs[v], model, active=True)
+        e = _evidence([_check(c, designs[v][c], others[v][c], "within", BANDS[wording])
+                       for c in columns], designs[v], model, active=True)
         other = _evidence([], others[v], model, active=True)
         if other["in_effect_passive"] and not e["in_effect_passive"]:
             e.update(force_ratio=other["force_ratio"], in_effect_passive=True, holds=False)
         evidence[v] = e
-        a, b = float(designs[v][column]), float(others[v][column])
-        ours[v] = _change(a, b)
+        ours[v] = ", ".join(f"{metric_name(c)} {_change(float(designs[v][c]), float(others[v][c]))}"
+                            for c in columns)
     return _claim(id, section, claim, f"within {100 * BANDS[wording]:g} %", evidence, ours, what)
+
+
+def checked(id, section, claim, paper, checks: dict, ours: dict, what, rows=None, model=None,
+            active=False) -> dict:
+    """The general kind: per variant, every one of ``checks[v]`` (made by :func:`check`)
+    holds; ``rows[v]`` (a metrics row, or a list of them) names designs near the stability
+    boundary and, for an ``active`` claim, the designs that must be active (rule 4)."""
+    evidence = {v: _evidence(c, None if rows is None else rows[v], model, active)
+                for v, c in checks.items()}
+    return _claim(id, section, claim, paper, evidence, ours, what)
+
+
+def check(quantity, value, reference, test, band=None) -> dict:
+    """One check of rule 3's tests (``lower``, ``within``, ``below``, ``at_most``,
+    ``at_least``), as the evidence stores it."""
+    return _check(quantity, value, reference, test, band)
+
+
+def constraints_met(id, section, claim, g: dict, names, what, rows=None, model=None,
+                    shown=None) -> dict:
+    """"The constraints are followed": per variant every constraint of ``names`` of every
+    design of ``g[v]`` (design label -> {constraint: g value}) at most
+    :data:`CONSTRAINT_TOLERANCE` (Table 1's 1e-3); ``what`` says which designs. ``shown`` (label -> {constraint: g}) are
+    further designs whose violations ``ours`` lists without judging them."""
+    checks, ours = {}, {}
+    for v, designs in g.items():
+        checks[v] = [_check(f"{label}: {n}", values[n], CONSTRAINT_TOLERANCE, "at_most")
+                     for label, values in designs.items() for n in names]
+        ours[v] = _violations(designs, names)
+    for label, values in (shown or {}).items():
+        ours[label] = _violations({label: values}, names)
+    return checked(id, section, claim, f"every g_i <= {CONSTRAINT_TOLERANCE:g} ({_range(names)})",
+                   checks, ours, f"{_range(names)} at most {CONSTRAINT_TOLERANCE:g} (met)"
+                   + (f" {what}" if what else ""), rows, model)
+
+
+def _range(names) -> str:
+    names = list(names)
+    return names[0] if len(names) == 1 else f"{names[0]}..{names[-1]}" if len(names) > 3 else ", ".join(names)
+
+
+def _violations(designs: dict, names) -> str:
+    parts = []
+    for label, values in designs.items():
+        bad = {n: float(values[n]) for n in names if float(values[n]) > CONSTRAINT_TOLERANCE}
+        worst = max(names, key=lambda n: float(values[n]))
+        parts.append(f"{label}: " + (", ".join(f"{n} {x:+.3g}" for n, x in bad.items()) + " violated"
+                                     if bad else f"all met (largest {worst} = {float(values[worst]):+.3g})"))
+    return "; ".join(parts)
+
+
+def _readable(quantity) -> str:
+    """A metrics column's readable name; any other quantity as it is."""
+    try:
+        return metric_name(quantity)
+    except (KeyError, ValueError):
+        return quantity
+
+
+def _direction(value, reference) -> str:
+    change = value / reference - 1 if reference else 0.0
+    return ("lower" if change < -BANDS["reduced"] else "higher" if change > BANDS["reduced"]
+            else "unchanged")
+
+
+def similar(id, section, claim, pairs: dict, what, rows=None, model=None, names=("A", "B")):
+    """"Similar results": per variant, on every quantity of ``pairs[v]`` (a list of
+    ``(quantity, a, a_passive, b, b_passive)``), design A changes against its passive car in
+    the direction design B does against its own: where B is lower by more than 1 %, A lower
+    by more than 1 % (``lower``); where B is within 1 %, A within 1 % (``within``); where B is
+    higher, A at least 1 % higher (``at_least`` passive times 1.01). Both must be active
+    (``rows[v]``: their two metrics rows, rule 4)."""
+    checks, ours = {}, {}
+    for v, items in pairs.items():
+        checks[v], parts = [], []
+        for quantity, a, a_ref, b, b_ref in items:
+            way = _direction(float(b), float(b_ref))
+            label = f"{quantity} ({names[1]} {_change(float(b), float(b_ref))}: {way})"
+            checks[v].append(
+                _check(label, a, a_ref, "lower", BANDS["reduced"]) if way == "lower" else
+                _check(label, a, a_ref, "within", BANDS["reduced"]) if way == "unchanged" else
+                _check(label, a, float(a_ref) * (1 + BANDS["reduced"]), "at_least"))
+            parts.append(f"{_readable(quantity)} {_change(float(a), float(a_ref))} against "
+                         f"{_change(float(b), float(b_ref))}")
+        ours[v] = f"{names[0]} against {names[1]}, each against passive: " + ", ".join(parts)
+    return checked(id, section, claim, "the same direction of change against passive", checks,
+                   ours, what, rows, model, active=rows is not None)
+
+
+def lowest(id, section, claim, tables: dict, designs: dict, column, what, model,
+           paper="the lowest of the designs compared"):
+    """"The best": per variant, design ``designs[v]`` of ``tables[v]`` (label -> metrics row,
+    the designs compared under that variant) at most every other design's ``column``; the
+    design must be active (rule 4)."""
+    checks, ours, rows = {}, {}, {}
+    for v, table in tables.items():
+        mine = table[designs[v]]
+        checks[v] = [_check(f"{column} against {label}", mine[column], row[column], "at_most")
+                     for label, row in table.items() if label != designs[v]]
+        best = min(table, key=lambda label: float(table[label][column]))
+        ours[v] = (f"{designs[v]} {_value(column, float(mine[column]))}; the lowest: {best} "
+                   f"{_value(column, float(table[best][column]))}")
+        rows[v] = mine
+    return checked(id, section, claim, paper, checks, ours, what, rows, model, active=True)
+
+
+def non_dominated(id, section, claim, tables: dict, designs: dict, columns, what, model,
+                  paper="non-dominated among the designs compared"):
+    """"The best balance" of two measures (``columns``, lower is better): per variant, no
+    other design of ``tables[v]`` is lower on both. One check per other design:
+    ``min(a / a_other, b / b_other)`` at most 1 (lower or equal on at least one measure);
+    the design must be active (rule 4). ``tables[v][label][column]`` may be any number (a
+    worst corner, say) besides a metrics column."""
+    first, second = columns
+    checks, ours, rows = {}, {}, {}
+    for v, table in tables.items():
+        mine = table[designs[v]]
+        checks[v], beaten = [], []
+        for label, row in table.items():
+            if label == designs[v]:
+                continue
+            ratio = min(float(mine[first]) / float(row[first]), float(mine[second]) / float(row[second]))
+            checks[v].append(_check(f"min({first}, {second} over {label}'s)", ratio, 1.0, "at_most"))
+            if ratio > 1.0:
+                beaten.append(label)
+        ours[v] = (f"{designs[v]}: " + (f"dominated by {_names(beaten)}" if beaten else
+                                        "no design lower on both"))
+        rows[v] = mine
+    return checked(id, section, claim, paper, checks, ours, what, rows, model, active=True)
 
 
 def not_testable(id, section, claim, reason) -> dict:
@@ -336,11 +494,24 @@ def ledger(claims):
 
 
 def summary(claims) -> str:
-    """``"k of n claims reproduced (p partly)"``."""
-    n = len(claims)
-    k = sum(c["verdict"] == "reproduced" for c in claims)
-    p = sum(c["verdict"] == "partly" for c in claims)
-    return f"{k} of {n} of the paper's claims reproduced ({p} partly)"
+    """``"k of n of the paper's claims reproduced (p partly)"``; claims that test the paper
+    beyond what it reports (``extension``) are counted apart."""
+    def count(found):
+        k = sum(c["verdict"] == "reproduced" for c in found)
+        p = sum(c["verdict"] == "partly" for c in found)
+        return k, len(found), p
+
+    papers = [c for c in claims if not c.get("extension")]
+    beyond = [c for c in claims if c.get("extension")]
+    parts = []
+    if papers or not beyond:
+        k, n, p = count(papers)
+        parts.append(f"{k} of {n} of the paper's claims reproduced ({p} partly)")
+    if beyond:
+        k, n, p = count(beyond)
+        parts.append(f"{k} of {n} claims of an extension beyond the paper (roads it did not "
+                     f"test) hold ({p} partly)")
+    return "; ".join(parts)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -359,7 +530,9 @@ def quarter_car_active(passive, actives, approach, body=None):
         against_passive(f"{pre}_unsprung", section, "the unsprung mass displacement all reduced",
                         passive, actives, ["peak_unsprung_disp"],
                         "peak wheel displacement lower than passive"),
-        settling(f"{pre}_vst", section, "the VST reduced from around 25 to 7 seconds",
+        settling(f"{pre}_vst", section, "The VST reduced from around 25 to 7 seconds" if
+                 approach == "GA-LQR" else "the VST is reduced from 25 to 7 seconds as compared "
+                 "to the PSS [the paper's times; 'around' is 5.1's word]",
                  float(passive["settling_time"]), 25.0,
                  {v: float(r["settling_time"]) for v, r in actives.items()}, 7.0, actives,
                  "quarter", body),
@@ -375,19 +548,65 @@ def quarter_car_active(passive, actives, approach, body=None):
         claims.append(about("qc_lqr_travel_ratio", "5.1", "the maximum suspension travel for the "
                             "PSS is almost double of that for the ASS", ratios, 2.0,
                             "passive / active almost 2", "", actives, almost=True))
+        response = [c for c in passive.index if c in _RESPONSE_COLUMNS]
+        claims += [
+            against_passive("qc_lqr_outperforms", "5.1", "for all simulated instances ... the "
+                            "GA-LQR optimised ASS for the QC model outperformed the PSS [every "
+                            "response measure but the actuator force]", passive, actives,
+                            response, "no response measure above passive by more than 1 %",
+                            "not_worse", "quarter"),
+            against_passive("qc_lqr_comfort", "5.1", "which translates to improved ride comfort "
+                            "(sprung mass acceleration) [RMS and peak body acceleration, a_w]",
+                            passive, actives, ["rms_sprung_acc", "peak_sprung_acc", "a_w"],
+                            "RMS and peak body acceleration and a_w lower than passive",
+                            model="quarter"),
+            against_passive("qc_lqr_unsprung_acc", "5.1", "[improved] tyre deflection (unsprung "
+                            "mass acceleration) for the ASS [RMS wheel acceleration, peak tyre "
+                            "deflection]", passive, actives,
+                            ["rms_unsprung_acc", "peak_tyre_deflection"],
+                            "RMS wheel acceleration and peak tyre deflection lower than passive",
+                            model="quarter"),
+            against_passive("qc_lqr_ride_quality_significant", "conclusions", "The optimised "
+                            "quarter car active suspension model shows a significant improvement "
+                            "in ride quality [a_w, RMS body acceleration]", passive, actives,
+                            ["a_w", "rms_sprung_acc"],
+                            "a_w and RMS body acceleration lower than passive by at least 10 %",
+                            "significant", "quarter"),
+        ]
     else:
         claims += [
-            below("qc_cb_travel_limit", "5.2", "maximum suspension travel is less than 0.127m",
-                  passive, actives, "peak_travel", 0.127, "m"),
-            about("qc_cb_travel_002", "5.2", "[travel] stayed at the nominal value of around "
-                  "0.02m", {v: float(r["peak_travel"]) for v, r in actives.items()}, 0.02,
-                  "about 0.02 m", " m", actives),
-            below("qc_cb_acc_45", "5.2", "the maximum value of the sprung mass acceleration ... "
-                  "less than 4.5m/s^2", passive, actives, "peak_sprung_acc", 4.5, "m/s²"),
-            below("qc_cb_acc_1", "5.2", "... and was below 1 m/s^2", passive, actives,
-                  "peak_sprung_acc", 1.0, "m/s²"),
+            against_passive("qc_cb_comfort_prominent", "5.2", "The prominent improvement in the "
+                            "rider comfort can be observed considering the VST [settling time, "
+                            "a_w]", passive, actives, ["settling_time", "a_w"],
+                            "settling time and a_w lower than passive by at least 10 %",
+                            "significant", "quarter"),
+            against_passive("qc_cb_peak_zs_considerable", "5.2", "The peak amplitudes of the "
+                            "sprung mass displacement ... is reduced considerably", passive,
+                            actives, ["peak_sprung_disp"],
+                            "peak body displacement lower than passive by at least 15 %",
+                            "considerable", "quarter"),
         ]
+    # 5.2: "In both the approaches ... maximum suspension travel is less than 0.127m ..."
+    claims += [
+        below(f"{pre}_travel_limit", "5.2", "In both the approaches ... the values of maximum "
+              "suspension travel is less than 0.127m", passive, actives, "peak_travel", 0.127, "m"),
+        about(f"{pre}_travel_002", "5.2", "[In both the approaches the travel] stayed at the "
+              "nominal value of around 0.02m", {v: float(r["peak_travel"]) for v, r in actives.items()},
+              0.02, "about 0.02 m", " m", actives),
+        below(f"{pre}_acc_45", "5.2", "[In both the approaches] the maximum value of the sprung "
+              "mass acceleration observed was less than 4.5m/s^2", passive, actives,
+              "peak_sprung_acc", 4.5, "m/s²"),
+        below(f"{pre}_acc_1", "5.2", "[In both the approaches the maximum sprung mass "
+              "acceleration] was below 1 m/s^2", passive, actives, "peak_sprung_acc", 1.0, "m/s²"),
+    ]
     return claims
+
+
+# the response measures of a metrics table ("outperformed": every one but the actuator force)
+_RESPONSE_COLUMNS = ("rms_sprung_acc", "peak_sprung_acc", "peak_jerk", "peak_sprung_disp",
+                     "peak_sprung_vel", "a_w", "mtvv", "vdv", "peak_travel",
+                     "peak_tyre_deflection", "peak_unsprung_disp", "peak_unsprung_vel",
+                     "peak_unsprung_acc", "rms_unsprung_acc", "settling_time")
 
 
 def passive_settling(model, passive, body):
@@ -421,13 +640,13 @@ def full_car_active(passive, actives, approach, end_of_input=None):
                         [f"rms_unsprung_acc_{c}" for c in CORNERS],
                         "RMS wheel acceleration within 10 % of passive at every corner",
                         "unchanged"),
-        settling(f"{pre}_vst", section, f"the VST reduced from around 20 to {vst:g} seconds",
+        settling(f"{pre}_vst", section, "A reduction from around 20 seconds to 6 seconds can "
+                 "be observed in the VST" if approach == "GA-LQR" else "The VST reduced from 20 "
+                 "to 5 seconds for the fully optimised ASS case [the paper's times; 'around' is "
+                 "5.3's word]",
                  float(passive["settling_time"]), 20.0,
                  {v: float(r["settling_time"]) for v, r in actives.items()}, vst, actives,
                  "full"),
-        against_passive(f"{pre}_heave", section, "a considerable reduction in the sprung mass "
-                        "displacement", passive, actives, ["peak_sprung_disp"],
-                        "peak heave lower than passive by at least 15 %", "considerable", "full"),
         against_passive(f"{pre}_unsprung", section, "the overall displacement of the unsprung "
                         "mass ... is lower", passive, actives,
                         [f"peak_unsprung_disp_{c}" for c in CORNERS],
@@ -443,16 +662,69 @@ def full_car_active(passive, actives, approach, end_of_input=None):
             against_passive("fc_cb_pitch_rate", "5.4", "reduced ... the pitch angular velocity",
                             passive, actives, ["peak_pitch_rate"],
                             "peak pitch rate lower than passive", model="full"),
-            at_most("fc_cb_vibrations_die", "5.4", "the vibrations die down as soon as the rear "
-                    "wheel passes the second bump [the heave settled within 0.5 s of the road's "
-                    "end]", {v: float(r["settling_time"]) for v, r in actives.items()},
-                    end_of_input + 0.5, f"settled by {end_of_input + 0.5:.2f} s", " s", actives),
+            _vibrations_die(passive, actives, end_of_input),
             against_passive("fc_cb_heave_30", "5.4", "the maximum displacement of the sprung "
                             "mass has reduced by more than 30%", passive, actives,
                             ["peak_sprung_disp"], "peak heave lower by at least 30 %", 30.0,
                             "full"),
+            against_passive("fc_cb_road_holding", "5.4", "This indicates an appreciable road "
+                            "holding compared to the PSS [peak tyre deflection, every corner]",
+                            passive, actives, [f"peak_tyre_deflection_{c}" for c in CORNERS],
+                            "peak tyre deflection lower than passive by at least 10 % at every "
+                            "corner", "significant"),
+            against_passive("fc_cb_pitch_acc_amplitude", "5.4", "the [pitch] acceleration "
+                            "amplitude range is lower [peak pitch acceleration]", passive, actives,
+                            ["peak_pitch_acc"], "peak pitch acceleration lower than passive",
+                            model="full"),
+        ]
+    else:
+        claims += [
+            against_passive("fc_lqr_heave", "5.3", "A considerable reduction in the sprung mass "
+                            "displacement can be observed in Figure 8 (e)", passive, actives,
+                            ["peak_sprung_disp"], "peak heave lower than passive by at least 15 %",
+                            "considerable", "full"),
+            against_passive("fc_lqr_road_holding", "5.3", "This indicates an appreciable road "
+                            "holding [peak tyre deflection, every corner]", passive, actives,
+                            [f"peak_tyre_deflection_{c}" for c in CORNERS],
+                            "peak tyre deflection lower than passive by at least 10 % at every "
+                            "corner", "significant"),
+            against_passive("fc_lqr_pitch_amplitude", "5.3", "With regards to pitch angular "
+                            "acceleration furnished in Figure 8 (c), for the ASS, the acceleration "
+                            "amplitude range is lower [peak pitch acceleration and angle]", passive,
+                            actives, ["peak_pitch_acc", "peak_pitch"],
+                            "peak pitch acceleration and peak pitch lower than passive",
+                            model="full"),
+            against_passive("fc_lqr_comfort", "conclusions", "the genetic algorithm provides the "
+                            "optimisation solution to get PID parameters for achieving a better "
+                            "response [a_w]", passive, actives, ["a_w"],
+                            "a_w lower than passive", model="full"),
+            against_passive("fc_lqr_amplitudes_considerable", "conclusions", "For the optimised "
+                            "system, the amplitudes of the displacements, velocities and "
+                            "accelerations are reduced considerably [peaks of heave, pitch and "
+                            "roll]", passive, actives,
+                            ["peak_sprung_disp", "peak_sprung_vel", "peak_sprung_acc", "peak_pitch",
+                             "peak_pitch_rate", "peak_pitch_acc", "peak_roll", "peak_roll_rate",
+                             "peak_roll_acc"],
+                            "peak heave, pitch and roll displacement, velocity and acceleration "
+                            "lower than passive by at least 15 %", "considerable", "full"),
         ]
     return claims
+
+
+def _vibrations_die(passive, actives, end_of_input):
+    """5.4's "the vibrations die down as soon as the rear wheel passes the second bump": the
+    heave, pitch and roll settled within 0.5 s of the last wheel leaving the last bump."""
+    limit = end_of_input + 0.5
+    signals = {"settling_time": "heave", "settling_time_pitch": "pitch",
+               "settling_time_roll": "roll"}
+    checks = {v: [check(f"{name} settling time [s]", r[c], limit, "at_most")
+                  for c, name in signals.items()] for v, r in actives.items()}
+    ours = {v: ", ".join(f"{name} {float(r[c]):.2f} s" for c, name in signals.items())
+            for v, r in actives.items()}
+    return checked("fc_cb_vibrations_die", "5.4", "The vibrations die down as soon as the rear "
+                   "wheel passes the second bump [heave, pitch and roll settled within 0.5 s of "
+                   "the road's end]", f"settled by {limit:.2f} s", checks, ours,
+                   f"heave, pitch and roll settled by {limit:.2f} s", actives, "full", active=True)
 
 
 def overall(passive, actives, passive_optimised, lqr, cb, model):
@@ -490,15 +762,238 @@ def overall(passive, actives, passive_optimised, lqr, cb, model):
                          "significantly better (>= 10 % lower a_w), road holding kept",
                          improved["evidence"], improved["ours"],
                          "a_w at least 10 % lower and peak tyre deflection at most 10 % higher"))
-    claims.append(lower_than(f"{pre}_cb_better", "5.2", "the GA-CB optimisation approach is a "
-                             "better alternative [lower a_w than GA-LQR]", cb, lqr, "a_w",
-                             "GA-CB's a_w lower than GA-LQR's", model, "GA-CB better (lower a_w)"))
     if model == "quarter":
-        claims.append(within_of("qc_lqr_cb_slight", "5.2", "only a slight difference in the "
-                                "performance of the GA-LQR and GA-CB optimization approach "
-                                "[a_w]", cb, lqr, "a_w", "GA-CB's a_w within 5 % of GA-LQR's",
-                                model, "slight"))
+        claims.append(lower_than("qc_cb_better", "conclusions", "the objective function utilised "
+                                 "in the quarter car model provided the best performance leading "
+                                 "to its use in the full car model [the CB objective's design: "
+                                 "lower a_w than GA-LQR's]", cb, lqr, "a_w",
+                                 "GA-CB's a_w lower than GA-LQR's", model,
+                                 "GA-CB better (lower a_w)"))
+        shown = ["peak_travel", "peak_sprung_disp", "peak_unsprung_disp", "settling_time"]
+        claims.append(within_of("qc_lqr_cb_slight", "5.2", "there is only a slight difference in "
+                                "the performance of the GA-LQR and GA-CB optimization approach "
+                                "[the responses of Figures 6-7: travel, body and wheel "
+                                "displacement, settling time]", cb, lqr, shown,
+                                "GA-CB's peak travel, body and wheel displacement and settling "
+                                "time each within 5 % of GA-LQR's", model, "slight"))
     return claims
+
+
+def optimisation(pre, section, optimum: dict, passive: dict, paper: dict, stages=None,
+                 rows=None):
+    """The GA's own results, from the costs J under each variant's objective (``optimum``,
+    ``passive``, ``paper``: variant -> J of this study's optimum, of the passive car, of the
+    paper's published design): the Conclusions' "the genetic algorithm can be used to perform
+    a successful optimisation" (the optimum below passive, and not above the paper's design by
+    more than 1 %); for GA-CB the published design's optimality (the paper's J not above ours
+    by more than 1 %); with ``stages`` (variant -> {stage: J}, the last the full one) the
+    Conclusions' "more control parameters to converge to the optimal solution" (the last
+    stage's J at most every earlier stage's, 1e-6 relative: the search spaces are nested)."""
+    model = "quarter" if pre.startswith("qc") else "full"
+    tables = {"qc_lqr": "Table 3", "qc_cb": "Tables 3, 5", "fc_lqr": "Table 4", "fc_cb": "Tables 4, 5"}
+    cost = lambda x: f"{x:.5g}"
+    checks = {v: [check("J optimum against J passive", optimum[v], passive[v], "below"),
+                  check(f"J optimum against J paper ({tables[pre]}) + 1 %", optimum[v],
+                        paper[v] * (1 + BANDS["reduced"]), "at_most")] for v in optimum}
+    ours = {v: f"J {cost(optimum[v])}, passive {cost(passive[v])}, paper {cost(paper[v])}"
+            for v in optimum}
+    found = [checked(f"{pre}_ga_successful", "conclusions", "the genetic algorithm can be used "
+                     "to perform a successful optimisation [J of the optimum below passive's, not "
+                     "above the paper's design's]", "successful: J below passive and the paper's",
+                     checks, ours, "J below passive's and at most 1 % above the paper design's",
+                     rows, model)]
+    if pre.endswith("_cb"):
+        checks = {v: [check("J paper against J optimum + 1 %", paper[v],
+                            optimum[v] * (1 + BANDS["reduced"]), "at_most")] for v in optimum}
+        found.append(checked(
+            f"{pre}_paper_design_optimal", "5.2" if model == "quarter" else "5.4",
+            f"Optimised ... GA-CB [parameters] ({tables[pre]}) [optimal: no design of lower cost "
+            "J under the CB objective]", "the published design optimal", checks, ours,
+            "the paper's J at most 1 % above this study's optimum"))
+    if stages:
+        checks, ours = {}, {}
+        for v, js in stages.items():
+            *earlier, last = js
+            checks[v] = [check(f"J {last} against J {s} (+1e-6)", js[last], js[s] * (1 + 1e-6),
+                               "at_most") for s in earlier]
+            ours[v] = ", ".join(f"{s}: {cost(j)}" for s, j in js.items())
+        found.append(checked(
+            f"{pre}_stage3_lowest_cost", "conclusions", "pertaining to the availability of more "
+            "control parameters to converge to the optimal solution [stage 3 (Ks, Cs and PID) "
+            "reaches the lowest J]", "the most parameters, the lowest J", checks, ours,
+            "the last stage's J at most every earlier stage's"))
+    return found
+
+
+def delay_induces(with_delay, without_delay, delay):
+    """Notebook 04: the passive full car's peak roll and pitch with the left/right delay
+    (``with_delay``, a metrics row) and on the same road without it (``without_delay``).
+    Roll: at least 1e-6 rad with the delay, below 1e-9 rad (numerically zero) and lower by
+    more than 1 % without it; pitch: lower by more than 1 % without it."""
+    roll = [check("peak roll with the delay [rad]", with_delay["peak_roll"], 1e-6, "at_least"),
+            check("peak roll without the delay [rad]", without_delay["peak_roll"], 1e-9, "below"),
+            check("peak roll without against with the delay", without_delay["peak_roll"],
+                  with_delay["peak_roll"], "lower", BANDS["reduced"])]
+    pitch = [check("peak pitch without against with the delay", without_delay["peak_pitch"],
+                   with_delay["peak_pitch"], "lower", BANDS["reduced"])]
+    text = lambda c: (f"{delay:g} s delay: {_value(c, float(with_delay[c]))}; no delay: "
+                      f"{_value(c, float(without_delay[c]))}")
+    return [
+        checked("fc_delay_induces_roll", "5.3; conclusions", "The delay is maintained between "
+                "the bumps on the right and left side of the vehicle to induce rolling movement "
+                "[a delayed bump on the right side induces the rolling motion]",
+                "roll with the delay, none without", {"passive": roll},
+                {"passive": text("peak_roll")}, "peak roll with the delay, zero without it"),
+        checked("fc_delay_induces_pitch", "conclusions", "A delayed bump on the right side ... "
+                "induces the rolling and pitching motion to the vehicle [peak pitch with the "
+                "delay higher than without]", "more pitch with the delay", {"passive": pitch},
+                {"passive": text("peak_pitch")},
+                "peak pitch without the delay lower by more than 1 %"),
+    ]
+
+
+def full_car_constraints(passive, actives, g: dict, closed_loop: dict):
+    """The Conclusions' sentences on the full car's GA-CB constraints (section 4.3): each
+    variant's GA-CB design (``actives``: variant -> metrics row) meets the constraints it was
+    optimised under (``g``: variant -> {constraint: value} under that variant); the
+    frequencies judged on the closed loop (``closed_loop``: variant -> the design's g under
+    the physical variant, whose g15-g20 take the PID into account); the jerk also against
+    passive."""
+    names = lambda first, last: [f"g{i}" for i in range(first, last + 1)]
+    cases = [
+        ("fc_cb_acc_constraints", "The sprung mass acceleration constraints provide control over "
+         "the maximum as well as RMS acceleration [g1, g6 met]", ["g1", "g6"], g),
+        ("fc_cb_wheel_constraint_met", "road handling is taken care of by the unsprung mass "
+         "displacement constraint [g11-g14 met]", names(11, 14), g),
+        ("fc_cb_tyre_constraints", "The tyre deflection constraints help in reducing the dynamic "
+         "forces of the tyres [g7-g10 met]", names(7, 10), g),
+        ("fc_cb_travel_constraints", "The suspension travel constraints help in reducing the "
+         "possibility of suspension hitting the suspension stops [g2-g5 met]", names(2, 5), g),
+        ("fc_cb_frequencies_assured", "the comfortable ride frequency as well as the roll and "
+         "pitch frequencies are assured [g15, g16, g18, g19, g20 met by the closed loop]",
+         ["g15", "g16", "g18", "g19", "g20"], closed_loop),
+        ("fc_cb_force_limits", "The constraints applied to the actuating forces as any actuator "
+         "can provide a limited amount of force [g21-g24 met]", names(21, 24), g),
+    ]
+    found = [constraints_met(id, "conclusions", claim, {v: {f"GA-CB {v}": values[v]} for v in actives},
+                             chosen, "by the GA-CB design of each variant"
+                             + (" (closed loop)" if values is closed_loop else ""), actives, "full")
+             for id, claim, chosen, values in cases]
+    jerk = {v: [check("g17", g[v]["g17"], CONSTRAINT_TOLERANCE, "at_most"),
+                check("peak_jerk", r["peak_jerk"], passive["peak_jerk"], "lower", BANDS["reduced"])]
+            for v, r in actives.items()}
+    ours = {v: f"g17 {float(g[v]['g17']):+.3g}; {_value('peak_jerk', float(r['peak_jerk']))} "
+               f"({_change(float(r['peak_jerk']), float(passive['peak_jerk']))})"
+            for v, r in actives.items()}
+    found.append(checked("fc_cb_jerk", "conclusions", "The added constraint on the jerk "
+                         "experienced by the occupants of the vehicle reduces the sudden changes "
+                         "in the acceleration [g17 met, peak jerk lower than passive]",
+                         "g17 met and the jerk reduced", jerk, ours,
+                         "g17 met and peak jerk lower than passive", actives, "full", active=True))
+    return found
+
+
+def designs_compared(qc: dict, fc: dict, qc_g: dict, variants=("printed", "physical")):
+    """Notebook 07's claims across the designs (``qc``, ``fc``: label -> metrics row, the
+    labels of notebook 07; ``qc_g``: variant -> label -> {constraint: g} under that variant):
+    5.2's "In both the approaches the physical constraints ... are followed" and "similar
+    results", 5.3's "Similar performance ... in the case of quarter car", 5.4's "similar
+    results (Figure 9)", and the Conclusions' "are high", "the best performance" and "the
+    best ... balance"."""
+    P = "passive (Table 2)"
+    own = lambda table, v: {label: row for label, row in table.items()
+                            if not any(label.endswith(f" {o}") for o in variants if o != v)}
+    found = [constraints_met(
+        "qc_constraints_met", "5.2", "In both the approaches the physical constraints mentioned "
+        "in the GA-CB sections are followed [g1-g8 of the GA-LQR and GA-CB designs]",
+        {v: {f"GA-LQR {v}": qc_g[v][f"GA-LQR {v}"], f"GA-CB {v}": qc_g[v][f"GA-CB {v}"]} for v in variants},
+        [f"g{i}" for i in range(1, 9)], "by this study's GA-LQR and GA-CB designs of each "
+        "variant (the paper's designs shown, not judged)",
+        {v: [qc[f"GA-LQR {v}"], qc[f"GA-CB {v}"]] for v in variants},
+        "quarter", shown={f"{label} ({v})": qc_g[v][label] for v in variants
+                          for label in qc_g[v] if label.startswith("paper")})]
+
+    both = lambda table, a, b, columns: {v: [(c, table[f"{a} {v}"][c], table[P][c], table[f"{b} {v}"][c],
+                                              table[P][c]) for c in columns] for v in variants}
+    qc_shown = ["peak_travel", "peak_sprung_disp", "peak_unsprung_disp", "settling_time"]
+    found.append(similar(
+        "qc_cb_similar_to_lqr", "5.2", "the GA-CB optimisation showed similar results in all "
+        "simulated instances as was observed for the GA-LQR approach [travel, body and wheel "
+        "displacement, settling time: the same direction against passive]",
+        both(qc, "GA-CB", "GA-LQR", qc_shown),
+        "GA-CB changes travel, body and wheel displacement and settling time against passive "
+        "the way GA-LQR does", {v: [qc[f"GA-CB {v}"], qc[f"GA-LQR {v}"]] for v in variants},
+        "quarter", ("GA-CB", "GA-LQR")))
+    pairs = {}
+    for v in variants:
+        a, b = fc[f"GA-LQR {v}"], qc[f"GA-LQR {v}"]
+        pairs[v] = ([(f"peak_travel_{c}", a[f"peak_travel_{c}"], fc[P][f"peak_travel_{c}"],
+                      b["peak_travel"], qc[P]["peak_travel"]) for c in CORNERS]
+                    + [("peak_sprung_disp", a["peak_sprung_disp"], fc[P]["peak_sprung_disp"],
+                        b["peak_sprung_disp"], qc[P]["peak_sprung_disp"])]
+                    + [(f"peak_unsprung_disp_{c}", a[f"peak_unsprung_disp_{c}"],
+                        fc[P][f"peak_unsprung_disp_{c}"], b["peak_unsprung_disp"],
+                        qc[P]["peak_unsprung_disp"]) for c in CORNERS]
+                    + [("settling_time", a["settling_time"], fc[P]["settling_time"],
+                        b["settling_time"], qc[P]["settling_time"])])
+    found.append(similar(
+        "fc_lqr_similar_to_qc", "5.3", "Similar performance of the ASS over the PSS has been "
+        "observed in the case of quarter car model results [travel and wheel displacement at "
+        "every corner, heave, settling time: the same direction against passive]", pairs,
+        "the full car's GA-LQR design changes travel, heave, wheel displacement and settling "
+        "time against passive the way the quarter car's does",
+        {v: [fc[f"GA-LQR {v}"], qc[f"GA-LQR {v}"]] for v in variants}, "full",
+        ("full car", "quarter car")))
+    fc_shown = ([f"peak_travel_{c}" for c in CORNERS] + [f"peak_unsprung_disp_{c}" for c in CORNERS]
+                + ["peak_sprung_disp", "peak_pitch", "peak_roll"])
+    found.append(similar(
+        "fc_cb_similar_to_lqr", "5.4", "the GA-CB optimisation showed similar results (Figure 9) "
+        "as was for observed for the GA-LQR optimisation in terms of suspension travel ... roll "
+        "angle [travel and wheel displacement at every corner, heave, pitch, roll]",
+        both(fc, "GA-CB", "GA-LQR", fc_shown),
+        "GA-CB changes travel, wheel displacement, heave, pitch and roll against passive the "
+        "way GA-LQR does", {v: [fc[f"GA-CB {v}"], fc[f"GA-LQR {v}"]] for v in variants}, "full",
+        ("GA-CB", "GA-LQR")))
+
+    amplitudes = ["peak_sprung_disp", "peak_sprung_vel", "peak_sprung_acc", "peak_unsprung_disp",
+                  "peak_unsprung_vel", "peak_unsprung_acc"]
+    checks = {v: [check(f"{c}: GA-{a} {v} against passive", qc[f"GA-{a} {v}"][c], qc[P][c], "lower",
+                        BANDS["reduced"]) for a in ("LQR", "CB") for c in amplitudes] for v in variants}
+    ours = {v: "; ".join(f"GA-{a}: " + ", ".join(f"{metric_name(c)} {_change(float(qc[f'GA-{a} {v}'][c]), float(qc[P][c]))}"
+                                                 for c in amplitudes) for a in ("LQR", "CB"))
+            for v in variants}
+    found.append(checked(
+        "qc_passive_amplitudes_high", "conclusions", "[of the passive quarter car] the amplitude "
+        "of displacements, velocities and accelerations for sprung and unsprung masses are high "
+        "[above every optimised active design's]", "passive higher than the active designs",
+        checks, ours, "every active design's peak body and wheel displacement, velocity and "
+        "acceleration lower than passive", {v: [qc[f"GA-LQR {v}"], qc[f"GA-CB {v}"]] for v in variants},
+        "quarter", active=True))
+
+    found.append(lowest(
+        "qc_cb_best_performance", "conclusions", "This model shows the best performance amongst "
+        "the quarter car models [the GA-CB design: the lowest a_w of the quarter-car designs]",
+        {v: own(qc, v) for v in variants}, {v: f"GA-CB {v}" for v in variants}, "a_w",
+        "GA-CB's a_w the lowest of the quarter-car designs (passive, optimised passive, GA-LQR, "
+        "the paper's)", "quarter"))
+    found.append(non_dominated(
+        "qc_cb_best_balance", "conclusions", "the active suspension system with optimised spring "
+        "stiffnesses, damping coefficients and PID gains provides the best rider comfort and road "
+        "handling balance [quarter car: a_w and peak tyre deflection, non-dominated]",
+        {v: own(qc, v) for v in variants}, {v: f"GA-CB {v}" for v in variants},
+        ("a_w", "peak_tyre_deflection"), "no quarter-car design lower on both a_w and peak tyre "
+        "deflection than GA-CB's", "quarter"))
+    worst = {label: row.copy() for label, row in fc.items()}
+    for row in worst.values():
+        row["worst_tyre_deflection"] = max(float(row[f"peak_tyre_deflection_{c}"]) for c in CORNERS)
+    found.append(non_dominated(
+        "fc_cb_best_balance", "conclusions", "the active suspension system with optimised spring "
+        "stiffnesses, damping coefficients and PID gains provides the best rider comfort and road "
+        "handling balance [full car: a_w and the worst corner's peak tyre deflection, "
+        "non-dominated]", {v: own(worst, v) for v in variants}, {v: f"GA-CB {v}" for v in variants},
+        ("a_w", "worst_tyre_deflection"), "no full-car design lower on both a_w and the worst "
+        "corner's peak tyre deflection than GA-CB's", "full"))
+    return found
 
 
 def random_roads(table, passive: str, actives: dict, model: str, force_ratios: dict):
@@ -534,7 +1029,13 @@ def random_roads(table, passive: str, actives: dict, model: str, force_ratios: d
                              if np.isclose(ratio.min(), ratio.max(), rtol=1e-6) else
                              f"{ratio.min():.3g} to {ratio.max():.3g} times passive over "
                              f"{ratio.size} class/speed points")
-        claims.append(_claim(f"{pre}_random_{'comfort' if column.startswith('a_w') else 'holding'}",
-                             "abstract", claim, "better than passive", evidence, ours,
-                             f"{what} lower than passive at every class and speed"))
+        found = _claim(f"{pre}_random_{'comfort' if column.startswith('a_w') else 'holding'}",
+                       EXTENSION_SECTION, claim, "better than passive", evidence, ours,
+                       f"{what} lower than passive at every class and speed")
+        found["extension"] = True
+        claims.append(found)
     return claims
+
+
+# the random roads test the abstract's aim on roads the paper did not ride (an extension)
+EXTENSION_SECTION = "abstract (aim; roads the paper did not test)"

@@ -215,3 +215,202 @@ def test_every_committed_test_keeps_the_papers_qualifier(claim):
         for e in claim["evidence"].values():
             corners = {c["quantity"].rsplit("_", 1)[-1] for c in e["checks"]}
             assert corners == set(claims.CORNERS)
+
+
+# --------------------------------------------------------------------------
+# the kinds of claim added for the catalogue (issue 18 item 3), constructed cases
+# --------------------------------------------------------------------------
+
+def test_outperformed_means_no_measure_worse_than_passive():
+    """"outperformed the PSS": every measure at most 1 % above passive; one measure 2 % above
+    under one variant gives partly."""
+    good = qc(peak_travel=0.05, a_w=1.005)                    # +0.5 %: not worse
+    bad = qc(peak_travel=0.05, a_w=1.02)                      # +2 %: worse
+    found = claims.against_passive("x", "5.1", "q", PASSIVE, {"printed": good, "physical": bad},
+                                   ["peak_travel", "a_w"], "w", "not_worse", "quarter")
+    assert verdict(found) == "partly"
+    assert all(c["test"] == "at_most" for e in found["evidence"].values() for c in e["checks"])
+    assert found["evidence"]["printed"]["checks"][1]["reference"] == pytest.approx(1.01)
+
+
+def test_constraints_met_within_the_tolerance_of_table_1():
+    met = {"d": {"g1": -0.2, "g2": 5e-4}}                       # under 1e-3: met
+    broken = {"d": {"g1": -0.2, "g2": 2e-3}}
+    found = claims.constraints_met("x", "c", "q", {"printed": met, "physical": broken},
+                                   ["g1", "g2"], "by d")
+    assert verdict(found) == "partly"
+    assert "g2 +0.002 violated" in found["ours"]["physical"]
+    assert verdict(claims.constraints_met("x", "c", "q", {"printed": met}, ["g1", "g2"], "")) == "reproduced"
+    # every design of a variant must meet every constraint named
+    two = {"a": {"g1": -1.0}, "b": {"g1": 0.01}}
+    assert verdict(claims.constraints_met("x", "c", "q", {"printed": two}, ["g1"], "")) == "not reproduced"
+
+
+def test_similar_means_the_same_direction_against_passive():
+    """A lower where B is lower, A within 1 % where B is, A higher where B is higher."""
+    same = [("travel", 0.05, 0.10, 0.08, 0.10), ("body", 0.1002, 0.10, 0.0998, 0.10),
+            ("time", 3.0, 2.0, 2.5, 2.0)]
+    rows = [qc(), qc()]
+    found = claims.similar("x", "5.2", "q", {"printed": same}, "w", {"printed": rows}, "quarter")
+    assert verdict(found) == "reproduced"
+    assert [c["test"] for c in found["evidence"]["printed"]["checks"]] == ["lower", "within", "at_least"]
+    for flipped in ([("travel", 0.12, 0.10, 0.08, 0.10)],          # A higher, B lower
+                    [("body", 0.095, 0.10, 0.0998, 0.10)],          # A lower, B unchanged
+                    [("time", 1.5, 2.0, 2.5, 2.0)]):                # A lower, B higher
+        assert verdict(claims.similar("x", "5.2", "q", {"printed": flipped}, "w",
+                                      {"printed": rows}, "quarter")) == "not reproduced"
+    # a design in effect passive cannot carry it (rule 4)
+    quiet = [qc(peak_force=0.01), qc()]
+    assert verdict(claims.similar("x", "5.2", "q", {"printed": same}, "w", {"printed": quiet},
+                                  "quarter")) == "not reproduced"
+
+
+def test_the_best_is_the_lowest_of_the_designs_compared():
+    table = {"passive": qc(a_w=1.0, peak_force=0.0), "lqr": qc(a_w=0.8), "cb": qc(a_w=0.7)}
+    found = claims.lowest("x", "c", "q", {"printed": table}, {"printed": "cb"}, "a_w", "w", "quarter")
+    assert verdict(found) == "reproduced"
+    assert len(found["evidence"]["printed"]["checks"]) == 2         # every other design
+    table["lqr"] = qc(a_w=0.69)
+    found = claims.lowest("x", "c", "q", {"printed": table}, {"printed": "cb"}, "a_w", "w", "quarter")
+    assert verdict(found) == "not reproduced" and "the lowest: lqr" in found["ours"]["printed"]
+    # the lowest, but in effect passive
+    table = {"passive": qc(a_w=1.0), "cb": qc(a_w=0.7, peak_force=1.0)}
+    assert verdict(claims.lowest("x", "c", "q", {"printed": table}, {"printed": "cb"}, "a_w", "w",
+                                 "quarter")) == "not reproduced"
+
+
+def test_the_best_balance_is_non_dominated():
+    """A trade-off (lower a_w, higher tyre deflection) is not dominated; a design lower on
+    both dominates."""
+    cb = qc(a_w=0.7, peak_tyre_deflection=0.003)
+    trade = {"cb": cb, "passive": qc(a_w=1.0, peak_tyre_deflection=0.002)}
+    found = claims.non_dominated("x", "c", "q", {"printed": trade}, {"printed": "cb"},
+                                 ("a_w", "peak_tyre_deflection"), "w", "quarter")
+    assert verdict(found) == "reproduced"
+    assert found["evidence"]["printed"]["checks"][0]["value"] == pytest.approx(0.7)
+    beaten = {**trade, "lqr": qc(a_w=0.6, peak_tyre_deflection=0.0025)}
+    found = claims.non_dominated("x", "c", "q", {"printed": trade, "physical": beaten},
+                                 {"printed": "cb", "physical": "cb"},
+                                 ("a_w", "peak_tyre_deflection"), "w", "quarter")
+    assert verdict(found) == "partly" and "dominated by lqr" in found["ours"]["physical"]
+
+
+def test_the_optimisation_claims_compare_costs():
+    """Successful: J below passive and at most 1 % above the paper's design; the paper's
+    design optimal: its J at most 1 % above ours; more parameters: the last stage lowest."""
+    found = {c["id"]: c for c in claims.optimisation(
+        "qc_cb", "c", {"printed": 300.0, "physical": 0.11}, {"printed": 400.0, "physical": 0.10},
+        {"printed": 3651.0, "physical": 0.111},
+        stages={"printed": {"1": 302.0, "2": 304.7, "3": 300.0},
+                "physical": {"1": 0.10827, "2": 0.2, "3": 0.10864}})}
+    assert verdict(found["qc_cb_ga_successful"]) == "partly"          # physical: above passive
+    assert verdict(found["qc_cb_paper_design_optimal"]) == "partly"   # physical: 0.111 <= 0.1111
+    assert verdict(found["qc_cb_stage3_lowest_cost"]) == "partly"     # physical: stage 1 lower
+    lqr = claims.optimisation("qc_lqr", "c", {"printed": 1.0}, {"printed": 2.0}, {"printed": 0.995})
+    assert [c["id"] for c in lqr] == ["qc_lqr_ga_successful"]          # 1.0 <= 0.995 * 1.01
+    assert verdict(lqr[0]) == "reproduced"
+    assert verdict(claims.optimisation("qc_lqr", "c", {"printed": 1.0}, {"printed": 2.0},
+                                       {"printed": 0.98})[0]) == "not reproduced"
+
+
+def test_the_delay_induces_roll_and_pitch():
+    with_delay = pd.Series({"peak_roll": 0.01, "peak_pitch": 0.02})
+    found = claims.delay_induces(with_delay, pd.Series({"peak_roll": 1e-15, "peak_pitch": 0.015}), 0.25)
+    assert [verdict(c) for c in found] == ["reproduced", "reproduced"]
+    found = claims.delay_induces(with_delay, pd.Series({"peak_roll": 1e-4, "peak_pitch": 0.0199}), 0.25)
+    assert [verdict(c) for c in found] == ["not reproduced", "not reproduced"]
+
+
+def test_the_vibrations_die_on_heave_pitch_and_roll():
+    every = {c: 1.0 for c in ("rms_pitch_acc", "rms_sprung_acc", "rms_roll_acc", "peak_pitch",
+                              "peak_pitch_rate", "peak_pitch_acc", "settling_time_pitch_acc")}
+    every.update({f"{kind}_{c}": 1.0 for c in claims.CORNERS for kind in (
+        "rms_unsprung_acc", "peak_unsprung_disp", "peak_tyre_deflection")})
+    settled = fc(**every, settling_time=6.0, settling_time_pitch=6.5, settling_time_roll=7.0)
+    late_roll = fc(**every, settling_time=6.0, settling_time_pitch=6.5, settling_time_roll=8.8)
+    passive = fc(**every, settling_time=20.0)
+    found = {c["id"]: c for c in claims.full_car_active(
+        passive, {"printed": late_roll, "physical": settled}, "GA-CB", end_of_input=7.0)
+        if c["id"] == "fc_cb_vibrations_die"}
+    claim = found["fc_cb_vibrations_die"]
+    assert verdict(claim) == "partly"
+    assert len(claim["evidence"]["printed"]["checks"]) == 3
+
+
+def test_the_full_cars_constraint_claims():
+    passive = fc(peak_jerk=10.0)
+    design = fc(peak_jerk=9.0)
+    g = {f"g{i}": -0.5 for i in range(1, 25)}
+    broken = {**g, "g12": 0.03}
+    closed = {**g, "g19": 1.5}
+    found = {c["id"]: c for c in claims.full_car_constraints(
+        passive, {"printed": design, "physical": design}, {"printed": g, "physical": broken},
+        {"printed": closed, "physical": g})}
+    assert verdict(found["fc_cb_wheel_constraint_met"]) == "partly"
+    assert verdict(found["fc_cb_frequencies_assured"]) == "partly"      # closed loop, printed
+    assert verdict(found["fc_cb_travel_constraints"]) == "reproduced"
+    assert verdict(found["fc_cb_jerk"]) == "reproduced"
+    up = claims.full_car_constraints(passive, {"printed": fc(peak_jerk=11.0)}, {"printed": g},
+                                     {"printed": g})
+    assert verdict([c for c in up if c["id"] == "fc_cb_jerk"][0]) == "not reproduced"
+
+
+def test_slight_difference_on_several_responses():
+    a = qc(peak_travel=0.05, peak_sprung_disp=0.10)
+    b = qc(peak_travel=0.052, peak_sprung_disp=0.11)                   # -3.8 %, -9.1 %
+    found = claims.within_of("x", "5.2", "q", {"printed": a}, {"printed": b},
+                             ["peak_travel", "peak_sprung_disp"], "w", "quarter", "slight")
+    assert verdict(found) == "not reproduced"
+    assert len(found["evidence"]["printed"]["checks"]) == 2
+    assert verdict(claims.within_of("x", "5.2", "q", {"printed": a}, {"printed": b},
+                                    ["peak_travel"], "w", "quarter", "slight")) == "reproduced"
+
+
+def test_summary_counts_an_extension_apart():
+    paper = claims.about("a", "5.1", "q", {"v": 1.0}, 1.0, "p")
+    beyond = {**claims.about("b", "abstract", "q", {"v": 9.0}, 1.0, "p"), "extension": True}
+    assert claims.summary([paper, beyond]) == (
+        "1 of 1 of the paper's claims reproduced (0 partly); 0 of 1 claims of an extension "
+        "beyond the paper (roads it did not test) hold (0 partly)")
+
+
+# --------------------------------------------------------------------------
+# the catalogue of the paper's claims (data/paper/claims_catalogue.json) and the ledgers
+# --------------------------------------------------------------------------
+
+CATALOGUE = json.loads((Path(__file__).resolve().parents[1] / "data" / "paper"
+                        / "claims_catalogue.json").read_text(encoding="utf-8"))
+
+
+def _reference_ids() -> set:
+    return {c["id"] for path in REFERENCES
+            for c in json.loads(path.read_text(encoding="utf-8")).get("claims", [])}
+
+
+def test_every_catalogue_entry_is_in_a_ledger_or_not_testable():
+    for entry in CATALOGUE:
+        assert entry["status"] in ("ledger", "not testable"), entry["quote"]
+        assert not entry.get("proposed"), entry["quote"]
+        if entry["status"] == "ledger":
+            assert entry["claim_ids"], entry["quote"]
+
+
+def test_every_not_testable_catalogue_entry_has_a_reason():
+    for entry in CATALOGUE:
+        if entry["status"] == "not testable":
+            assert entry["reason"].strip() and not entry["claim_ids"], entry["quote"]
+
+
+def test_every_catalogue_ledger_id_is_in_the_committed_references():
+    """(a) every claim id of a "ledger" entry is a claim of some notebook's results."""
+    found = _reference_ids()
+    missing = sorted({i for e in CATALOGUE if e["status"] == "ledger" for i in e["claim_ids"]} - found)
+    assert not missing, missing
+
+
+def test_every_committed_claim_id_is_in_the_catalogue():
+    """(b) every claim of the references is placed in the catalogue: as a ledger entry's
+    claim, or (notebook 08) as an extension that tests a sentence beyond what the paper did."""
+    placed = {i for e in CATALOGUE for i in e["claim_ids"] + e.get("tested_as_extension_by", [])}
+    missing = sorted(_reference_ids() - placed)
+    assert not missing, missing
