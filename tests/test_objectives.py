@@ -1182,3 +1182,48 @@ def test_variants_set_the_options_and_explicit_options_win():
 def test_bad_variant_and_option_names(make, kwargs, pattern):
     with pytest.raises(ValueError, match=pattern):
         make(**kwargs)
+
+
+# --------------------------------------------------------------------------
+# the committed optima of notebooks 02, 03, 05, 06 (data/reference/)
+# --------------------------------------------------------------------------
+
+def _committed_optima():
+    import json
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "data" / "reference"
+    for name, model in (("02_ga_lqr_quarter_car", "quarter"), ("03_ga_cb_quarter_car", "quarter"),
+                        ("05_ga_lqr_full_car", "full"), ("06_ga_cb_full_car", "full")):
+        results = json.loads((root / f"{name}.json").read_text(encoding="utf-8"))
+        for label, design in results["optimised"].items():
+            yield pytest.param(name, model, label, design, results, id=f"{name[:2]}-{label}")
+
+
+@pytest.mark.parametrize("name, model, label, design, results", list(_committed_optima()))
+def test_committed_physical_optima_are_damped_decaying_and_over_by_the_horizon(
+        name, model, label, design, results):
+    """Every optimum of the physical variant that a notebook commits has every closed-loop mode
+    damped (ratio >= 0.1) and decaying (>= 0.01 /s), and at most 1 % of its weighted
+    acceleration energy after the horizon: recomputed here from the design, and the same as the
+    notebook's table of modes. (The printed variant's optima are the paper's reading, flaws
+    included: they are flagged in the reports, not held here.)"""
+    from suspension_helpers import metrics
+    from suspension_helpers.report import mode_table
+
+    if not label.startswith(("GA-LQR physical", "physical")):
+        pytest.skip("printed variant: flagged, not held to the thresholds")
+    params = QuarterCarCB().params if model == "quarter" else FullCarCB().params
+    if model == "full" and results["parameters"].get("rear_spring") == "38000":
+        params = params.replace(ksr=38000.0)
+    objective = (QuarterCarCB if model == "quarter" else FullCarCB)(params=params, variant="physical")
+    table = metrics.compare_designs(objective, {label: design})
+    row = mode_table(table).iloc[0]
+    assert row["slowest decay rate [1/s]"] >= 0.01
+    assert row["smallest damping ratio"] >= 0.1
+    assert row["a_w energy after the horizon [%]"] <= 1.0
+    committed = {k: v for k, v in results["modes"].items()
+                 if "physical" in k and (k.startswith(label) or k.endswith(label.split(": ")[-1]))}
+    assert committed, f"no row of {label} in the notebook's table of modes"
+    for values in committed.values():
+        assert values["near the stability boundary"] == "no"
