@@ -481,16 +481,20 @@ def not_testable(id, section, claim, reason) -> dict:
 # showing them
 
 def ledger(claims):
-    """The claims as a table (one row each) for a notebook."""
+    """The claims as a table for a notebook's report, one row each in the paper's words (the
+    claims' ids stay in results.json)."""
     import pandas as pd
+
+    from .report import titled
 
     rows = []
     for c in claims:
         ours = "; ".join(f"{k}: {v}" for k, v in c["ours"].items())
         verdict = c["verdict"] + (" (holds for passive too)" if c.get("passive_too") else "")
-        rows.append({"claim": c["claim"], "section": c["section"], "paper": c["paper"],
+        rows.append({"the paper says": c["claim"], "section": c["section"], "paper's figure": c["paper"],
                      "this study": ours, "verdict": verdict, "reason": c["reason"]})
-    return pd.DataFrame(rows, index=[c["id"] for c in claims])
+    return titled(pd.DataFrame(rows), "The paper's claims, this study's values and the verdicts")
+
 
 
 def summary(claims) -> str:

@@ -38,10 +38,14 @@ CORNER_LABELS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr
 
 
 def use_style() -> None:
-    """Apply the study's fixed matplotlib style, and show whole tables (no truncated cells)."""
+    """Apply the study's fixed matplotlib style, and show every table by the study's one
+    formatter (``report.table_html``), whole (no truncated cells)."""
     import pandas as pd
 
+    from . import report
+
     matplotlib.rcParams.update(STYLE)
+    report.use_tables()
     pd.set_option("display.precision", 4)
     pd.set_option("display.max_colwidth", None)
     pd.set_option("display.max_rows", 200)

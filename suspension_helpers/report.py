@@ -32,6 +32,14 @@ DEFAULTS = {
     "variants": ["printed", "physical"], "workers": 0, "sweep_dir": "../output/sweeps/11_robustness",
 }
 
+# the unit of every notebook parameter ("-" for none), shown in the parameters table
+PARAMETER_UNITS = {
+    "alpha": "-", "road_height": "m", "road_length": "m", "road_speed": "m/s", "road_spacing": "m",
+    "road_start": "m", "left_right_delay": "s", "horizon": "s", "dt": "s", "random_speed": "m/s",
+    "random_length": "m", "speeds": "m/s", "simulated_seconds": "s", "bump_speeds": "m/s",
+    "bump_heights": "m",
+}
+
 # metric column -> (label, unit, factor from SI); angles shown in degrees everywhere
 _DEG = 180.0 / math.pi
 METRICS = {
@@ -94,6 +102,117 @@ def readable(table):
     return pd.DataFrame(rows).T
 
 
+# ---------------------------------------------------------------------------------------------
+# one formatter for every table a report shows
+
+FLOOR = 1e-6          # magnitudes below this (and not zero) are shown as "< 1e-6"
+DIGITS = 4            # significant figures
+
+
+def cell_text(value, digits: int = DIGITS, floor: float = FLOOR) -> str:
+    """A table cell as a reader should see it: "-" for a missing value (None, NaN), yes/no for
+    a truth value, integers as integers, a number to ``digits`` significant figures without an
+    exponent between 1e-4 and 1e7, "< 1e-6" (``floor``) for a magnitude below the floor, and
+    text as it is."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        if math.isinf(value):
+            return "∞" if value > 0 else "-∞"
+        if value == 0:
+            return "0"
+        if abs(value) < floor:
+            return f"< {_scientific(floor, 1)}" if value > 0 else f"> -{_scientific(floor, 1)}"
+        if value == round(value) and abs(value) < 1e7:
+            return str(int(round(value)))
+        if 1e-4 <= abs(value) < 1e7:
+            return np.format_float_positional(value, precision=digits, unique=False,
+                                              fractional=False, trim="-")
+        return _scientific(value, digits)
+    return str(value)
+
+
+def _scientific(value: float, digits: int) -> str:
+    """1.235e-5, 1e-6, 1.000e12: the mantissa to ``digits`` figures, the exponent unpadded."""
+    mantissa, exponent = f"{value:.{digits - 1}e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def titled(frame, title: str, index: str | None = None):
+    """``frame`` with the title its report table shows (and the header of its index column)."""
+    frame = frame.copy()
+    frame.attrs.update(title=title, index=index)
+    return frame
+
+
+def table_html(frame) -> str:
+    """The study's one table formatter, registered for every DataFrame a notebook displays
+    (:func:`use_tables`): a title (``frame.attrs["title"]``, :func:`titled`), one header row
+    (the index becomes the first column, headed by ``attrs["index"]`` or the index's name), no
+    pandas index or name rows, every cell by :func:`cell_text`, text left-aligned and numbers
+    right-aligned. (pandas' own ``Styler`` could format the cells, but writes a CSS block keyed
+    by a random id for every table and keeps the index rows: a plain table keeps the reports
+    stable and readable.)"""
+    from html import escape
+
+    import pandas as pd
+
+    flat = frame.copy()
+    if flat.columns.nlevels > 1:
+        flat.columns = [" · ".join(str(part) for part in column) for column in flat.columns]
+    index_header = frame.attrs.get("index") or " · ".join(str(n) for n in flat.index.names if n) or ""
+    show_index = not flat.index.equals(pd.RangeIndex(len(flat)))
+    head = ([escape(index_header)] if show_index else []) + [escape(str(c)) for c in flat.columns]
+    rows = []
+    for key, row in zip(flat.index, flat.itertuples(index=False)):
+        cells = []
+        if show_index:
+            label = " · ".join(map(str, key)) if isinstance(key, tuple) else str(key)
+            cells.append(f'<td class="text">{escape(label)}</td>')
+        for value in row:
+            text = cell_text(value)
+            numeric = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+            cells.append(f'<td class="{"number" if numeric else "text"}">{escape(text)}</td>')
+        rows.append("<tr>" + "".join(cells) + "</tr>")
+    title = frame.attrs.get("title")
+    caption = f"<caption>{escape(title)}</caption>" if title else ""
+    return ('<table class="study-table">' + caption + "<thead><tr>"
+            + "".join(f"<th>{h}</th>" for h in head) + "</tr></thead><tbody>"
+            + "".join(rows) + "</tbody></table>")
+
+
+TABLE_STYLE = """<style>
+table.study-table { border-collapse: collapse; margin: 0.5em 0 1em 0; font-size: 0.9em; }
+table.study-table caption { caption-side: top; text-align: left; font-weight: bold; padding: 0.3em 0; }
+table.study-table th { text-align: left; border-bottom: 1px solid #888; padding: 0.2em 0.6em; vertical-align: bottom; }
+table.study-table td { padding: 0.15em 0.6em; border-bottom: 1px solid #e4e4e4; vertical-align: top; }
+table.study-table td.number { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+table.study-table td.text { text-align: left; }
+</style>"""
+
+
+def use_tables() -> None:
+    """Show every pandas DataFrame of this IPython session with :func:`table_html` (IPython's
+    own display-formatter registry; no-op outside IPython)."""
+    import pandas as pd
+
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return
+    shell = get_ipython()
+    if shell is None:
+        return
+    shell.display_formatter.formatters["text/html"].for_type(pd.DataFrame, table_html)
+    from IPython.display import HTML, display
+    display(HTML(TABLE_STYLE))
+
+
 def parameters_table(inputs):
     """The run's parameters (``NotebookInputs.values``) beside the study's defaults; the
     column ``changed`` marks those this run set otherwise."""
@@ -103,8 +222,10 @@ def parameters_table(inputs):
     for name, value in inputs.values.items():
         default = DEFAULTS.get(name, value)
         rows[name] = {"value": _text(value), "default": _text(default),
-                      "changed": "yes" if value != default else ""}
-    return pd.DataFrame(rows).T
+                      "unit": PARAMETER_UNITS.get(name, "-"),
+                      "changed": "yes" if value != default else "no"}
+    return titled(pd.DataFrame(rows).T, "This run's parameters against the study's defaults",
+                  "parameter")
 
 
 def _text(value) -> str:

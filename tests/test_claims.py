@@ -142,8 +142,9 @@ def test_summary_and_ledger_count_every_claim():
     made = [claims.about(f"c{i}", "5.1", "q", {"a": v}, 1.0, "p") for i, v in enumerate([1.0, 1.1, 9.0])]
     assert claims.summary(made) == "2 of 3 of the paper's claims reproduced (0 partly)"
     table = claims.ledger(made)
-    assert list(table.index) == ["c0", "c1", "c2"]
     assert list(table["verdict"]) == ["reproduced", "reproduced", "not reproduced"]
+    shown = set(map(str, table.index)) | set(map(str, table.to_numpy().ravel()))
+    assert not {"c0", "c1", "c2"} & shown                 # the ids stay in results.json
 
 
 # --------------------------------------------------------------------------

@@ -37,7 +37,7 @@ def test_parameters_table_marks_only_the_changed_values():
     table = report.parameters_table(inputs)
     assert table.loc["road_speed", "changed"] == "yes"
     assert table.loc["road_speed", "default"] == "2.5"
-    assert table.loc["road_height", "changed"] == ""
+    assert table.loc["road_height", "changed"] == "no"
     assert "output_dir" not in table.index
 
 
