@@ -31,7 +31,54 @@ STYLE = {
     "svg.hashsalt": "suspension-study",
 }
 
-PASSIVE = {"color": "#1f77b4", "linestyle": "-", "label": "passive"}
+# One colour, marker and line style per design for the whole study: every figure that shows a
+# design draws it so (:func:`design_style`). Colour: the design; line style: where it comes from
+# (solid the passive car and the printed variant, dashed the physical variant, dotted the
+# paper's published designs).
+DESIGN_STYLES = {
+    "passive (Table 2)": {"color": "#1f77b4", "marker": "o", "linestyle": "-"},
+    "paper GA-LQR": {"color": "#ff7f0e", "marker": "s", "linestyle": ":"},
+    "paper GA-CB": {"color": "#8c564b", "marker": "D", "linestyle": ":"},
+    "GA-LQR printed": {"color": "#d62728", "marker": "^", "linestyle": "-"},
+    "GA-LQR physical": {"color": "#e377c2", "marker": "v", "linestyle": "--"},
+    "GA-CB passive printed": {"color": "#2ca02c", "marker": "<", "linestyle": "-"},
+    "GA-CB passive physical": {"color": "#17becf", "marker": ">", "linestyle": "--"},
+    "GA-CB printed": {"color": "#9467bd", "marker": "X", "linestyle": "-"},
+    "GA-CB physical": {"color": "#bcbd22", "marker": "P", "linestyle": "--"},
+    "GA random road": {"color": "#7f7f7f", "marker": "*", "linestyle": "-."},
+}
+OTHER = {"color": "#555555", "marker": ".", "linestyle": "-."}
+
+
+def design_key(label: str) -> str | None:
+    """The :data:`DESIGN_STYLES` key of a design label as the notebooks write it ("GA-LQR
+    printed (this study)", "paper GA-CB (Tables 3, 5)", "GA-CB (paper)", "passive", ...), or
+    None for a label that names no design of the study."""
+    text = label.lower()
+    if "random road" in text:
+        return "GA random road"
+    if "paper" in text:
+        return "paper GA-LQR" if "lqr" in text else "paper GA-CB" if "cb" in text else None
+    if text.startswith("passive"):
+        return "passive (Table 2)"
+    variant = "physical" if "physical" in text else "printed" if "printed" in text else None
+    if variant is None:
+        return None
+    if "ga-lqr" in text:
+        return f"GA-LQR {variant}"
+    if "ga-cb" in text:
+        stage = "passive " if ("passive" in text or "stage 1" in text) else ""
+        return f"GA-CB {stage}{variant}"
+    return None
+
+
+def design_style(label: str) -> dict:
+    """Colour, marker and line style of a design (:data:`DESIGN_STYLES`)."""
+    return dict(DESIGN_STYLES.get(design_key(label), OTHER))
+
+
+PASSIVE = {**{k: v for k, v in DESIGN_STYLES["passive (Table 2)"].items() if k != "marker"},
+           "label": "passive"}
 ACTIVE = {"color": "#d62728", "linestyle": "--", "label": "active"}
 CORNER_LABELS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right",
                  "qc": "quarter car"}
@@ -53,10 +100,30 @@ def use_style() -> None:
     pd.set_option("display.width", 200)
 
 
+def _line(label: str, fallback: dict) -> dict:
+    """Line keywords of a design: its study style, or ``fallback`` for a label of no design."""
+    style = DESIGN_STYLES.get(design_key(label))
+    line = {k: v for k, v in (style or fallback).items() if k in ("color", "linestyle")}
+    return {**line, "label": label}
+
+
 def _pair(ax, t, passive, active, labels):
-    ax.plot(t, passive, **{**PASSIVE, "label": labels[0]})
+    ax.plot(t, passive, **_line(labels[0], PASSIVE))
     if active is not None:
-        ax.plot(t, active, **{**ACTIVE, "label": labels[1]})
+        ax.plot(t, active, **_line(labels[1], ACTIVE))
+
+
+def _caption(fig, text: str, width: int = 150) -> None:
+    """``text`` under the figure's axes, wrapped to ``width`` characters; the constrained
+    layout keeps the room it needs (the figure grows by the caption's height)."""
+    import textwrap
+
+    lines = textwrap.wrap(text, width)
+    height = 0.16 * len(lines) + 0.1                              # inches at 7 pt
+    w, h = fig.get_size_inches()
+    fig.set_size_inches(w, h + height)
+    fig.get_layout_engine().set(rect=(0, height / (h + height), 1, h / (h + height)))
+    fig.text(0.01, 0.01, "\n".join(lines), fontsize=7, ha="left", va="bottom")
 
 
 def _finish(fig, axes, title):
@@ -85,7 +152,7 @@ def quarter_car_figure(passive, active=None, labels=("passive", "active"), title
             _pair(ax, t, passive[col], None if active is None else active[col], labels)
         ax.set_title(head)
         ax.set_ylabel(ylabel)
-        ax.legend(loc="upper right")
+        ax.legend(loc="best")
     _finish(fig, axes, title)
     return fig
 
@@ -93,8 +160,9 @@ def quarter_car_figure(passive, active=None, labels=("passive", "active"), title
 def full_car_figures(passive, active=None, labels=("passive", "active"), title=""):
     """Figure 8/9 layout as two figures: body motion and the four wheels.
 
-    Returns (body, wheels): body has (a) road under each wheel, (c) pitch, (d) roll and
-    (e) heave; wheels has, per corner, (b) suspension travel and (f) unsprung displacement.
+    Returns (body, wheels), each with its panels lettered in order: body (a) road under each
+    wheel, (b) pitch, (c) roll, (d) heave (the paper's Figure 8/9 a, c, d, e); wheels, per
+    corner, the suspension travel and the unsprung displacement (the paper's b and f).
     """
     t = passive["t"]
     body, axes = plt.subplots(2, 2, figsize=(8, 5.2), sharex=True)
@@ -103,28 +171,29 @@ def full_car_figures(passive, active=None, labels=("passive", "active"), title="
         ax.plot(t, passive[f"zr_{c}"], label=CORNER_LABELS[c])
     ax.set_title("(a) road under each wheel")
     ax.set_ylabel("road height [m]")
-    ax.legend(loc="upper right")
+    ax.legend(loc="best")
     for ax, (col, head, ylabel, scale) in zip(
             [axes[0, 1], axes[1, 0], axes[1, 1]],
-            [("theta", "(c) pitch angle", "pitch [deg]", 180 / np.pi),
-             ("phi", "(d) roll angle", "roll [deg]", 180 / np.pi),
-             ("z", "(e) sprung mass (heave) displacement", "Z [m]", 1.0)]):
+            [("theta", "(b) pitch angle", "pitch [deg]", 180 / np.pi),
+             ("phi", "(c) roll angle", "roll [deg]", 180 / np.pi),
+             ("z", "(d) sprung mass (heave) displacement", "Z [m]", 1.0)]):
         _pair(ax, t, passive[col] * scale, None if active is None else active[col] * scale,
               labels)
         ax.set_title(head)
         ax.set_ylabel(ylabel)
-        ax.legend(loc="upper right")
+        ax.legend(loc="best")
     _finish(body, axes, title)
 
     wheels, axes = plt.subplots(4, 2, figsize=(8, 8.5), sharex=True)
+    letters = iter("abcdefgh")
     for row, c in enumerate(("fl", "fr", "rl", "rr")):
         for ax, (col, head, ylabel) in zip(
-                axes[row], [(f"travel_{c}", "(b) suspension travel", "travel [m]"),
-                            (f"zu_{c}", "(f) unsprung mass displacement", "Zu [m]")]):
+                axes[row], [(f"travel_{c}", "suspension travel", "travel [m]"),
+                            (f"zu_{c}", "unsprung mass displacement", "Zu [m]")]):
             _pair(ax, t, passive[col], None if active is None else active[col], labels)
-            ax.set_title(f"{head}, {CORNER_LABELS[c]}")
+            ax.set_title(f"({next(letters)}) {head}, {CORNER_LABELS[c]}")
             ax.set_ylabel(ylabel)
-            ax.legend(loc="upper right")
+            ax.legend(loc="best")
     _finish(wheels, axes, title)
     return body, wheels
 
@@ -157,13 +226,15 @@ def convergence_figure(results: dict, title="GA convergence", unstable=1e12):
     return fig
 
 
-def transmissibility_figure(f, responses: dict, invariant=None, title=""):
+def transmissibility_figure(f, responses: dict, invariant=None, title="", note=""):
     """Transmissibility from road displacement, 0.1-30 Hz, log-log: one row per wheel, one
-    column per quantity (weighted body acceleration, travel, tyre deflection).
+    column per quantity (weighted body acceleration, travel, tyre deflection), each design in
+    its study style (:func:`design_style`).
 
     ``responses``: {wheel: {design label: {quantity: magnitude (len(f),)}}}, as from
     ``frequency.transmissibility`` per design. ``invariant``: the passive quarter car's
-    invariant points (``frequency.invariant_points``), marked where their quantity is drawn.
+    invariant points (``frequency.invariant_points``), marked where their quantity is drawn,
+    and explained under the figure with ``note`` (e.g. which designs of a table it shows).
     """
     wheels = list(responses)
     quantities = ("body acceleration", "travel", "tyre deflection")
@@ -174,9 +245,8 @@ def transmissibility_figure(f, responses: dict, invariant=None, title=""):
     for row, wheel in enumerate(wheels):
         for col, quantity in enumerate(quantities):
             ax = axes[row, col]
-            for k, (label, curves) in enumerate(responses[wheel].items()):
-                ax.loglog(f, curves[quantity], color=f"C{k % 6}",
-                          linestyle="-" if k < 6 else "--", label=label)
+            for label, curves in responses[wheel].items():
+                ax.loglog(f, curves[quantity], **_line(label, OTHER))
             if invariant and quantity in invariant:
                 fi, value = invariant[quantity]
                 ax.axvline(fi, color="0.5", linewidth=0.8, linestyle=":")
@@ -186,6 +256,14 @@ def transmissibility_figure(f, responses: dict, invariant=None, title=""):
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     axes[0, 0].legend(loc="lower left", fontsize=6)
+    caption = [note] if note else []
+    if invariant:
+        caption.append("Invariant points (dots): the frequencies at which the passive quarter car's "
+                       "transmissibility is the same whatever its damper, the wheel-hop frequency "
+                       "sqrt(Kt/Mu) for body acceleration and sqrt(Kt/(Ms+Mu)) for travel "
+                       "(tyre damping neglected): no passive damper can lower them there.")
+    if caption:
+        _caption(fig, " ".join(caption))
     if title:
         fig.suptitle(title)
     return fig
@@ -194,8 +272,9 @@ def transmissibility_figure(f, responses: dict, invariant=None, title=""):
 def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
     """Pareto fronts in the plane of their first two objectives, the third (if any) as the
     colour; ``fronts``: {label: pareto.Front} drawn as point sets with distinct markers;
-    ``placed``: {label: objective vector} of designs, each marked with its own shape and
-    colour."""
+    ``placed``: {label: objective vector} of designs, each marked in its study style
+    (:func:`design_style`). An axis whose points span more than two decades is logarithmic,
+    so that one far design does not squash the front into a corner (the axis label says so)."""
     fronts = dict(fronts)
     problem = next(iter(fronts.values())).problem
     names = problem.objectives
@@ -210,15 +289,21 @@ def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
         colour = front.F[:, 2] if len(names) > 2 else f"C{k}"
         scatter = ax.scatter(front.F[:, 0], front.F[:, 1], c=colour, s=14,
                              marker=markers[k % len(markers)], cmap="viridis", label=label)
-    shapes = ("X", "P", "*", "D", "v", "^", "s", "p", "h", "<")
-    palette = plt.get_cmap("tab10")
-    for k, (label, f) in enumerate((placed or {}).items()):
-        ax.plot(f[0], f[1], shapes[k % len(shapes)], color=palette(k % 10), markersize=8,
+    for label, f in (placed or {}).items():
+        style = design_style(label)
+        ax.plot(f[0], f[1], style["marker"], color=style["color"], markersize=8,
                 markeredgecolor="black", markeredgewidth=0.6, label=label)
     if len(names) > 2 and scatter is not None:
         fig.colorbar(scatter, ax=ax, label=axis_label(names[2]))
-    ax.set_xlabel(axis_label(names[0]))
-    ax.set_ylabel(axis_label(names[1]))
+    points = np.vstack([front.F[:, :2] for front in fronts.values()]
+                       + [np.atleast_2d(np.asarray(f, float)[:2]) for f in (placed or {}).values()])
+    for k, (set_label, set_scale) in enumerate(((ax.set_xlabel, ax.set_xscale),
+                                                (ax.set_ylabel, ax.set_yscale))):
+        values = points[:, k][np.isfinite(points[:, k]) & (points[:, k] > 0)]
+        wide = values.size and values.max() / values.min() > 100
+        if wide:
+            set_scale("log")
+        set_label(axis_label(names[k]) + (", log scale" if wide else ""))
     ax.legend(fontsize=7, loc="best")
     if title:
         ax.set_title(title)
@@ -264,30 +349,38 @@ def comfort_heatmaps(table, designs, classes, speeds, title=""):
         ax.set_ylabel("ISO 8608 class")
     bar = fig.colorbar(image, ax=axes, ticks=[(a + b) / 2 for a, b in zip(COMFORT_EDGES, COMFORT_EDGES[1:])],
                        shrink=0.9)
-    bar.ax.set_yticklabels(COMFORT_NAMES, fontsize=7)
-    if title:
-        fig.suptitle(title)
+    bar.ax.set_yticklabels([f"{name}\n({low:g}-{high:g} m/s²)" if high < 10 else f"{name}\n(above {low:g} m/s²)"
+                            for name, low, high in zip(COMFORT_NAMES, COMFORT_EDGES, COMFORT_EDGES[1:])],
+                           fontsize=6)
+    fig.suptitle((title + "\n" if title else "") + "cells: a_w [m/s²]; colour: the ISO 2631-1 comfort band")
     return fig
 
 
 def random_road_curves(table, designs, road_class, title=""):
     """a_w, the RMS dynamic tyre load ratio and the RMS travel against speed on one road class,
-    one line per design. ``table`` as for :func:`comfort_heatmaps`, with the columns
-    "tyre load / static load" and "RMS travel [m]"."""
+    one line per design in its study style (:func:`design_style`), on log axes (one design far
+    above the others must not flatten the rest into a line at 0), with the ISO 2631-1 comfort
+    thresholds marked on the a_w panel. ``table`` as for :func:`comfort_heatmaps`, with the
+    columns "tyre load / static load" and "RMS travel [m]"."""
     part = table[table["road class"] == road_class]
-    columns = ("a_w [m/s²]", "tyre load / static load", "RMS travel [m]")
-    fig, axes = plt.subplots(1, 3, figsize=(10, 3.2))
-    for k, design in enumerate(designs):
+    columns = {"a_w [m/s²]": "(a) a_w [m/s²]", "tyre load / static load":
+               "(b) RMS dynamic tyre load / static load [-]", "RMS travel [m]": "(c) RMS travel [m]"}
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.6))
+    for design in designs:
         rows = part[part["design"] == design].sort_values("speed [m/s]")
+        style = design_style(design)
         for ax, column in zip(axes, columns):
-            ax.plot(rows["speed [m/s]"], rows[column], marker="o", markersize=3,
-                    color=f"C{k % 6}", linestyle="-" if k < 6 else "--", label=design)
-    for ax, column in zip(axes, columns):
+            ax.plot(rows["speed [m/s]"], rows[column].astype(float), markersize=3,
+                    label=design, **style)
+    for ax, (column, label) in zip(axes, columns.items()):
         ax.set_xlabel("speed [m/s]")
-        ax.set_title(column)
-    for edge in COMFORT_EDGES[1:4]:
+        ax.set_yscale("log")
+        ax.set_title(label)
+    for edge in COMFORT_EDGES[1:5]:
         axes[0].axhline(edge, color="0.6", linestyle=":", linewidth=0.8)
-    axes[0].legend(fontsize=6)
+    axes[0].text(0.02, 0.98, "dotted: ISO 2631-1 comfort thresholds\n0.315, 0.63, 1, 1.6 m/s²",
+                 transform=axes[0].transAxes, fontsize=6, va="top")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right upper", fontsize=6)
     fig.suptitle(title or f"ISO 8608 class {road_class}")
     return fig
 
@@ -297,10 +390,14 @@ def robustness_figure(runs, variables, title=""):
     height (colour) and objective variant (solid printed, dashed physical), the median over
     the seeds with a bar from their min to their max. ``runs``: one row per GA run with the
     columns variant, road_speed, road_height, J and the variables (a sweep's table)."""
+    from matplotlib.lines import Line2D
+
+    from .report import UNITS
+
     quantities = ["J"] + list(variables)
     columns = 3
     rows = -(-len(quantities) // columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(10, 2.9 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(10, 2.9 * rows + 0.4), squeeze=False)
     heights = sorted(runs["road_height"].unique())
     styles = {"printed": "-", "physical": "--"}
     for ax, quantity in zip(axes.ravel(), quantities):
@@ -315,11 +412,17 @@ def robustness_figure(runs, variables, title=""):
                             color=f"C{k % 6}", linestyle=style, marker="o", markersize=3,
                             capsize=2, label=f"{height:g} m, {variant}")
         ax.set_yscale("log")
-        ax.set_title(quantity)
+        unit = "-" if quantity == "J" else UNITS.get(quantity[:2], "-")
+        ax.set_title(f"({chr(97 + quantities.index(quantity))}) optimal {quantity}")
+        ax.set_ylabel(f"{quantity} [{unit}], log scale")
         ax.set_xlabel("bump speed [m/s]")
     for ax in axes.ravel()[len(quantities):]:
         ax.set_visible(False)
-    axes[0, 0].legend(fontsize=6)
-    if title:
-        fig.suptitle(title)
+    handles = ([Line2D([], [], color=f"C{k % 6}", marker="o", markersize=3, label=f"bump {h:g} m")
+                for k, h in enumerate(heights)]
+               + [Line2D([], [], color="0.3", linestyle=style, label=f"{variant} variant")
+                  for variant, style in styles.items()])
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
+    fig.suptitle((title + "\n" if title else "")
+                 + "points: median over the seeds; bars: from their minimum to their maximum")
     return fig
