@@ -153,7 +153,38 @@ def _claim(id, section, claim, paper, evidence: dict, ours: dict, what: str,
         reason += "; holds for passive too (the passive car meets this limit as well)"
     return {"id": id, "section": section, "claim": claim, "paper": paper, "ours": ours,
             "verdict": verdict, "reason": reason, "evidence": evidence,
-            "passive_too": passive_too}
+            "passive_too": passive_too, "cause": cause_of(evidence)}
+
+
+# Why a claim does not hold, in a few kinds, so that a study's disagreements can be counted by
+# what accounts for them (the index's summary); the first that applies, in this order.
+CAUSES = {
+    "in effect passive": "an optimum whose actuator does essentially nothing cannot carry a claim "
+                         "about active suspension",
+    "settling": "the paper's settling times cannot come from its own Table 2 car",
+    "worse": "the optimised design is not better on the quantity the paper says it improves",
+    "smaller": "the effect goes the paper's way but is smaller than its number or qualifier",
+    "number": "the value is not within the band of the paper's number",
+    "limit": "a limit or constraint the paper says is met is not met",
+}
+
+
+def cause_of(evidence: dict) -> str | None:
+    """The kind (:data:`CAUSES`) of the checks that fail under the variants where a claim does
+    not hold, None where it holds everywhere."""
+    failing = [e for e in evidence.values() if not e["holds"]]
+    if not failing:
+        return None
+    checks = [c for e in failing for c in e["checks"]
+              if not check_holds(c["test"], c["value"], c["reference"], c["band"])]
+    if not checks and any(e.get("in_effect_passive") for e in failing):
+        return "in effect passive"
+    if any(c["quantity"].startswith("passive settling") for c in checks):
+        return "settling"
+    kinds = ["worse" if c["test"] == "lower" and c["value"] >= c["reference"] else
+             "smaller" if c["test"] == "lower" else
+             "number" if c["test"] == "within" else "limit" for c in checks]
+    return max(CAUSES, key=lambda k: (kinds.count(k), -list(CAUSES).index(k))) if kinds else "limit"
 
 
 def _percent(ratio) -> str:

@@ -81,7 +81,6 @@ import ast
 import datetime as _dt
 import difflib
 import filecmp
-from html import escape
 import json
 import logging
 import os
@@ -748,6 +747,17 @@ def _kernel_manager_class() -> type:
     return KernelManager
 
 
+TEMPLATES = Path(__file__).resolve().parent / "templates"
+
+
+def _templates():
+    """The study's jinja2 templates (``suspension_helpers/templates``), HTML-escaping."""
+    import jinja2
+
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True,
+                              keep_trailing_newline=True)
+
+
 def render_html(
     executed: Path,
     out_dir: Path,
@@ -755,22 +765,26 @@ def render_html(
     notebook_dir: Path,
     finished: str | None = None,
     status: str | None = None,
+    error: str | None = None,
+    cell: str | None = None,
+    parameters: Mapping[str, Any] | None = None,
 ) -> tuple[Path, Path]:
     """``<name>.html`` (full) and ``<name>_review.html`` (no code) from *executed*.
 
-    Figures are inline PNG outputs, which nbconvert writes as data: URIs, so
-    both files are self-contained; images referenced from markdown cells are
-    embedded too when they lie under the notebooks folder. nbconvert's page
-    loads require.js and MathJax from a CDN: those tags are removed
-    (:func:`offline_html`), so a report opens offline (the notebooks' maths is
-    plain text). Each report starts with a link back to the study's index
-    (``../index.html``), one to the other report, and a line naming the
-    notebook, its *status* and its *finished* time (:func:`_report_banner`).
+    nbconvert's HTML exporter with the study's template (``templates/study_report``: JupyterLab's
+    page without the scripts it would fetch from a CDN, so a report opens offline; the
+    notebooks' maths is plain text). Figures are inline PNG outputs, written as data: URIs, so
+    both files are self-contained; images referenced from markdown cells are embedded too when
+    they lie under the notebooks folder. Each report starts with a link back to the study's
+    index (``../index.html``), one to the other report, a line naming the notebook, its
+    *status* and its *finished* time, and the notebook's findings box: its key findings, its
+    tally of the paper's claims and the *parameters* this run changed (:func:`report_top`).
     """
     import nbformat
     from nbconvert import HTMLExporter
 
     nb = nbformat.read(executed, as_version=4)
+    results = _read_results(out_dir / RESULTS_FILE)
     full_path = out_dir / f"{name}.html"
     review_path = out_dir / f"{name}_review.html"
     for path, other, title, options in (
@@ -782,67 +796,69 @@ def render_html(
             {"exclude_input": True, "exclude_input_prompt": True, "exclude_output_prompt": True},
         ),
     ):
-        exporter = HTMLExporter(embed_images=True, **options)
+        exporter = HTMLExporter(embed_images=True, template_name="study_report",
+                                extra_template_basedirs=[str(TEMPLATES)], **options)
+        top = report_top(name, finished, status, other, results, error, cell, parameters)
         body, _ = exporter.from_notebook_node(
-            nb, resources={"metadata": {"name": title, "path": str(notebook_dir)}}
-        )
-        banner = _report_banner(name, finished, status, other)
-        path.write_text(_insert_after_body_tag(offline_html(body), banner), encoding="utf-8")
+            nb, resources={"metadata": {"name": title, "path": str(notebook_dir)},
+                           "study_top": top})
+        path.write_text(body, encoding="utf-8")
     return full_path, review_path
 
 
-# a tag that makes the browser fetch a script or a stylesheet from another host
-_EXTERNAL = r"""\s(?:src|href)\s*=\s*["']?(?:https?:)?//"""
-_EXTERNAL_SCRIPT = re.compile(rf"<script\b[^>]*{_EXTERNAL}[^>]*>.*?</script\s*>\s*", re.I | re.S)
-_EXTERNAL_LINK = re.compile(rf"<link\b[^>]*{_EXTERNAL}[^>]*>\s*", re.I)
-_SCRIPT = re.compile(r"<script\b([^>]*)>(.*?)</script\s*>\s*", re.I | re.S)
-_REMOTE_IMPORT = re.compile(r"""\bimport\s*\(\s*["'](?:https?:)?//""")
+def _read_results(path: Path) -> dict[str, Any]:
+    """A notebook's results.json, or {} if it has none (a failed run) or it cannot be read."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
 
 
-def offline_html(page: str) -> str:
-    """*page* without the tags that would load anything from another host.
-
-    Removed: ``<script src="http...">`` (require.js, MathJax) and ``<link
-    href="http...">`` tags; MathJax's configuration script, which has nothing
-    to configure without MathJax; and inline scripts that import a module
-    from another host (nbconvert's mermaid loader, which would fetch it for a
-    diagram). Hyperlinks (``<a href>``) and embedded images stay.
-    """
-    page = _EXTERNAL_SCRIPT.sub("", page)
-    page = _EXTERNAL_LINK.sub("", page)
-
-    def inline(match: re.Match) -> str:
-        attributes, code = match[1], match[2]
-        if "text/x-mathjax-config" in attributes.lower() or _REMOTE_IMPORT.search(code):
-            return ""
-        return match[0]
-
-    return _SCRIPT.sub(inline, page)
+def report_top(name: str, finished: str | None, status: str | None,
+               other: tuple[Path, str] | None = None, results: Mapping[str, Any] | None = None,
+               error: str | None = None, cell: str | None = None,
+               parameters: Mapping[str, Any] | None = None) -> str:
+    """The top of a report: back to ``../index.html`` (and to the other report), a line naming
+    the notebook, its status and when it finished, and its findings box: the key findings and
+    the tally of the paper's claims from its *results*, and the *parameters* that differ from
+    the study's defaults (``templates/report_top.html.j2``)."""
+    results = results or {}
+    return _templates().get_template("report_top.html.j2").render(
+        name=name, status=status, finished=finished,
+        other={"href": quote(other[0].name), "label": other[1]} if other else None,
+        findings=key_findings(results), tally=claims_sentence(results.get("claims")),
+        error=error, cell=cell, changed=_changed_text(parameters))
 
 
-def _report_banner(name: str, finished: str | None, status: str | None,
-                   other: tuple[Path, str] | None = None) -> str:
-    """The top of a report: back to ``../index.html`` (and to the other report), and a line
-    naming the notebook, its status and when it finished."""
-    links = ['<a href="../index.html">&larr; study index</a>']
-    if other is not None:
-        links.append(f'<a href="{quote(other[0].name)}">{escape(other[1])}</a>')
-    state = f" &mdash; {escape(status)}" if status else ""
-    when = f", finished {escape(finished)} (UTC)" if finished else ""
-    return (
-        '<nav class="study-report" style="font-family: sans-serif; font-size: 0.95em; '
-        'padding: 0.5em 1em; margin-bottom: 1em; border-bottom: 1px solid #ccc; background: #f6f6f6">\n'
-        f'<div>{" &middot; ".join(links)}</div>\n'
-        f'<div>notebook <strong>{escape(name)}</strong>{state}{when}</div>\n'
-        "</nav>\n"
-    )
+def key_findings(results: Mapping[str, Any]) -> list[str]:
+    """results.json's ``"key_findings"`` (the notebook's own pick), else its first finding."""
+    for key in ("key_findings", "findings"):
+        found = results.get(key)
+        if isinstance(found, list) and found and all(isinstance(f, str) for f in found):
+            return list(found) if key == "key_findings" else found[:1]
+    return []
 
 
-def _insert_after_body_tag(page: str, html: str) -> str:
-    match = re.search(r"<body\b[^>]*>\s*", page, re.I)
-    if match is None:
-        return html + page
-    return page[: match.end()] + html + page[match.end():]
+def claims_sentence(claims: Any) -> str:
+    """The tally of a notebook's claims in a sentence ("" if it has none)."""
+    counts = claims_count(claims)
+    if counts is None:
+        return ""
+    parts = [f"{counts['reproduced']} reproduced", f"{counts['partly']} partly",
+             f"{counts['not reproduced']} not reproduced"]
+    if counts["not testable"]:
+        parts.append(f"{counts['not testable']} not testable")
+    return (f"The paper's claims this notebook tests: {', '.join(parts)}, of {counts['total']} "
+            "(the ledger at the end gives each with its numbers and reason).")
+
+
+def _changed_text(parameters: Mapping[str, Any] | None) -> str:
+    """The parameters a run set, as ``name = value`` ("" when none)."""
+    from suspension_helpers.report import cell_text
+
+    return ", ".join(f"{k} = {cell_text(v) if not isinstance(v, (dict, list)) else json.dumps(v)}"
+                     for k, v in (parameters or {}).items())
 
 
 def _describe_cell(exc) -> str:
@@ -952,7 +968,8 @@ def run_notebook(
             try:
                 with STOP.interruptible(stop):
                     render_html(executed, work_dir, name, notebook.path.parent,
-                                finished=run.finished, status=run.status)
+                                finished=run.finished, status=run.status, error=run.error,
+                                cell=run.cell, parameters=run.parameters)
             except Exception as exc:  # noqa: BLE001
                 _fail(run, f"HTML export failed: {type(exc).__name__}: {exc}")
             except KeyboardInterrupt:
@@ -1081,13 +1098,14 @@ def run_study(
 
     runs: list[NotebookRun] = []
     total = len(selected)
+    started = time.perf_counter()
     if jobs > 1 and total > 1:
         try:
             _run_parallel(selected, parameters, output_root, html, quiet, jobs, runs)
         finally:
             order = {nb.name: i for i, nb in enumerate(selected)}
             runs.sort(key=lambda run: order[run.name])
-            write_index(output_root, runs)
+            write_index(output_root, runs, time.perf_counter() - started)
         return runs
     try:
         for i, nb in enumerate(selected, start=1):
@@ -1101,7 +1119,7 @@ def run_study(
             if run.interrupted:
                 raise KeyboardInterrupt
     finally:
-        write_index(output_root, runs)
+        write_index(output_root, runs, time.perf_counter() - started)
     return runs
 
 
@@ -1225,13 +1243,17 @@ def _record(run: NotebookRun, output_root: Path) -> dict[str, Any]:
     }
 
 
-def write_index(output_root: Path, runs: Sequence[NotebookRun]) -> Path:
+def write_index(output_root: Path, runs: Sequence[NotebookRun],
+                wall_seconds: float | None = None) -> Path:
     """Write ``index.html`` for *runs* plus earlier runs recorded in the same folder.
 
     ``study_runs.json`` keeps the last record of every notebook run into this
     folder, so running one notebook again does not drop the others from the
-    index.
+    index. The page opens with the study's conclusion (:func:`study_summary`), generated
+    from the notebooks' results, then one row per notebook (``templates/index.html.j2``).
     """
+    from suspension_helpers.report import cell_text
+
     manifest_path = output_root / MANIFEST_FILE
     records: dict[str, dict[str, Any]] = {}
     if manifest_path.is_file():
@@ -1247,40 +1269,94 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun]) -> Path:
     records = dict(sorted(records.items()))
     _write_text_whole(manifest_path, json.dumps(records, indent=2, default=str) + "\n")
 
-    rows = []
+    rows, results = [], {}
     for name, rec in records.items():
-        headline_html = "<em>no results.json</em>"
-        claims_html = "&mdash;"
+        row = {"name": name, "status": rec["status"], "seconds": f"{rec['seconds']:.1f}",
+               "finished": rec["finished"], "earlier": name not in current,
+               "error": (rec["error"] + (f" in {rec['cell']}" if rec.get("cell") else "")) if rec.get("error") else "",
+               "parameters": ", ".join(f"{k}={v!r}" for k, v in (rec.get("parameters") or {}).items()) or "defaults",
+               "links": [{"href": quote(rec[key]), "label": label}
+                         for key, label in (("review_html", "review"), ("html", "full")) if rec.get(key)],
+               "claims": "", "finding": "", "headline": [], "note": ""}
         if rec.get("results"):
-            try:
-                data = json.loads((output_root / rec["results"]).read_text(encoding="utf-8"))
-                headline_html = _finding(data.get("findings")) + _headline_table(data.get("headline"))
-                claims_html = _claims_summary(data.get("claims"))
-            except (OSError, json.JSONDecodeError, AttributeError):
-                headline_html = "<em>results.json unreadable</em>"
+            data = _read_results(output_root / rec["results"])
+            if data:
+                results[name] = data
+                row["claims"] = _claims_summary(data.get("claims"))
+                row["finding"] = (key_findings(data) or [""])[0]
+                headline = data.get("headline")
+                row["headline"] = ([(str(k), cell_text(v)) for k, v in headline.items()]
+                                   if isinstance(headline, dict) else [])
+                row["note"] = "" if row["headline"] else "no headline"
+            else:
+                row["note"] = "results.json unreadable"
         elif (output_root / name / RESULTS_FILE).is_file():
-            headline_html = "<em>results.json is from an earlier run</em>"
-        links = " · ".join(
-            f'<a href="{quote(rec[key])}">{label}</a>'
-            for key, label in (("review_html", "review"), ("html", "full"))
-            if rec.get(key)
-        ) or "—"
-        status = escape(rec["status"])
-        if rec.get("error"):
-            where = f" in {rec['cell']}" if rec.get("cell") else ""
-            status += f'<div class="error">{escape(rec["error"] + where)}</div>'
-        params = ", ".join(f"{k}={v!r}" for k, v in (rec.get("parameters") or {}).items()) or "defaults"
-        earlier = "" if name in current else ' class="earlier" title="from an earlier run"'
-        rows.append(
-            f'<tr{earlier}><td>{escape(name)}</td>'
-            f'<td class="{escape(rec["status"])}">{status}</td>'
-            f'<td class="num">{rec["seconds"]:.1f}</td><td>{escape(rec["finished"])}</td>'
-            f"<td>{escape(params)}</td><td>{links}</td><td>{claims_html}</td><td>{headline_html}</td></tr>"
-        )
-    page = _INDEX_TEMPLATE.format(generated=_utc_now(), rows="\n".join(rows))
+            row["note"] = "results.json is from an earlier run"
+        else:
+            row["note"] = "no results.json"
+        rows.append(row)
+    page = _templates().get_template("index.html.j2").render(
+        generated=_utc_now(), rows=rows,
+        **study_summary(records, results, {name for name in records if name in current}, wall_seconds))
     index = output_root / "index.html"
     _write_text_whole(index, page)
     return index
+
+
+# the notebooks whose key finding the index's summary quotes, in this order (the ones that
+# answer the paper's question; every notebook's own finding is in its row)
+SUMMARY_NOTEBOOKS = ("07_designs_compared", "03_ga_cb_quarter_car", "06_ga_cb_full_car",
+                     "08_random_roads", "09_design_space", "11_robustness")
+PAPER = ("The paper: S. R. Mudduluru and M. Chizari, \u201cQuarter and Full Car Models Optimisation "
+         "of Passive and Active Suspension System Using Genetic Algorithm\u201d (University of "
+         "Hertfordshire): a genetic algorithm with two objectives tunes the springs, dampers and "
+         "PID gains of a quarter car and a full car crossing a double cosine bump, and the paper "
+         "concludes that active suspension gives superior ride comfort and road holding.")
+
+
+def study_summary(records: Mapping[str, Mapping[str, Any]], results: Mapping[str, Mapping[str, Any]],
+                  current: set[str], wall_seconds: float | None = None) -> dict[str, Any]:
+    """What the index opens with, from the notebooks' results: the paper in one line, the tally
+    of the paper's claims over every notebook with the causes that account for most of those
+    not reproduced (claims.CAUSES), the key findings of :data:`SUMMARY_NOTEBOOKS` linked to
+    their reports, and a line on this run (notebooks, time, parameters changed)."""
+    from suspension_helpers.claims import CAUSES
+
+    every = [c for data in results.values() for c in (data.get("claims") or []) if isinstance(c, dict)]
+    paper_claims = [c for c in every if not c.get("extension")]
+    counts = claims_count(paper_claims)
+    tally = ""
+    if counts:
+        tally = (f"of the {counts['total']} claims of the paper that the notebooks test, "
+                 f"{counts['reproduced']} are reproduced, {counts['partly']} partly and "
+                 f"{counts['not reproduced']} not"
+                 + (f"; {counts['not testable']} cannot be tested" if counts["not testable"] else "")
+                 + (f" ({len(every) - len(paper_claims)} more claims test the paper's aim on roads it did not use)"
+                    if len(every) > len(paper_claims) else "") + ".")
+    causes = {}
+    for claim in paper_claims:
+        if claim.get("verdict") in ("not reproduced", "partly") and claim.get("cause") in CAUSES:
+            causes[claim["cause"]] = causes.get(claim["cause"], 0) + 1
+    top = sorted(causes.items(), key=lambda kv: -kv[1])[:4]
+    found = []
+    for name in SUMMARY_NOTEBOOKS:
+        data = results.get(name)
+        rec = records.get(name, {})
+        if data and key_findings(data):
+            found.append({"notebook": name, "href": quote(rec.get("review_html") or rec.get("html") or ""),
+                          "text": key_findings(data)[0]})
+    ran = [records[name] for name in current]
+    seconds = sum(float(rec["seconds"]) for rec in ran)
+    changed = sorted({f"{k}={v!r}" for rec in ran for k, v in (rec.get("parameters") or {}).items()})
+    run_line = (f"This run: {len(ran)} notebook{'s' if len(ran) != 1 else ''}, "
+                f"{sum(rec['status'] == 'ok' for rec in ran)} ok, {seconds:.0f} s of notebook time"
+                + (f" ({wall_seconds:.0f} s of wall time)" if wall_seconds is not None else "")
+                + "; " + (f"parameters changed from the defaults: {', '.join(changed)}." if changed
+                          else "every parameter at the study's defaults."))
+    return {"paper": PAPER, "tally": tally,
+            "causes": [f"{CAUSES[cause][:1].upper() + CAUSES[cause][1:]} ({n} claim{'s' if n > 1 else ''})"
+                       for cause, n in top],
+            "key_findings": found, "run_line": run_line}
 
 
 def _write_text_whole(path: Path, text: str) -> None:
@@ -1288,16 +1364,6 @@ def _write_text_whole(path: Path, text: str) -> None:
     temporary = path.with_name(f".{path.name}.writing")
     temporary.write_text(text, encoding="utf-8")
     os.replace(temporary, path)
-
-
-def _headline_table(headline: Any) -> str:
-    if not isinstance(headline, dict) or not headline:
-        return "<em>no headline</em>"
-    cells = "".join(
-        f"<tr><th>{escape(str(k))}</th><td>{escape(_format_value(v))}</td></tr>"
-        for k, v in headline.items()
-    )
-    return f'<table class="headline">{cells}</table>'
 
 
 CLAIM_VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")
@@ -1319,23 +1385,15 @@ def claims_count(claims: Any) -> dict[str, int] | None:
 
 
 def _claims_summary(claims: Any) -> str:
-    """``2 of 3 reproduced (1 partly)``, for the index (``—`` if there are no claims)."""
+    """``2 of 3 reproduced (1 partly)``, for the index ("" if there are no claims)."""
     counts = claims_count(claims)
     if counts is None:
-        return "&mdash;"
+        return ""
     details = [f"{counts['partly']} partly"]
     for key in ("not testable", "unrecognised"):
         if counts[key]:
             details.append(f"{counts[key]} {key}")
-    text = f"{counts['reproduced']} of {counts['total']} reproduced ({', '.join(details)})"
-    return f'<span class="claims">{escape(text)}</span>'
-
-
-def _finding(findings: Any) -> str:
-    """The first sentence of results.json's ``"findings"``, as the notebook's headline finding."""
-    if isinstance(findings, list) and findings and isinstance(findings[0], str) and findings[0].strip():
-        return f'<p class="finding">{escape(findings[0].strip())}</p>'
-    return ""
+    return f"{counts['reproduced']} of {counts['total']} reproduced ({', '.join(details)})"
 
 
 def _format_value(value: Any) -> str:
@@ -1346,36 +1404,6 @@ def _format_value(value: Any) -> str:
     return str(value)
 
 
-_INDEX_TEMPLATE = """<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>Suspension optimisation study — results</title>
-<style>
-body {{ font-family: sans-serif; margin: 2em; }}
-table {{ border-collapse: collapse; }}
-th, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}
-table.headline th, table.headline td {{ border: none; padding: 0.1em 0.5em; }}
-td.num {{ text-align: right; }}
-td.ok {{ color: #060; }}
-td.failed {{ color: #b00; font-weight: bold; }}
-div.error {{ font-weight: normal; font-family: monospace; }}
-tr.earlier {{ color: #777; }}
-p.finding {{ margin: 0 0 0.4em 0; max-width: 40em; font-style: italic; }}
-span.claims {{ white-space: nowrap; }}
-</style>
-</head>
-<body>
-<h1>Suspension optimisation study — results</h1>
-<p>Generated {generated} (UTC) by <code>python -m suspension_helpers.study</code>.
-Grey rows come from earlier runs into this folder.</p>
-<table>
-<tr><th>Notebook</th><th>Status</th><th>Seconds</th><th>Finished (UTC)</th><th>Parameters</th><th>Reports</th><th>Paper's claims</th><th>Headline results</th></tr>
-{rows}
-</table>
-</body>
-</html>
-"""
 
 
 # --------------------------------------------------------------------------

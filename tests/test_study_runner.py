@@ -191,24 +191,32 @@ def test_html_reports_open_offline_and_link_back_to_the_index(study_run):
             assert (out / name / "../index.html").resolve() == (out / "index.html").resolve()
 
 
-def test_offline_html_removes_only_what_loads_from_elsewhere():
-    page = """<html><head>
-<script src="https://cdnjs.cloudflare.com/ajax/libs/require.js/2.1.10/require.min.js"></script>
-<script type="text/javascript" src='//cdn.example.org/x.js'> </script>
-<link rel="stylesheet" href="https://fonts.example.org/a.css">
-<link rel="stylesheet" href="local.css">
-<script src="https://cdnjs.cloudflare.com/ajax/libs/mathjax/2.7.7/latest.js?config=TeX-AMS_CHTML-full,Safe"> </script>
-<script type="text/x-mathjax-config">init_mathjax = function() { MathJax.Hub.Config({}); }</script>
-<script type="module">const m = (await import("https://cdn.example.org/mermaid.mjs")).default;</script>
-<script>var kept_inline = 1;</script>
-</head><body><p><a href="https://example.org/paper">the paper</a> <img src="https://example.org/i.png"></p></body></html>"""
-    cleaned = study.offline_html(page)
-    assert not EXTERNAL_LOAD.search(cleaned), cleaned
-    for gone in ("require.min.js", "x.js", "a.css", "mathjax", "mermaid"):
-        assert gone not in cleaned.lower(), gone
-    for kept in ('href="local.css"', "var kept_inline = 1;", '<a href="https://example.org/paper">',
-                 '<img src="https://example.org/i.png">'):
-        assert kept in cleaned, kept
+def test_the_report_template_loads_nothing_from_elsewhere(tmp_path):
+    """The study's nbconvert template (templates/study_report) renders a notebook whose cells
+    would make JupyterLab's page fetch require.js, MathJax and mermaid, with no tag that loads
+    anything from another host; links and images in the cells stay, and the top of the body
+    holds the banner and the findings box."""
+    import nbformat
+
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("Maths $x^2$ and [the paper](https://example.org/paper) "
+                                      "![a figure](https://example.org/i.png)"),
+        nbformat.v4.new_markdown_cell("```mermaid\ngraph TD; A-->B\n```"),
+        nbformat.v4.new_code_cell("1 + 1")])
+    executed = tmp_path / "01_t.ipynb"
+    nbformat.write(nb, executed)
+    (tmp_path / "results.json").write_text(json.dumps({"key_findings": ["Comfort improves by a third."],
+                                                        "claims": [{"verdict": "reproduced"}]}))
+    full, review = study.render_html(executed, tmp_path, "01_t", tmp_path, finished="2024-05-01T10:00:00+00:00",
+                                     status="ok", parameters={"seed": 7})
+    for page in (full.read_text(), review.read_text()):
+        assert not EXTERNAL_LOAD.search(page), EXTERNAL_LOAD.search(page)
+        for gone in ("require.min.js", "mathjax", "mermaid.esm", "cdn.jsdelivr"):
+            assert gone not in page.lower(), gone
+        assert '<a href="https://example.org/paper">' in page and 'src="https://example.org/i.png"' in page
+        top = page[page.index("<body"):page.index("</section>")]
+        assert 'href="../index.html"' in top and "<strong>01_t</strong>" in top
+        assert "Comfort improves by a third." in top and "1 reproduced" in top and "seed = 7" in top
 
 
 @pytest.mark.notebooks
