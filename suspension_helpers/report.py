@@ -229,6 +229,8 @@ def parameters_table(inputs):
 
 
 def _text(value) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
     if isinstance(value, float):
         return f"{value:g}"
     if value is None:

@@ -244,3 +244,78 @@ def test_a_rerun_with_other_road_parameters_reads_true(tmp_path):
     settle = results["metrics"]["settling_time"]
     assert f"{settle:.2f} s" in review or f"{settle:.1f} s" in review
     assert results["claims"][0]["ours"]["passive"] == f"{settle:.2f} s"
+
+
+# --------------------------------------------------------------------------
+# what a reader of the review reports and of the index sees
+# --------------------------------------------------------------------------
+
+def _visible_text(page: str) -> str:
+    """The text a browser shows: the page without its tags, styles and scripts, unescaped."""
+    from html.parser import HTMLParser
+
+    class Text(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.parts, self.skip = [], 0
+
+        def handle_starttag(self, tag, attrs):
+            self.skip += tag in ("style", "script")
+
+        def handle_endtag(self, tag):
+            self.skip -= tag in ("style", "script") and self.skip > 0
+
+        def handle_data(self, data):
+            if not self.skip:
+                self.parts.append(data)
+
+    parser = Text()
+    parser.feed(page)
+    return " ".join(parser.parts)
+
+
+# the code names a review report must not show (its full report keeps the code)
+IDENTIFIERS = ("suspension_helpers", 'variant="', "since=", "Wrote results.json", "from_table(",
+               "metrics.", "models.", "objectives.", "NotebookInputs", "GAResult")
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_review_reports_have_no_loose_ends(study, name):
+    """Every table by the study's formatter (no pandas index or name rows), no NaN, no
+    exponent below e-99 (a "< 1e-6" instead), no True/False cells, no code names (the
+    identifier list above and the notebook's own claim ids)."""
+    import re
+
+    out, _ = study
+    page = (out / name / f"{name}_review.html").read_text(encoding="utf-8")
+    text = _visible_text(page)
+    assert 'class="dataframe"' not in page                   # pandas' own table, index rows and all
+    assert not re.search(r"<th[^>]*>\s*</th>", page.split("<main>", 1)[-1])   # a blank header cell
+    assert not re.search(r"\b(?:NaN|nan)\b", text), re.search(r".{40}\b(?:NaN|nan)\b.{40}", text)
+    assert not re.search(r"\d[eE]-\d{3}", text), re.search(r".{40}\d[eE]-\d{3}", text)
+    assert not re.search(r"<td[^>]*>\s*(?:True|False)\s*</td>", page)
+    for word in IDENTIFIERS:
+        assert word not in text, (word, text[max(0, text.find(word) - 80):text.find(word) + 80])
+    results = json.loads((out / name / "results.json").read_text())
+    for claim in results.get("claims", []):
+        assert not re.search(rf"\b{re.escape(claim['id'])}\b", text), claim["id"]
+
+
+def test_index_opens_with_the_conclusion(study):
+    """index.html's first section holds the tally over every notebook, the causes of most
+    disagreements and the key findings, each linked to the report that shows it."""
+    from suspension_helpers.study import SUMMARY_NOTEBOOKS
+
+    out, _ = study
+    index = (out / "index.html").read_text(encoding="utf-8")
+    body = index[index.index("<body>"):]
+    first = body[body.index("<section"):body.index("</section>")]
+    assert body.index("<section") < body.index("<table")
+    total = sum(len([c for c in json.loads((out / n / "results.json").read_text()).get("claims", [])
+                     if not c.get("extension")]) for n in NOTEBOOKS)
+    assert f"of the {total} claims of the paper that the notebooks test" in html.unescape(first)
+    assert "What accounts for most" in first
+    for name in SUMMARY_NOTEBOOKS:
+        key = json.loads((out / name / "results.json").read_text())["key_findings"][0]
+        assert f'<a href="{name}/{name}_review.html">' in first and key in html.unescape(first), name
+    assert "s of notebook time" in first
