@@ -166,7 +166,10 @@ def table_html(frame) -> str:
     if flat.columns.nlevels > 1:
         flat.columns = [" · ".join(str(part) for part in column) for column in flat.columns]
     index_header = frame.attrs.get("index") or " · ".join(str(n) for n in flat.index.names if n) or ""
-    show_index = not flat.index.equals(pd.RangeIndex(len(flat)))
+    # a row number is not shown: an unnamed integer index (a default one, or the rows a filter
+    # kept of it) says nothing a reader needs
+    show_index = not (flat.index.nlevels == 1 and flat.index.name is None
+                      and pd.api.types.is_integer_dtype(flat.index))
     head = ([escape(index_header)] if show_index else []) + [escape(str(c)) for c in flat.columns]
     rows = []
     for key, row in zip(flat.index, flat.itertuples(index=False)):
