@@ -14,7 +14,9 @@ choices of the paper's Table 1:
 - mutation: ``mutationgaussian`` -- :func:`gaussian_mutation` (plus clipping
   to the bounds, see there);
 - stopping: ``MaxGenerations`` and ``FunctionTolerance`` over
-  ``MaxStallGenerations`` (see :func:`ga`).
+  ``MaxStallGenerations`` (see :func:`ga`);
+- optional local polish of the best point after the run (``HybridFcn``;
+  ``polish=True``, :func:`local_polish`), off by default as in MATLAB.
 
 The fitness function is *vectorised* (MATLAB ``UseVectorized=true``): it is
 called once per generation with the whole population as a 2-D array
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -40,6 +43,7 @@ __all__ = [
     "GAOptions",
     "GAResult",
     "ga",
+    "local_polish",
     "offspring_counts",
     "rank_scaling",
     "stochastic_uniform_selection",
@@ -58,6 +62,11 @@ class GAResult:
     ``best_per_generation`` / ``mean_per_generation`` have
     ``n_generations + 1`` entries: index 0 is the initial population;
     ``score_history`` holds every generation's scores, (n_generations + 1, population).
+
+    With ``polish=True`` (MATLAB's ``HybridFcn``) ``x``/``fun`` are the polished point and
+    ``ga_x``/``ga_fun`` the GA's own best before the polish, which took
+    ``polish_evaluations`` designs (not counted in ``n_evaluations``) and ``polish_seconds``;
+    without it ``ga_x``/``ga_fun`` equal ``x``/``fun`` and the polish counts are 0.
     """
 
     x: np.ndarray
@@ -72,6 +81,10 @@ class GAResult:
     seed: int | None
     options: dict = field(default_factory=dict)
     score_history: np.ndarray | None = None
+    ga_x: np.ndarray | None = None
+    ga_fun: float | None = None
+    polish_evaluations: int = 0
+    polish_seconds: float = 0.0
 
 
 # --------------------------------------------------------------------------
@@ -202,6 +215,9 @@ def _is_real(v) -> bool:
             and not np.isnan(v))
 
 
+DEFAULT_POLISH_EVALUATIONS = 3000   # about 60 % of a paper-size run's 5100
+
+
 @dataclass(frozen=True)
 class GAOptions:
     """The options of :func:`ga` (MATLAB names in the docstring there), validated on
@@ -218,6 +234,8 @@ class GAOptions:
     function_tolerance: float = 1e-6
     max_stall_generations: int = 50
     seed: int | None = None
+    polish: bool = False
+    polish_evaluations: int = DEFAULT_POLISH_EVALUATIONS
 
     def __post_init__(self):
         def integer(name, low, high):
@@ -242,6 +260,9 @@ class GAOptions:
         if not (self.seed is None or (_is_int(self.seed) and 0 <= self.seed < 2 ** 32)):
             raise ValueError(f"seed must be None or an integer in [0, 2**32 - 1], "
                              f"got {self.seed!r}")
+        if not isinstance(self.polish, (bool, np.bool_)):
+            raise ValueError(f"polish must be True or False, got {self.polish!r}")
+        integer("polish_evaluations", 1, MAX_POLISH_EVALUATIONS)
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -249,6 +270,7 @@ class GAOptions:
 
 MAX_POPULATION = 10000      # beyond these a run would take hours: more likely a typo
 MAX_GENERATIONS = 10000
+MAX_POLISH_EVALUATIONS = 10 ** 7
 
 
 def _validate_bounds(lower, upper, log_genes):
@@ -333,12 +355,92 @@ def _evaluate(fitness, x_user: np.ndarray) -> np.ndarray:
     return out
 
 
+def _gene_bounds(lower, upper, log_mask):
+    """Bounds of the internal (gene) space: log10 for log genes, identity otherwise."""
+    lo = np.where(log_mask, np.log10(np.where(log_mask, lower, 1.0)), lower)
+    hi = np.where(log_mask, np.log10(np.where(log_mask, upper, 1.0)), upper)
+    return lo, hi
+
+
+def _to_user(genes, lower, upper, log_mask) -> np.ndarray:
+    """Rows of genes -> user space (``10**g`` for log genes, kept within the bounds)."""
+    x = np.array(genes, dtype=float)
+    if log_mask.any():
+        x[:, log_mask] = np.clip(10.0 ** x[:, log_mask], lower[log_mask], upper[log_mask])
+    return x
+
+
+def _to_genes(x, lo, hi, log_mask) -> np.ndarray:
+    """Rows of user-space designs -> genes (``log10`` for log genes, within ``[lo, hi]``)."""
+    g = np.array(x, dtype=float)
+    if log_mask.any():
+        g[:, log_mask] = np.clip(np.log10(g[:, log_mask]), lo[log_mask], hi[log_mask])
+    return g
+
+
 def _summary(scores: np.ndarray) -> tuple[float, float]:
     """(best, mean) over the finite scores; (inf, nan) if there are none."""
     finite = scores[np.isfinite(scores)]
     if finite.size == 0:
         return np.inf, np.nan
     return float(finite.min()), float(finite.mean())
+
+
+def local_polish(fitness: Callable[[np.ndarray], np.ndarray], x0, f0: float, lower, upper, *,
+                 log_genes=False, max_evaluations: int = DEFAULT_POLISH_EVALUATIONS,
+                 initial_step: float = 0.1,
+                 step_tolerance: float = 1e-6) -> tuple[np.ndarray, float, int]:
+    """Polish ``x0`` (cost ``f0``) locally within ``[lower, upper]``: the hybrid step of
+    MATLAB's ``ga`` (option ``HybridFcn``, which hands the GA's best point to a local
+    solver; MATLAB documents ``patternsearch`` for it). Returns ``(x, fun, n_evaluations)``.
+
+    A pattern search as MATLAB's ``patternsearch`` with its default poll (the ``2 n``
+    coordinate steps ``u +- step * e_i``, ``GPSPositiveBasis2N``), polled completely and
+    in one call of the vectorised ``fitness``: the best poll point replaces the current
+    point ``u`` if it is strictly better, and the step doubles (at most 1); otherwise the
+    step halves. It stops when the step falls below ``step_tolerance`` or the next poll
+    would exceed ``max_evaluations``. Deterministic: the same start gives the same result.
+
+    The search works in the unit box: each variable scaled to ``[0, 1]`` of its bounds
+    (of ``log10`` of them for the ``log_genes``, as in :func:`ga`), so one step fits all.
+    Poll points are clipped to the box, so no design outside ``[lower, upper]`` is ever
+    evaluated; the point returned is ``x0`` itself unless an evaluated design was strictly
+    better (so ``fun <= f0``); non-finite costs count as worse than any finite one.
+
+    (scipy's ``minimize`` was tried first, in the same unit box, from the GA's best
+    points of the full-car problems: ``Powell`` stalled 1.4 % above differential
+    evolution on the 12-gain LQR problem; bounded ``Nelder-Mead`` got within 0.5 %, but
+    with one design per call it took 3-5 times as long as this search for the same
+    number of evaluations, longer than the GA run itself.)
+    """
+    lower, upper, log_mask = _validate_bounds(lower, upper, log_genes)
+    lo, hi = _gene_bounds(lower, upper, log_mask)
+    x = np.array(x0, dtype=float)
+    if x.shape != lower.shape or np.any((x < lower) | (x > upper)):
+        raise ValueError(f"x0 must be a point of shape {lower.shape} within [lower, upper], "
+                         f"got {x0!r}")
+
+    def to_user(u):             # unit box -> user space, never outside the bounds
+        return np.clip(_to_user(lo + np.clip(u, 0.0, 1.0) * (hi - lo), lower, upper,
+                                log_mask), lower, upper)
+
+    n = lower.size
+    directions = np.vstack([np.eye(n), -np.eye(n)])
+    u = ((_to_genes(x[None], lo, hi, log_mask) - lo) / (hi - lo))[0]
+    f = start = float(_sort_key(f0))
+    step, used = float(initial_step), 0
+    while step >= step_tolerance and used + 2 * n <= max_evaluations:
+        trial_u = np.clip(u + step * directions, 0.0, 1.0)
+        trial_x = to_user(trial_u)
+        costs = _sort_key(_evaluate(fitness, trial_x))
+        used += 2 * n
+        k = int(np.argmin(costs))
+        if costs[k] < f:
+            u, x, f = trial_u[k], trial_x[k], float(costs[k])
+            step = min(2.0 * step, 1.0)
+        else:
+            step /= 2.0
+    return x, (f if f < start else float(f0)), used
 
 
 def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
@@ -348,7 +450,8 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
        function_tolerance: float = 1e-6, max_stall_generations: int = 50,
        log_genes=False, seed=None, verbose: bool = True,
        progress: Callable[[int, float, float], None] | None = None,
-       initial_population=None) -> GAResult:
+       initial_population=None, polish: bool = False,
+       polish_evaluations: int = DEFAULT_POLISH_EVALUATIONS) -> GAResult:
     """Minimise ``fitness`` over the box ``[lower, upper]`` with MATLAB-``ga``
     semantics (defaults = paper Table 1 = MATLAB defaults, except
     ``population_size``/``max_generations`` which the paper sets).
@@ -392,13 +495,19 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
     initial_population
         Optional ``(k, nvars)`` array (user space, within bounds) replacing
         the first ``k`` rows of the uniform random initial population.
+    polish, polish_evaluations
+        MATLAB ``HybridFcn``: with ``polish=True`` the best design of the run
+        is handed to :func:`local_polish` (a deterministic pattern search
+        of at most ``polish_evaluations`` designs), and the
+        result's ``x``/``fun`` are the polished point, never worse than the
+        GA's (kept as ``ga_x``/``ga_fun``).  Off by default, as in MATLAB.
 
     Returns
     -------
     GAResult
         ``x``/``fun`` are the best design ever evaluated.  If no finite
         score was ever obtained, ``fun`` is ``nan`` and ``x`` is the first
-        row of the final population.
+        row of the final population (and the polish is skipped).
     """
     GAOptions(                        # validates every option, naming it and its range
         population_size=population_size, max_generations=max_generations,
@@ -406,7 +515,8 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
         mutation_scale=mutation_scale, mutation_shrink=mutation_shrink,
         function_tolerance=function_tolerance,
         max_stall_generations=max_stall_generations,
-        seed=None if isinstance(seed, np.random.Generator) else seed)
+        seed=None if isinstance(seed, np.random.Generator) else seed,
+        polish=polish, polish_evaluations=polish_evaluations)
     lower, upper, log_mask = _validate_bounds(lower, upper, log_genes)
     init = _validate_initial_population(initial_population, lower, upper, population_size)
     if progress is not None and not callable(progress):
@@ -415,23 +525,13 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     nvars = lower.size
-    # Internal (gene) space: log10 for log genes, identity otherwise.
-    lo = np.where(log_mask, np.log10(np.where(log_mask, lower, 1.0)), lower)
-    hi = np.where(log_mask, np.log10(np.where(log_mask, upper, 1.0)), upper)
+    lo, hi = _gene_bounds(lower, upper, log_mask)
 
     def to_user(genes: np.ndarray) -> np.ndarray:
-        x = genes.copy()
-        if log_mask.any():
-            x[:, log_mask] = np.clip(10.0 ** genes[:, log_mask],
-                                     lower[log_mask], upper[log_mask])
-        return x
+        return _to_user(genes, lower, upper, log_mask)
 
     def to_genes(x: np.ndarray) -> np.ndarray:
-        g = np.array(x, dtype=float)
-        if log_mask.any():
-            g[:, log_mask] = np.clip(np.log10(x[:, log_mask]),
-                                     lo[log_mask], hi[log_mask])
-        return g
+        return _to_genes(x, lo, hi, log_mask)
 
     n_elite, n_xover, n_mutate = offspring_counts(
         population_size, elite_count, crossover_fraction)
@@ -502,6 +602,17 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
     population = to_user(genes)
     if best_x is None:
         best_x, best_f = population[0].copy(), np.nan
+    ga_x, ga_f = best_x, best_f
+    polish_used, polish_seconds = 0, 0.0
+    if polish and np.isfinite(best_f):
+        start = time.perf_counter()
+        best_x, best_f, polish_used = local_polish(
+            fitness, ga_x, ga_f, lower, upper, log_genes=log_mask,
+            max_evaluations=polish_evaluations)
+        polish_seconds = time.perf_counter() - start
+        if verbose:
+            print(f"polish: {ga_f:.6e} -> {best_f:.6e} (gain {ga_f - best_f:.3e}) in "
+                  f"{polish_used} evaluations, {polish_seconds:.2f} s", flush=True)
 
     options = dict(
         population_size=population_size, max_generations=max_generations,
@@ -513,6 +624,7 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
         upper=upper.tolist(), n_elite=n_elite, n_crossover=n_xover,
         n_mutation=n_mutate, n_parents=n_parents,
         initial_population_rows=0 if init is None else int(init.shape[0]),
+        polish=bool(polish), polish_evaluations=polish_evaluations,
     )
     return GAResult(
         x=best_x, fun=float(best_f),
@@ -521,4 +633,5 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
         n_evaluations=n_evals, n_generations=gen, stop_reason=stop_reason,
         population=population, scores=scores,
         seed=int(seed) if _is_int(seed) else None, options=options,
-        score_history=np.array(history))
+        score_history=np.array(history), ga_x=ga_x, ga_fun=float(ga_f),
+        polish_evaluations=polish_used, polish_seconds=polish_seconds)

@@ -28,7 +28,8 @@ RANDOM_ROAD_PARAMETERS = {"random_class": "road_class", "random_speed": "speed",
                           "random_length": "length", "road_seed": "seed"}
 GA_PARAMETERS = {"seed": "seed", "population_size": "population_size",
                  "generations": "max_generations", "elite_count": "elite_count",
-                 "crossover_fraction": "crossover_fraction"}
+                 "crossover_fraction": "crossover_fraction", "polish": "polish",
+                 "polish_evaluations": "polish_evaluations"}
 
 
 @dataclass

@@ -258,7 +258,8 @@ class _Objective:
 
     def optimise(self, options: GAOptions, log_gains: bool = False) -> GAResult:
         """One GA run (MATLAB ``ga`` semantics, :func:`suspension_helpers.ga.ga`) on this
-        objective within its bounds; ``log_gains`` evolves the PID gains as log10."""
+        objective within its bounds; ``log_gains`` evolves the PID gains as log10;
+        ``options.polish`` polishes the GA's best point locally (MATLAB's ``HybridFcn``)."""
         lower, upper = self.bounds()
         log = [log_gains and kind(v) in ("kp", "ki", "kd") for v in self.variables]
         return ga(self, lower, upper, log_genes=np.array(log), verbose=False,

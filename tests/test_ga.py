@@ -7,9 +7,11 @@ import pytest
 
 import suspension_helpers.ga as ga_mod
 from suspension_helpers.ga import (
+    GAOptions,
     GAResult,
     ga,
     gaussian_mutation,
+    local_polish,
     offspring_counts,
     rank_scaling,
     scattered_crossover,
@@ -425,6 +427,9 @@ LO, HI = np.zeros(2), np.ones(2)
     (dict(seed="abc"), "seed"),
     (dict(seed=-1), "seed"),
     (dict(progress=5), "progress"),
+    (dict(polish=1), "polish must be True or False"),
+    (dict(polish=True, polish_evaluations=0), "polish_evaluations"),
+    (dict(polish=True, polish_evaluations=10.0), "polish_evaluations"),
 ])
 def test_validation_errors(kwargs, match):
     kw = dict(lower=LO, upper=HI)
@@ -468,3 +473,128 @@ def test_selected_parents_are_shuffled_then_split(monkeypatch):
         used = np.concatenate([x, m])
         np.testing.assert_array_equal(np.sort(used), s)   # same multiset
         assert np.any(np.diff(used) < 0)        # ... but shuffled
+
+
+# --------------------------------------------------------------------------
+# the local polish after the GA (MATLAB HybridFcn)
+# --------------------------------------------------------------------------
+
+SHORT = dict(population_size=20, max_generations=5, verbose=False)   # stops well short
+
+
+@pytest.mark.parametrize("log_genes", [False, True, np.array([True, False, True])])
+def test_polish_never_leaves_the_bounds_when_the_minimum_lies_outside(log_genes):
+    lower = np.array([1.0, 1e-3, 0.5])
+    upper = np.array([1.5e5, 2.0, 7.0])
+    target = np.array([1e7, 1e-6, 0.1])          # beyond upper, below lower, below lower
+    rec = Recorder(lambda X: np.sum((np.log10(X) - np.log10(target)) ** 2, axis=1))
+    res = ga(rec, lower, upper, seed=4, log_genes=log_genes, polish=True, **SHORT)
+    polled = np.vstack(rec.calls[res.n_generations + 1:])
+    assert polled.shape[0] == res.polish_evaluations > 0
+    assert np.all(polled >= lower) and np.all(polled <= upper)
+    assert np.all(res.x >= lower) and np.all(res.x <= upper)
+    # pushed against the bounds it cannot pass
+    np.testing.assert_allclose(res.x, [upper[0], lower[1], lower[2]], rtol=1e-4)
+
+
+def test_polish_keeps_the_start_when_nothing_around_it_is_better():
+    centre = np.array([0.2, -0.3, 0.4])
+    kink = lambda X: np.sum(np.abs(X - centre), axis=1)        # sharp minimum, at x0
+    x, fun, used = local_polish(kink, centre, 0.0, -np.ones(3), np.ones(3))
+    assert used > 0 and fun == 0.0
+    np.testing.assert_array_equal(x, centre)
+
+
+def test_polish_ignores_unstable_and_nan_costs():
+    x0 = np.array([0.5, 0.5])
+
+    def cliff(X):                                # only x0 itself is a usable design
+        J = np.where(np.all(X == x0, axis=1), 1.0, 1e12)
+        J[::3] = np.nan
+        return J
+
+    x, fun, used = local_polish(cliff, x0, 1.0, np.zeros(2), np.ones(2))
+    assert used > 0 and fun == 1.0
+    np.testing.assert_array_equal(x, x0)
+
+
+@pytest.mark.parametrize("fitness, lower, upper", [
+    (sphere, -5 * np.ones(4), 5 * np.ones(4)),
+    (rastrigin, -5.12 * np.ones(3), 5.12 * np.ones(3)),
+    (lambda X: np.sum(np.abs(X - 0.3), axis=1) + 3 * (X[:, 0] > 0.5), -np.ones(3), np.ones(3)),
+])
+@pytest.mark.parametrize("seed", range(3))
+def test_polish_is_never_worse_than_the_ga_best(fitness, lower, upper, seed):
+    res = ga(fitness, lower, upper, seed=seed, polish=True, **SHORT)
+    plain = ga(fitness, lower, upper, seed=seed, **SHORT)
+    assert res.ga_fun == plain.fun and np.array_equal(res.ga_x, plain.x)  # the GA undisturbed
+    assert res.fun <= res.ga_fun
+    assert res.fun == fitness(res.x[None, :])[0]                           # an evaluated point
+
+
+def test_polish_is_bit_reproducible_from_the_seed():
+    def run(seed, global_seed=0):
+        np.random.seed(global_seed)              # the global state must play no part
+        res = ga(rastrigin, -5.12 * np.ones(4), 5.12 * np.ones(4), seed=seed, polish=True,
+                 **SHORT)
+        np.random.seed(None)
+        return res
+
+    a, b = run(7), run(7, global_seed=1)
+    assert a.fun < a.ga_fun
+    np.testing.assert_array_equal(a.x, b.x)
+    assert a.fun == b.fun and a.polish_evaluations == b.polish_evaluations
+    g1, g2 = run(np.random.default_rng(7)), run(np.random.default_rng(7))
+    np.testing.assert_array_equal(g1.x, g2.x)
+    assert not np.array_equal(run(8).x, a.x)
+    x, fun, used = local_polish(rastrigin, a.ga_x, a.ga_fun, -5.12 * np.ones(4),
+                                5.12 * np.ones(4))         # the polish alone: deterministic
+    np.testing.assert_array_equal(x, a.x)
+    assert fun == a.fun and used == a.polish_evaluations
+
+
+def test_polish_improves_where_the_ga_stops_short():
+    res = ga(sphere, -5 * np.ones(5), 5 * np.ones(5), seed=0, polish=True, **SHORT)
+    assert res.ga_fun > 1e-2                     # 5 generations of 20: far from 0
+    assert res.fun < 1e-9
+    assert np.max(np.abs(res.x)) < 1e-4
+
+
+def test_polish_with_log_genes_resolves_decades():
+    lower, upper = np.ones(3), 1e6 * np.ones(3)
+    res = ga(log_bowl, lower, upper, seed=0, log_genes=True, polish=True, **SHORT)
+    assert res.ga_fun > 1e-3
+    np.testing.assert_allclose(np.log10(res.x), 4.0, atol=1e-4)
+
+
+def test_polish_counts_and_budget():
+    rec = Recorder(sphere)
+    res = ga(rec, -np.ones(3), np.ones(3), seed=0, polish=True, polish_evaluations=100,
+             **SHORT)
+    assert res.n_evaluations == 20 * 6          # the GA's own
+    assert 0 < res.polish_evaluations <= 100
+    assert sum(len(c) for c in rec.calls) == res.n_evaluations + res.polish_evaluations
+    assert res.polish_seconds > 0
+    assert res.options["polish"] is True and res.options["polish_evaluations"] == 100
+    plain = ga(sphere, -np.ones(3), np.ones(3), seed=0, **SHORT)
+    assert plain.polish_evaluations == 0 and plain.polish_seconds == 0.0
+    assert plain.ga_fun == plain.fun and np.array_equal(plain.ga_x, plain.x)
+
+
+def test_polish_rejects_a_start_outside_the_bounds():
+    with pytest.raises(ValueError, match="x0"):
+        local_polish(sphere, np.array([2.0, 0.0]), 4.0, -np.ones(2), np.ones(2))
+
+
+def test_objective_optimise_and_notebook_parameters_pass_the_polish_on():
+    from suspension_helpers.inputs import check_parameters
+    from suspension_helpers.objectives import QuarterCarCB
+
+    objective = QuarterCarCB(variant="physical")
+    run = objective.optimise(GAOptions(population_size=10, max_generations=2, seed=0,
+                                       polish=True, polish_evaluations=60))
+    assert 0 < run.polish_evaluations <= 60 and run.fun <= run.ga_fun
+    inputs = check_parameters({"seed": 0, "polish": True, "polish_evaluations": 500}, "quarter")
+    assert inputs.ga.polish is True and inputs.ga.polish_evaluations == 500
+    with pytest.raises(ValueError, match="parameter 'polish' must be True or False"):
+        check_parameters({"seed": 0, "polish": "yes"}, "quarter")
