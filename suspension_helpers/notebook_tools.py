@@ -165,11 +165,13 @@ def run_metadata() -> dict[str, Any]:
 
 def ga_summary(objective, run, unstable: float = 1e12) -> dict[str, Any]:
     """What results.json records of one GA run: the optimum by variable name, its cost, the
-    run's history (best, and median of the stable designs, per generation) and stop reason."""
+    run's history (best, and median of the stable designs, per generation) and stop reason;
+    after a local polish (``GAOptions.polish``) also the GA's own cost, the polish's gain
+    (GA cost - polished cost), evaluations and seconds."""
     import numpy
 
     stable = numpy.where(run.score_history < unstable, run.score_history, numpy.nan)
-    return {
+    summary = {
         "optimised": objective.as_dict(run.x),
         "cost": run.fun,
         "n_evaluations": run.n_evaluations,
@@ -177,6 +179,11 @@ def ga_summary(objective, run, unstable: float = 1e12) -> dict[str, Any]:
         "best_per_generation": run.best_per_generation,
         "median_of_stable_per_generation": numpy.nanmedian(stable, axis=1),
     }
+    if run.polish_evaluations:
+        summary.update(ga_cost=run.ga_fun, polish_gain=run.ga_fun - run.fun,
+                       polish_evaluations=run.polish_evaluations,
+                       polish_seconds=run.polish_seconds)
+    return summary
 
 
 def write_results(output_dir, notebook: str, results: Mapping[str, Any], runs=None,

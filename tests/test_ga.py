@@ -588,12 +588,19 @@ def test_polish_rejects_a_start_outside_the_bounds():
 
 def test_objective_optimise_and_notebook_parameters_pass_the_polish_on():
     from suspension_helpers.inputs import check_parameters
+    from suspension_helpers.notebook_tools import ga_summary
     from suspension_helpers.objectives import QuarterCarCB
 
     objective = QuarterCarCB(variant="physical")
     run = objective.optimise(GAOptions(population_size=10, max_generations=2, seed=0,
                                        polish=True, polish_evaluations=60))
     assert 0 < run.polish_evaluations <= 60 and run.fun <= run.ga_fun
+    summary = ga_summary(objective, run)
+    assert summary["cost"] == run.fun and summary["ga_cost"] == run.ga_fun
+    assert summary["polish_gain"] == run.ga_fun - run.fun >= 0
+    assert summary["polish_evaluations"] == run.polish_evaluations
+    plain = objective.optimise(GAOptions(population_size=10, max_generations=2, seed=0))
+    assert plain.fun == run.ga_fun and "ga_cost" not in ga_summary(objective, plain)
     inputs = check_parameters({"seed": 0, "polish": True, "polish_evaluations": 500}, "quarter")
     assert inputs.ga.polish is True and inputs.ga.polish_evaluations == 500
     with pytest.raises(ValueError, match="parameter 'polish' must be True or False"):

@@ -2,9 +2,9 @@
 
 A paper-size run (population 100, 50 generations, 5100 evaluations, the notebooks' seed) must
 reach a cost within 2 % of what scipy's differential evolution reaches with ten times the
-evaluations, and a lower cost than the paper's published design under the same objective.
-Measured (bench/ga_quality.py, 3 seeds): quarter car printed g5: GA/DE 1.0001-1.0002; quarter
-car wheel measured against the road: 1.0000; full car printed: 1.0027 median, 1.0078 worst.
+evaluations, within 1 % after the local polish (``polish=True``, MATLAB's HybridFcn), and a
+lower cost than the paper's published design under the same objective. The table over every
+objective, variant and 5 seeds is ``make quality`` (bench/ga_quality.py).
 """
 from __future__ import annotations
 
@@ -35,10 +35,11 @@ def test_ga_within_two_percent_of_de_and_beats_the_paper(model, wheel):
         objective = objectives.FullCarCB(wheel_constraint=wheel)
         paper = objective.design_vector(pub["full_car"]["ga_cb"])
     lower, upper = objective.bounds()
-    run = ga(objective, lower, upper, seed=SEED, verbose=False)
+    run = ga(objective, lower, upper, seed=SEED, verbose=False, polish=True)
     assert run.n_evaluations == 5100
     de_cost, de_evaluations = ga_quality.run_de(objective, 10 * run.n_evaluations, seed=0)
     assert de_evaluations >= 10 * run.n_evaluations - 10 * len(lower)
-    assert run.fun <= 1.02 * de_cost, f"GA {run.fun:.6g} vs DE {de_cost:.6g}"
+    assert run.ga_fun <= 1.02 * de_cost, f"GA {run.ga_fun:.6g} vs DE {de_cost:.6g}"
+    assert run.fun <= 1.01 * de_cost, f"polished GA {run.fun:.6g} vs DE {de_cost:.6g}"
     paper_cost = float(objective(paper)[0])
-    assert run.fun < paper_cost
+    assert run.ga_fun < paper_cost
