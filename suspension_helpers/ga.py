@@ -408,7 +408,7 @@ def local_polish(fitness: Callable[[np.ndarray], np.ndarray], x0, f0: float, low
     better (so ``fun <= f0``); non-finite costs count as worse than any finite one.
 
     (scipy's ``minimize`` was tried first, in the same unit box, from the GA's best
-    points of the full-car problems: ``Powell`` stalled 1.4 % above differential
+    points of the full-car problems: ``Powell`` stopped up to 1.4 % above differential
     evolution on the 12-gain LQR problem; bounded ``Nelder-Mead`` got within 0.5 %, but
     with one design per call it took 3-5 times as long as this search for the same
     number of evaluations, longer than the GA run itself.)
