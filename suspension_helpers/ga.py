@@ -234,7 +234,7 @@ class GAOptions:
     function_tolerance: float = 1e-6
     max_stall_generations: int = 50
     seed: int | None = None
-    polish: bool = False
+    polish: bool | None = None        # None: the caller's choice (objectives: each variant's own)
     polish_evaluations: int = DEFAULT_POLISH_EVALUATIONS
 
     def __post_init__(self):
@@ -260,8 +260,8 @@ class GAOptions:
         if not (self.seed is None or (_is_int(self.seed) and 0 <= self.seed < 2 ** 32)):
             raise ValueError(f"seed must be None or an integer in [0, 2**32 - 1], "
                              f"got {self.seed!r}")
-        if not isinstance(self.polish, (bool, np.bool_)):
-            raise ValueError(f"polish must be True or False, got {self.polish!r}")
+        if not (self.polish is None or isinstance(self.polish, (bool, np.bool_))):
+            raise ValueError(f"polish must be True, False or None, got {self.polish!r}")
         integer("polish_evaluations", 1, MAX_POLISH_EVALUATIONS)
 
     def as_dict(self) -> dict:
@@ -450,7 +450,7 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
        function_tolerance: float = 1e-6, max_stall_generations: int = 50,
        log_genes=False, seed=None, verbose: bool = True,
        progress: Callable[[int, float, float], None] | None = None,
-       initial_population=None, polish: bool = False,
+       initial_population=None, polish: bool | None = False,
        polish_evaluations: int = DEFAULT_POLISH_EVALUATIONS) -> GAResult:
     """Minimise ``fitness`` over the box ``[lower, upper]`` with MATLAB-``ga``
     semantics (defaults = paper Table 1 = MATLAB defaults, except

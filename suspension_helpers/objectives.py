@@ -295,11 +295,22 @@ class _Objective:
     def optimise(self, options: GAOptions, log_gains: bool = False) -> GAResult:
         """One GA run (MATLAB ``ga`` semantics, :func:`suspension_helpers.ga.ga`) on this
         objective within its bounds; ``log_gains`` evolves the PID gains as log10;
-        ``options.polish`` polishes the GA's best point locally (MATLAB's ``HybridFcn``)."""
+        ``options.polish`` polishes the GA's best point locally (MATLAB's ``HybridFcn``),
+        and None leaves it to the objective (:attr:`polished_by_default`)."""
         lower, upper = self.bounds()
         log = [log_gains and kind(v) in ("kp", "ki", "kd") for v in self.variables]
-        return ga(self, lower, upper, log_genes=np.array(log), verbose=False,
-                  **options.as_dict())
+        chosen = options.as_dict()
+        if chosen["polish"] is None:
+            chosen["polish"] = self.polished_by_default
+        return ga(self, lower, upper, log_genes=np.array(log), verbose=False, **chosen)
+
+    @property
+    def polished_by_default(self) -> bool:
+        """Whether a GA run on this objective gets the local polish unless told otherwise:
+        where the study wants the true optimum (the physical variant, and the objectives
+        beyond the paper, which have no variant), not where it reproduces the paper's Table 1
+        runs (the printed variant: MATLAB's ga has no hybrid step unless asked)."""
+        return getattr(self, "variant", "physical") == "physical"
 
 
 def _check_variables(variables, allowed) -> tuple[str, ...]:

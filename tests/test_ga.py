@@ -427,7 +427,7 @@ LO, HI = np.zeros(2), np.ones(2)
     (dict(seed="abc"), "seed"),
     (dict(seed=-1), "seed"),
     (dict(progress=5), "progress"),
-    (dict(polish=1), "polish must be True or False"),
+    (dict(polish=1), "polish must be True, False or None"),
     (dict(polish=True, polish_evaluations=0), "polish_evaluations"),
     (dict(polish=True, polish_evaluations=10.0), "polish_evaluations"),
 ])
@@ -599,9 +599,13 @@ def test_objective_optimise_and_notebook_parameters_pass_the_polish_on():
     assert summary["cost"] == run.fun and summary["ga_cost"] == run.ga_fun
     assert summary["polish_gain"] == run.ga_fun - run.fun >= 0
     assert summary["polish_evaluations"] == run.polish_evaluations
-    plain = objective.optimise(GAOptions(population_size=10, max_generations=2, seed=0))
+    plain = objective.optimise(GAOptions(population_size=10, max_generations=2, seed=0, polish=False))
     assert plain.fun == run.ga_fun and "ga_cost" not in ga_summary(objective, plain)
+    # None (the notebooks' default): the physical variant is polished, the printed one is not
+    small = dict(population_size=10, max_generations=2, seed=0, polish_evaluations=60)
+    assert objective.optimise(GAOptions(**small)).polish_evaluations > 0
+    assert QuarterCarCB(variant="printed").optimise(GAOptions(**small)).polish_evaluations == 0
     inputs = check_parameters({"seed": 0, "polish": True, "polish_evaluations": 500}, "quarter")
     assert inputs.ga.polish is True and inputs.ga.polish_evaluations == 500
-    with pytest.raises(ValueError, match="parameter 'polish' must be True or False"):
+    with pytest.raises(ValueError, match="parameter 'polish' must be True, False or None"):
         check_parameters({"seed": 0, "polish": "yes"}, "quarter")
