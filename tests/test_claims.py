@@ -138,6 +138,23 @@ def test_a_limit_the_passive_car_meets_too_is_marked():
     assert verdict(claims.below("x", "5.2", "q", PASSIVE, half, "peak_sprung_acc", 1.0, "m/s²")) == "partly"
 
 
+def test_the_cause_of_a_disagreement():
+    """claims.cause_of names what makes a claim fail, in CAUSES' order: an optimum in effect
+    passive, a passive settling time the model cannot give, a design worse than passive, an
+    effect smaller than the paper's qualifier, a value outside the paper's number, a limit."""
+    worse = reduced({"printed": qc(peak_travel=0.12), "physical": qc(peak_travel=0.11)})
+    smaller = reduced({"printed": qc(peak_travel=0.095)}, wording="considerable")
+    idle = claims.against_passive("x", "a", "q", PASSIVE, {"physical": qc(a_w=0.9, peak_force=0.01)}, ["a_w"], "w")
+    number = claims.about("x", "5.1", "q", {"printed": -1.6}, -17.0, "about -17 %", " %")
+    rows = {"printed": qc()}
+    settle = claims.settling("x", "5.1", "q", 6.6, 25.0, {"printed": 5.0}, 7.0, rows)
+    limit = claims.below("x", "5.2", "q", PASSIVE, {"printed": qc(peak_sprung_acc=1.2)}, "peak_sprung_acc", 1.0, "m/s²")
+    held = reduced({"printed": qc(peak_travel=0.05)})
+    assert [c["cause"] for c in (worse, smaller, idle, number, settle, limit, held)] == [
+        "worse", "smaller", "in effect passive", "number", "settling", "limit", None]
+    assert set(claims.CAUSES) == {"worse", "smaller", "in effect passive", "number", "settling", "limit"}
+
+
 def test_summary_and_ledger_count_every_claim():
     made = [claims.about(f"c{i}", "5.1", "q", {"a": v}, 1.0, "p") for i, v in enumerate([1.0, 1.1, 9.0])]
     assert claims.summary(made) == "2 of 3 of the paper's claims reproduced (0 partly)"
