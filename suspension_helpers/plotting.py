@@ -273,8 +273,9 @@ def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
     """Pareto fronts in the plane of their first two objectives, the third (if any) as the
     colour; ``fronts``: {label: pareto.Front} drawn as point sets with distinct markers;
     ``placed``: {label: objective vector} of designs, each marked in its study style
-    (:func:`design_style`). An axis whose points span more than two decades is logarithmic,
-    so that one far design does not squash the front into a corner (the axis label says so)."""
+    (:func:`design_style`). An axis whose points span more than a factor of 20 is
+    logarithmic, so that one far design does not squash the front into a corner (the axis
+    label says so)."""
     fronts = dict(fronts)
     problem = next(iter(fronts.values())).problem
     names = problem.objectives
@@ -300,7 +301,7 @@ def pareto_figure(fronts: dict, placed: dict | None = None, title=""):
     for k, (set_label, set_scale) in enumerate(((ax.set_xlabel, ax.set_xscale),
                                                 (ax.set_ylabel, ax.set_yscale))):
         values = points[:, k][np.isfinite(points[:, k]) & (points[:, k] > 0)]
-        wide = values.size and values.max() / values.min() > 100
+        wide = values.size and values.max() / values.min() > 20
         if wide:
             set_scale("log")
         set_label(axis_label(names[k]) + (", log scale" if wide else ""))
@@ -352,7 +353,7 @@ def comfort_heatmaps(table, designs, classes, speeds, title=""):
     bar.ax.set_yticklabels([f"{name}\n({low:g}-{high:g} m/s²)" if high < 10 else f"{name}\n(above {low:g} m/s²)"
                             for name, low, high in zip(COMFORT_NAMES, COMFORT_EDGES, COMFORT_EDGES[1:])],
                            fontsize=6)
-    fig.suptitle((title + "\n" if title else "") + "cells: a_w [m/s²]; colour: the ISO 2631-1 comfort band")
+    fig.suptitle((title + "\n" if title else "") + "each cell: a_w [m/s²] at that class and speed")
     return fig
 
 

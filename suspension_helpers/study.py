@@ -1601,15 +1601,33 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "--update-references needs a run at default parameters; drop -p/-f "
                 "(references are changed only on purpose)"
             )
-        runs = run_study(
-            notebooks=args.notebook,
-            overrides=layers,
-            output_dir=args.output_dir,
-            html=not args.no_html,
-            quiet=args.quiet,
-            notebook_dir=args.notebook_dir,
-            jobs=args.jobs if args.jobs is not None else default_jobs(),
-        )
+        passes = [args.notebook]
+        if args.update_references:
+            # the notebooks that read the others' committed results (designs_from) run after
+            # those results are the new references, so that one `make references` is consistent
+            selected = select_notebooks(discover_notebooks(args.notebook_dir), args.notebook)
+            readers = [nb.name for nb in selected if READS_THE_STUDY[0] in nb.parameters]
+            passes = [p for p in ([nb.name for nb in selected if nb.name not in readers], readers) if p]
+        runs, changes = [], []
+        for chosen in passes:
+            done = run_study(
+                notebooks=chosen,
+                overrides=layers,
+                output_dir=args.output_dir,
+                html=not args.no_html,
+                quiet=args.quiet,
+                notebook_dir=args.notebook_dir,
+                jobs=args.jobs if args.jobs is not None else default_jobs(),
+            )
+            runs += done
+            if args.update_references and all(r.ok for r in done):
+                try:
+                    changes += update_references(done)
+                except StudyError as exc:                  # a run's files, not a user error
+                    print(f"error: {exc}", file=sys.stderr)
+                    return 1
+            elif args.update_references:
+                break
     except StudyError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -1628,11 +1646,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             print("references not updated: not every notebook succeeded.", file=sys.stderr)
         return 1
     if args.update_references:
-        try:
-            changes = update_references(runs)
-        except StudyError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 1
         print("references:" if changes else "references unchanged.")
         for change in changes:
             print(f"  {change}")
