@@ -1,35 +1,36 @@
-"""A notebook's papermill parameters, checked before any work by the objects they build.
+"""A notebook's papermill parameters, checked before any work.
 
 Each notebook's ``parameters`` cell holds literals only; the next cell calls
-:func:`check_parameters` on them. It checks nothing itself: it builds the objects the
-notebook needs and lets each validate its own values (vehicle parameters, road settings, GA
-options, the objectives' alpha and wheel constraint), translating a message's name to the
-notebook's parameter name (``'speed'`` -> ``'road_speed'``). So ``-p road_speed 1e6`` fails
-in that cell with ``parameter 'road_speed' must be a number in [0.1, 70] m/s; got 1000000.0``.
+:func:`check_parameters` on them. Every value is first checked against its declaration
+(``declarations.PARAMETERS``: kind, range or choices, with the notebook's own name), so
+``-p road_speed 1e6`` fails there with ``parameter 'road_speed' must be a number in [0.1, 70]
+m/s; got 1000000.0``, whether or not the notebook then uses the value. Then the objects the
+notebook needs are built, and each checks what only it can (a bump of at least 10 samples, a
+horizon that outlasts the road, the Table 2 overrides); their messages name a value by the
+notebook's name, through the declarations' ``owner`` names.
 """
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
 
+from .declarations import PARAMETERS
+from .declarations import check as check_declared
 from .ga import GAOptions
-from .objectives import CHOICES, check_alpha, check_choice
-from .parameters import FullCarParameters, QuarterCarParameters, rear_spring_choice
+from .parameters import FullCarParameters, QuarterCarParameters
 from .random_roads import MAX_SAMPLES, RandomRoadSettings, check_class, check_speed
 from .roads import RoadInput, RoadSettings, full_car_road, quarter_car_road
 
-# notebook parameter -> the name its object uses
-ROAD_PARAMETERS = {"road_height": "height", "road_length": "length", "road_speed": "speed",
-                   "road_spacing": "spacing", "road_start": "start",
-                   "left_right_delay": "left_right_delay", "horizon": "horizon", "dt": "dt",
-                   "road_shape": "shape"}
+# notebook parameter -> the name its object uses (the declarations' owner names)
+ROAD_PARAMETERS = {name: PARAMETERS[name].owner for name in
+                   ("road_height", "road_length", "road_speed", "road_spacing", "road_start",
+                    "left_right_delay", "horizon", "dt", "road_shape")}
 # an ISO 8608 road a notebook may ride besides the bump (random_class None: none)
 RANDOM_ROAD_PARAMETERS = {"random_class": "road_class", "random_speed": "speed",
                           "random_length": "length", "road_seed": "seed"}
-GA_PARAMETERS = {"seed": "seed", "population_size": "population_size",
-                 "generations": "max_generations", "elite_count": "elite_count",
-                 "crossover_fraction": "crossover_fraction", "polish": "polish",
-                 "polish_evaluations": "polish_evaluations"}
+GA_PARAMETERS = {name: PARAMETERS[name].owner or name for name in
+                 ("seed", "population_size", "generations", "elite_count", "crossover_fraction",
+                  "polish", "polish_evaluations")}
 
 
 @dataclass
@@ -62,15 +63,13 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
         raise ValueError(f"model must be 'quarter' or 'full'; got {model!r}")
     if not isinstance(values.get("output_dir", ""), str):
         raise ValueError(f"parameter 'output_dir' must be a string; got {values['output_dir']!r}")
+    original = dict(values)
+    values = check_declared(values)
     vehicle = values.get("vehicle", {})
-    if not isinstance(vehicle, dict):
-        raise ValueError(f"parameter 'vehicle' must be a dict of Table 2 overrides; "
-                         f"got {vehicle!r}")
     if model == "quarter":
         params = QuarterCarParameters.from_table(**vehicle)
     else:
-        params = FullCarParameters.from_table(
-            rear_spring=rear_spring_choice(values.get("rear_spring", "3800")), **vehicle)
+        params = FullCarParameters.from_table(rear_spring=values.get("rear_spring", "3800"), **vehicle)
 
     road_kw = {ROAD_PARAMETERS[k]: v for k, v in values.items() if k in ROAD_PARAMETERS}
     try:
@@ -88,21 +87,21 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
         except ValueError as err:
             raise _renamed(err, GA_PARAMETERS) from None
     log_genes = values.get("log_genes", False)
-    if not isinstance(log_genes, bool):
-        raise ValueError(f"parameter 'log_genes' must be True or False; got {log_genes!r}")
-    if "alpha" in values:
-        check_alpha(values["alpha"])
-    for option in ("comfort", "wheel_constraint", "frequencies", "cost_horizon"):
-        if values.get(option) is not None:        # None: each variant's own (objectives)
-            check_choice(option, values[option], CHOICES[option])
-    if "rear_spring" in values:
-        values = {**values, "rear_spring": rear_spring_choice(values["rear_spring"])}
     random_road = None
     if "random_class" in values:
         random_road = random_road_settings(**{k: values[k] for k in RANDOM_ROAD_PARAMETERS if k in values},
                                            longest_wavelength=1000.0 if model == "full" else 100.0)
+    kept = {k: (values[k] if k == "rear_spring" else original[k]) for k in values}
     return NotebookInputs(params, road, options, log_genes,
-                          {k: v for k, v in values.items() if k != "output_dir"}, random_road)
+                          {k: v for k, v in kept.items() if k != "output_dir"}, random_road)
+
+
+def notebook_inputs(namespace, model: str) -> NotebookInputs:
+    """:func:`check_parameters` on a notebook's parameters, taken from its namespace (the check
+    cell's ``globals()``, right after papermill's injected cell): every declared parameter the
+    namespace holds, and ``output_dir``."""
+    return check_parameters({name: namespace[name] for name in (*PARAMETERS, "output_dir")
+                             if name in namespace}, model)
 
 
 def random_road_settings(random_class=None, random_speed=20.0, random_length=2000.0,

@@ -154,10 +154,13 @@ CHOICES = {"comfort": ("weighted", "unweighted"), "wheel_constraint": WHEEL_CONS
 FULL_CAR_GAIN_NAMES = [f"{g}_{c}" for c in FULL_CAR_CORNERS for g in ("kp", "ki", "kd")]
 
 
+ALPHA_RANGE = (0.0, 1e12)
+
+
 def check_alpha(alpha) -> float:
-    """The penalty weight alpha as float: a number in [0, 1e12]."""
+    """The penalty weight alpha as float: a number in :data:`ALPHA_RANGE`, [0, 1e12]."""
     ok = isinstance(alpha, (int, float, np.floating, np.integer)) and not isinstance(alpha, bool)
-    if not (ok and np.isfinite(alpha) and 0 <= alpha <= 1e12):
+    if not (ok and np.isfinite(alpha) and ALPHA_RANGE[0] <= alpha <= ALPHA_RANGE[1]):
         raise ValueError(f"parameter 'alpha' must be a number in [0, 1e12]; got {alpha!r}")
     return float(alpha)
 

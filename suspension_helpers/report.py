@@ -5,7 +5,7 @@ its own numbers).
 * :func:`readable`: a metrics table (``metrics.response_metrics``) with names, units and
   angles in degrees, the unit every table and figure of the study uses.
 * :func:`parameters_table`: the run's parameters, those that differ from the study's defaults
-  (:data:`DEFAULTS`, the notebooks' own parameter cells; a test checks they agree) marked.
+  (their declarations, ``declarations.PARAMETERS``) marked, with units and meanings.
 * :func:`worse_than_passive`, :func:`on_bounds`: findings as sentences.
 * :func:`markdown`: sentences as Markdown output of a code cell.
 """
@@ -14,31 +14,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-# The default of every notebook parameter, as the notebooks' parameters cells hold them
-# (tests/test_notebooks_clean.py checks each notebook against this table).
-DEFAULTS = {
-    "seed": 2024, "population_size": 100, "generations": 50, "elite_count": 5,
-    "crossover_fraction": 0.8, "log_genes": False, "polish": None, "polish_evaluations": 3000, "alpha": 10000.0, "comfort": "weighted",
-    "wheel_constraint": None, "bounds": {}, "lqr_weights": {}, "road_height": 0.10,
-    "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5, "road_start": 1.25,
-    "left_right_delay": 0.25, "horizon": 10.0, "dt": 0.002, "rear_spring": "3800",
-    "vehicle": {}, "designs_from": "references", "start": {}, "road": "bump",
-    "front_population": 80, "front_generations": 50, "front_seeds": 5, "road_class": "C",
-    "random_speed": 20.0, "random_class": "C", "random_length": 2000.0, "road_seed": 1,
-    "road_classes": ["A", "B", "C", "D", "E"],
-    "speeds": [10.0, 20.0, 30.0, 40.0], "simulated_seconds": 120.0,
-    "seeds": 10, "bump_speeds": [2.5, 5.0, 7.5, 10.0], "bump_heights": [0.05, 0.10, 0.15],
-    "variants": ["printed", "physical"], "workers": 0, "sweep_dir": "../output/sweeps/11_robustness",
-}
-
-# the unit of every notebook parameter ("-" for none), shown in the parameters table
-PARAMETER_UNITS = {
-    "alpha": "-", "road_height": "m", "road_length": "m", "road_speed": "m/s", "road_spacing": "m",
-    "road_start": "m", "left_right_delay": "s", "horizon": "s", "dt": "s", "random_speed": "m/s",
-    "random_length": "m", "speeds": "m/s", "simulated_seconds": "s", "bump_speeds": "m/s",
-    "bump_heights": "m",
-}
 
 # metric column -> (label, unit, factor from SI); angles shown in degrees everywhere
 _DEG = 180.0 / math.pi
@@ -221,12 +196,14 @@ def parameters_table(inputs):
     column ``changed`` marks those this run set otherwise."""
     import pandas as pd
 
+    from .declarations import PARAMETERS
+
     rows = {}
     for name, value in inputs.values.items():
-        default = DEFAULTS.get(name, value)
-        rows[name] = {"value": _text(value), "default": _text(default),
-                      "unit": PARAMETER_UNITS.get(name, "-"),
-                      "changed": "yes" if value != default else "no"}
+        declared = PARAMETERS[name]
+        rows[name] = {"value": _text(value), "default": _text(declared.default),
+                      "unit": declared.unit, "changed": "yes" if value != declared.default else "no",
+                      "meaning": declared.meaning}
     return titled(pd.DataFrame(rows).T, "This run's parameters against the study's defaults",
                   "parameter")
 

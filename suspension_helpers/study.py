@@ -99,6 +99,7 @@ from urllib.parse import quote
 
 import yaml
 
+from suspension_helpers.declarations import PARAMETERS
 from suspension_helpers.notebook_tools import RESULTS_FILE, _assignments, parameters_cells
 
 NOTEBOOK_PATTERN = re.compile(r"^(?P<number>\d+)_(?P<rest>.+)\.ipynb$")
@@ -357,61 +358,38 @@ def select_notebooks(available: Sequence[Notebook], selectors: Sequence[str] | N
 # --------------------------------------------------------------------------
 # what each parameter accepts
 # --------------------------------------------------------------------------
+# what --list adds to a parameter's fixed set of values
+_CHOICE_NOTES = {"rear_spring": "in N/m, also given as the numbers 3800 or 38000",
+                 "road": "the bump, or an ISO 8608 class", "road_class": "ISO 8608",
+                 "random_class": "ISO 8608"}
+
+
 def _allowed_values(name: str) -> tuple[tuple, str] | None:
-    """``(allowed values, note)`` of a parameter whose values are a fixed set, else None.
-
-    The sets are the owners' own: ``objectives.CHOICES`` (comfort, wheel_constraint,
-    frequencies, cost_horizon; there a default of None means each variant's own),
-    ``parameters.REAR_SPRING_CHOICES`` and ``roads.SHAPES`` (``road_shape``).
-    """
-    from suspension_helpers.objectives import CHOICES
-    from suspension_helpers.parameters import REAR_SPRING_CHOICES
-    from suspension_helpers.roads import SHAPES
-
-    if name in CHOICES:
-        return tuple(CHOICES[name]), "None: each variant's own"
-    if name == "rear_spring":
-        return tuple(REAR_SPRING_CHOICES), "in N/m, also given as the numbers 3800 or 38000"
-    if name == "road_shape":
-        return tuple(SHAPES), ""
-    if name == "road":                    # notebook 10's road chooser
-        from suspension_helpers.explorer import ROADS
-
-        return tuple(ROADS), "the bump, or an ISO 8608 class"
-    if name in ("road_class", "random_class"):
-        from suspension_helpers.random_roads import ISO_CLASSES
-
-        return tuple(ISO_CLASSES), "ISO 8608" + ("; None: the bump alone" if name in NONE_ALLOWED else "")
-    return None
-
-
-# parameters with a fixed set of values that also take None although their default is not None
-NONE_ALLOWED = {"random_class"}
+    """``(allowed values, note)`` of a parameter whose values are a fixed set (its declaration,
+    ``declarations.PARAMETERS``), else None."""
+    declared = PARAMETERS.get(name)
+    if declared is None or declared.kind != "choice":
+        return None
+    notes = [_CHOICE_NOTES[name]] if name in _CHOICE_NOTES else []
+    if declared.none:
+        notes.append(f"None: {declared.none}")
+    return declared.choices, "; ".join(notes)
 
 
 def _normalised_choice(name: str, value: Any) -> tuple[bool, Any]:
     """(value is allowed, the value to pass) for a parameter with a fixed set."""
-    allowed, _ = _allowed_values(name)
-    if name == "rear_spring":  # its owner also takes the numbers 3800 and 38000
-        from suspension_helpers.parameters import rear_spring_choice
-
-        try:
-            return True, rear_spring_choice(value)
-        except ValueError:
-            return False, value
-    return (isinstance(value, str) and value in allowed), value
+    try:
+        return True, PARAMETERS[name].check(value)
+    except ValueError:
+        return False, value
 
 
 def _value_range(name: str) -> str | None:
-    """``[low, high] unit`` of a road setting (``roads.ROAD_RANGES``), by notebook name."""
-    from suspension_helpers.inputs import ROAD_PARAMETERS
-    from suspension_helpers.roads import ROAD_RANGES
-
-    key = ROAD_PARAMETERS.get(name)
-    if key not in ROAD_RANGES:
+    """``[low, high] unit`` of a numeric parameter, from its declaration."""
+    declared = PARAMETERS.get(name)
+    if declared is None or declared.kind != "float" or declared.owner is None:
         return None
-    low, high, unit = ROAD_RANGES[key]
-    return f"[{low:g}, {high:g}] {unit}"
+    return f"[{declared.low:g}, {declared.high:g}] {declared.unit}"
 
 
 def _type_name(value: Any) -> str:
@@ -441,7 +419,7 @@ def _expected(name: str, default: Any) -> str:
     choices = _allowed_values(name)
     if choices is not None:
         listed = ", ".join(repr(c) for c in choices[0])
-        return f"one of {listed}" + (" or None" if default is None or name in NONE_ALLOWED else "")
+        return f"one of {listed}" + (" or None" if default is None or PARAMETERS[name].none else "")
     return _EXPECTED.get(type(default), f"a {_type_name(default)}")
 
 
@@ -455,13 +433,20 @@ def check_parameter(notebook: Notebook, name: str, value: Any) -> tuple[Any, str
     default = notebook.defaults.get(name)
     choices = _allowed_values(name)
     if choices is not None and not isinstance(default, _NotALiteral):
-        if value is None and (default is None or name in NONE_ALLOWED):
+        if value is None and (default is None or PARAMETERS[name].none):
             return value, None
         ok, value = _normalised_choice(name, value)
         if ok:
             return value, None
     elif _fits_type(default, value):
-        return value, None
+        declared = PARAMETERS.get(name)
+        if declared is None or isinstance(default, _NotALiteral):
+            return value, None
+        try:                       # the declared range too, before any kernel starts
+            declared.check(value)
+            return value, None
+        except ValueError:
+            return value, f"must be {declared.allowed()} (its default is {default!r})"
     return value, f"must be {_expected(name, default)} (its default is {default!r})"
 
 
@@ -479,7 +464,7 @@ def describe_parameter(name: str, default: Any) -> str:
             details = [f"None or {text}"]
         else:
             details.append(text)
-        if note and (default is None or name in ("rear_spring", "road", "road_class", "random_class")):
+        if note:
             notes.append(note)
     value_range = _value_range(name)
     if value_range:
@@ -492,11 +477,15 @@ def describe_parameter(name: str, default: Any) -> str:
 
 
 def list_notebooks(selected: Sequence[Notebook]) -> str:
-    """The ``--list`` text: each notebook and its parameters (default, type, allowed values)."""
+    """The ``--list`` text: each notebook and its parameters (default, type, allowed values),
+    each with its declared meaning and what it takes on the next line."""
     lines = []
     for nb in selected:
         lines.append(nb.name)
-        lines.extend(f"    {describe_parameter(k, v)}" for k, v in nb.defaults.items())
+        for k, v in nb.defaults.items():
+            lines.append(f"    {describe_parameter(k, v)}")
+            if k in PARAMETERS:
+                lines.append(f"        {PARAMETERS[k].meaning}; {PARAMETERS[k].allowed()}")
         if not nb.defaults:
             lines.append("    (no parameters)")
     return "\n".join(lines)

@@ -168,16 +168,23 @@ class Target:
         raise NotImplementedError
 
 
+def _declared(*names) -> dict[str, Any]:
+    """The notebooks' defaults of ``names`` (declarations.PARAMETERS)."""
+    from suspension_helpers.declarations import PARAMETERS
+
+    return {name: PARAMETERS[name].default for name in names}
+
+
 # notebook parameters every GA problem takes, with the notebooks' defaults
-_GA_DEFAULTS = {"seed": 2024, "population_size": 100, "generations": 50, "elite_count": 5,
-                "crossover_fraction": 0.8, "log_genes": False, "polish": None,
-                "polish_evaluations": 3000}
-_ROAD_DEFAULTS = {"road_height": 0.10, "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5,
-                  "road_start": 1.25, "road_shape": "cosine", "horizon": 10.0, "dt": 0.002}
-_FULL_CAR_DEFAULTS = {"left_right_delay": 0.25, "rear_spring": "3800"}
-_CB_DEFAULTS = {"alpha": 10000.0, "variant": "printed", "comfort": "weighted", "wheel_constraint": None,
-                "frequencies": None, "bounds": {}}
-_LQR_DEFAULTS = {"variant": "printed", "cost_horizon": None, "lqr_weights": {}, "bounds": {}}
+_GA_DEFAULTS = _declared("seed", "population_size", "generations", "elite_count",
+                         "crossover_fraction", "log_genes", "polish", "polish_evaluations")
+_ROAD_DEFAULTS = _declared("road_height", "road_length", "road_speed", "road_spacing", "road_start",
+                           "road_shape", "horizon", "dt")
+_FULL_CAR_DEFAULTS = _declared("left_right_delay", "rear_spring")
+# the objectives' own options (variant and the options it sets are the objectives')
+_CB_DEFAULTS = {**_declared("alpha", "comfort", "wheel_constraint", "bounds"), "variant": "printed",
+                "frequencies": None}
+_LQR_DEFAULTS = {**_declared("lqr_weights", "bounds"), "variant": "printed", "cost_horizon": None}
 # what inputs.check_parameters builds and checks (the rest goes to the objective)
 _CHECKED = (set(_GA_DEFAULTS) | set(_ROAD_DEFAULTS) | set(_FULL_CAR_DEFAULTS)
             | {"vehicle", "alpha", "comfort", "wheel_constraint", "frequencies", "cost_horizon"})
@@ -338,7 +345,7 @@ def _fc_random(P, v):
     return _random_road(FullCarRandomRoad, P, v, coherence=v["coherence"])
 
 
-_RANDOM_DEFAULTS = {"road_class": "C", "random_speed": 20.0, "alpha": 10000.0, "bounds": {}}
+_RANDOM_DEFAULTS = _declared("road_class", "random_speed", "alpha", "bounds")
 _QC_VARIABLES = ["ks", "cs", "kp", "ki", "kd"]
 _FC_VARIABLES = ["ksf", "ksr", "csf", "csr"] + [f"{g}_{c}" for c in ("fl", "fr", "rl", "rr")
                                                for g in ("kp", "ki", "kd")]

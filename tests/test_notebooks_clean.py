@@ -171,14 +171,45 @@ def parameter_values(path: Path) -> dict:
 
 
 @pytest.mark.parametrize("path", NOTEBOOK_PARAMS)
-def test_parameter_defaults_match_the_report_table(path):
-    """The parameters table marks a value 'changed' against report.DEFAULTS: every
-    notebook's own default must be the value held there."""
-    from suspension_helpers.report import DEFAULTS
+def test_every_parameter_has_one_declaration_and_the_literal_cell_matches_it(path):
+    """Every parameter of every notebook is declared once (declarations.PARAMETERS, its
+    default, kind, unit, range or choices and meaning) and the notebook's literal parameters
+    cell holds that default; the default itself passes the declaration's check."""
+    from suspension_helpers.declarations import OUTPUT_DIR, PARAMETERS
 
-    for name, value in parameter_values(path).items():
-        if name == "output_dir":
+    values = parameter_values(path)
+    assert OUTPUT_DIR in values, f"{path.name}: no {OUTPUT_DIR}"
+    for name, value in values.items():
+        if name == OUTPUT_DIR:
             continue
-        assert name in DEFAULTS, f"{path.name}: parameter {name!r} missing from report.DEFAULTS"
-        assert value == DEFAULTS[name], (
-            f"{path.name}: {name} = {value!r} but report.DEFAULTS holds {DEFAULTS[name]!r}")
+        assert name in PARAMETERS, f"{path.name}: parameter {name!r} has no declaration"
+        declared = PARAMETERS[name]
+        assert value == declared.default and type(value) is type(declared.default), (
+            f"{path.name}: {name} = {value!r} but its declaration holds {declared.default!r}")
+        assert declared.check(value) == value
+        assert declared.meaning and declared.unit
+
+
+def test_every_declaration_is_used_by_a_notebook():
+    from suspension_helpers.declarations import PARAMETERS
+
+    used = {name for path in NOTEBOOKS for name in parameter_values(path)}
+    sweep_only = {"road_shape"}             # a road setting the sweeps take (sweep.py)
+    assert set(PARAMETERS) - used == sweep_only
+
+
+@pytest.mark.parametrize("path", NOTEBOOK_PARAMS)
+def test_no_cell_but_the_parameters_cell_assigns_a_parameter_name(path):
+    """The check cell reads the notebook's parameters from its namespace
+    (inputs.notebook_inputs(globals(), ...)); so no other cell may bind a declared parameter's
+    name, or re-running the check cell in JupyterLab would check a derived value."""
+    import ast
+
+    from suspension_helpers.declarations import PARAMETERS
+
+    for cell in load(path)["cells"]:
+        if cell["cell_type"] != "code" or "parameters" in tags(cell):
+            continue
+        for node in ast.walk(ast.parse("".join(cell["source"]))):
+            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+                assert node.id not in PARAMETERS, f"{path.name}: a cell binds {node.id!r}"

@@ -1039,3 +1039,20 @@ def test_the_lines_a_dead_kernel_repeats_are_dropped_and_nothing_else():
     assert kept(record("asyncio", "Task exception was never retrieved\nfuture: <Task ...>", ValueError("x")))
     assert kept(record("papermill", "Executing notebook with kernel: python3"))
     assert kept(record("asyncio", "Unclosed client session"))
+
+
+def test_a_value_out_of_its_declared_range_is_refused_before_any_kernel(typed_dir, tmp_path, capsys):
+    """`-p road_speed -5`: one error line naming the notebook, the parameter, its declared range
+    and the value, exit status 2, no kernel started, and the previous output left as it was."""
+    out = tmp_path / "out"
+    (out / "01_typed").mkdir(parents=True)
+    (out / "01_typed" / "results.json").write_text('{"headline": {"x": 1}}')
+    before = sorted((p.relative_to(out), p.read_bytes()) for p in out.rglob("*") if p.is_file())
+    start = time.perf_counter()
+    code = study.main(["--notebook-dir", str(typed_dir), "-o", str(out), "-q", "-n", "01",
+                       "-p", "road_speed", "-5"])
+    err = capsys.readouterr().err
+    assert code == 2 and time.perf_counter() - start < 2.0, err
+    assert_one_error_line(err, "error: 01_typed: parameter 'road_speed' must be a number in [0.1, 70] m/s "
+                               "(its default is 2.5); got -5 (int)")
+    assert sorted((p.relative_to(out), p.read_bytes()) for p in out.rglob("*") if p.is_file()) == before
