@@ -8,7 +8,7 @@ the study runner's ``-j`` (:mod:`suspension_helpers.study`).
 * :func:`run_calls`: each call ``fn(*args, stop=token)`` on the cluster, its result handed back
   in the order they finish. A call whose worker died is run again by dask on another worker;
   one that never returns is a :class:`Lost`. Ctrl-C (or ``on_result`` returning True) asks every
-  worker to stop this run's calls (``study.STOP``): the running ones stop where they allow it,
+  worker to stop this run's calls (``STOP``): the running ones stop where they allow it,
   the others never start, and what did finish is still handed back.
 
 Nothing here is about suspensions: a call is any picklable function.
@@ -27,12 +27,92 @@ from typing import Any
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from suspension_helpers.study import INTERRUPTED, STOP, _one_line, default_jobs, request_stop
+INTERRUPTED = "interrupted"  # the error of a run a Ctrl-C (or request_stop) stopped
 
 CONNECT_TIMEOUT = 5.0   # s: how long to try to reach a running scheduler
 STOP_WAIT = 60.0        # s: how long a Ctrl-C waits for the running calls to stop
 NOT_STARTED = "suspension_helpers.engine: not started"          # a stopped call that never ran
 STOPPED = "suspension_helpers.engine: stopped outside its work"  # a stop that hit a call's edges
+
+
+def one_line(exc: BaseException) -> str:
+    """A short one-line description of *exc* for an error message."""
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    lines = str(exc).strip().splitlines()
+    return lines[0] if lines else type(exc).__name__
+
+
+def default_jobs() -> int:
+    """The number of cores this process may use (the default of ``-j``)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+class _Stop:
+    """Lets another thread stop this process's running notebook (or sweep point), as Ctrl-C
+    stops the serial runner: with a KeyboardInterrupt raised in the thread that runs it.
+
+    A dask worker runs a notebook in a task thread, while ``Client.run`` calls reach its main
+    thread; the worker processes ignore SIGINT (a Ctrl-C in the terminal reaches the whole
+    process group), and the runner calls :func:`request_stop` on every worker instead. Work
+    is stopped by run token: code inside ``interruptible(token)`` gets the KeyboardInterrupt
+    (once), and work of a stopped token that has not started yet does not start. A token of
+    None is never stopped (the serial runner).
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._stopped: set[str] = set()
+        self._running: dict[int, str] = {}  # thread id -> token, inside interruptible()
+
+    def stopped(self, token: str | None) -> bool:
+        with self._lock:
+            return token is not None and token in self._stopped
+
+    @contextlib.contextmanager
+    def interruptible(self, token: str | None):
+        """A block that :meth:`request` may interrupt; raises KeyboardInterrupt at once if
+        *token* was stopped already."""
+        if token is None:
+            yield
+            return
+        thread = threading.get_ident()
+        with self._lock:
+            if token in self._stopped:
+                raise KeyboardInterrupt
+            self._running[thread] = token
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._running.pop(thread, None)
+
+    def request(self, token: str) -> int:
+        """Stop the work of *token*: a KeyboardInterrupt in each thread running it (it arrives
+        at the thread's next Python instruction); returns how many were running."""
+        # No library stops a thread: papermill runs a notebook in the calling thread and can
+        # be neither cancelled nor interrupted from outside it, so the KeyboardInterrupt is
+        # raised in that thread through CPython's PyThreadState_SetAsyncExc.
+        import ctypes
+
+        with self._lock:  # held: a thread leaving its block gets it in that block's finally
+            self._stopped.add(token)
+            threads = [t for t, tok in self._running.items() if tok == token]
+            for t in threads:
+                del self._running[t]  # one interrupt each
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(t), ctypes.py_object(KeyboardInterrupt))
+        return len(threads)
+
+
+STOP = _Stop()
+
+
+def request_stop(token: str) -> int:
+    """Stop this process's work of run *token* (:class:`_Stop`); for ``Client.run``."""
+    return STOP.request(token)
 
 
 class ClusterError(Exception):
@@ -148,7 +228,7 @@ def remote_client(address: str, timeout: float = CONNECT_TIMEOUT):
     except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError for a bad address ...
         raise ClusterError(
             f"cannot reach the dask scheduler at {address!r} within {timeout:g} s "
-            f"({_one_line(exc)}); start one with `dask scheduler` and its workers with "
+            f"({one_line(exc)}); start one with `dask scheduler` and its workers with "
             f"`dask worker ADDRESS --nthreads 1`"
         ) from None
 
@@ -156,7 +236,7 @@ def remote_client(address: str, timeout: float = CONNECT_TIMEOUT):
 @dataclasses.dataclass
 class Lost:
     """A call whose result never came back: its worker died too often, it raised, or it
-    was stopped outside its own handling (``error == study.INTERRUPTED``)."""
+    was stopped outside its own handling (``error == INTERRUPTED``)."""
 
     error: str
 
@@ -180,7 +260,7 @@ def _outcome(future) -> Any:
     except KilledWorker:
         return Lost("its worker process died every time it ran it (distributed.KilledWorker)")
     except Exception as exc:  # noqa: BLE001 - the call raised, or was cancelled
-        return Lost(f"{type(exc).__name__}: {_one_line(exc)}")
+        return Lost(f"{type(exc).__name__}: {one_line(exc)}")
     if isinstance(result, str) and result == NOT_STARTED:
         return None
     if isinstance(result, str) and result == STOPPED:
@@ -193,10 +273,10 @@ def run_calls(client, calls: Sequence[tuple[Any, Callable, tuple]],
     """Run each ``(name, fn, args)`` of *calls* on *client*'s cluster as ``fn(*args, stop=token)``
     and call ``on_result(name, result)`` here as each finishes (in that order; *result* is a
     :class:`Lost` for a call that did not return). *fn* makes the parts it can stop
-    ``study.STOP.interruptible(stop)``.
+    ``STOP.interruptible(stop)``.
 
     If ``on_result`` returns True, or on Ctrl-C (KeyboardInterrupt), every worker is asked to
-    stop this run's calls (:func:`suspension_helpers.study.request_stop`): the running ones
+    stop this run's calls (:func:`request_stop`): the running ones
     stop, the others do not start. Their results (for at most *stop_wait* s) still go to
     ``on_result``, then KeyboardInterrupt is raised.
     """

@@ -61,7 +61,7 @@ def parameters_cells(notebook) -> list:
     ]
 
 
-def _assignments(source: str) -> list[tuple[str, ast.expr]]:
+def assignments(source: str) -> list[tuple[str, ast.expr]]:
     """(name, value node) for each top-level assignment in *source*."""
     tree = ast.parse(source)
     found: list[tuple[str, ast.expr]] = []
@@ -88,7 +88,7 @@ def parameter_names(notebook_path) -> list[str]:
     """
     names: list[str] = []
     for cell in parameters_cells(notebook_path):
-        for name, _ in _assignments(cell.source):
+        for name, _ in assignments(cell.source):
             if name not in names:
                 names.append(name)
     return names
@@ -98,7 +98,7 @@ def parameter_defaults(notebook_path) -> dict[str, Any]:
     """``{name: default}`` from the parameters cell (values must be literals)."""
     defaults: dict[str, Any] = {}
     for cell in parameters_cells(notebook_path):
-        for name, value in _assignments(cell.source):
+        for name, value in assignments(cell.source):
             defaults[name] = ast.literal_eval(value) if value is not None else None
     return defaults
 

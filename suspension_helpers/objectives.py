@@ -316,7 +316,7 @@ class _Objective:
         return getattr(self, "variant", "physical") == "physical"
 
 
-def _check_variables(variables, allowed) -> tuple[str, ...]:
+def check_variables(variables, allowed) -> tuple[str, ...]:
     variables = tuple(variables)
     duplicates = sorted({v for v in variables if variables.count(v) > 1})
     unknown = [v for v in variables if v not in allowed]
@@ -326,7 +326,7 @@ def _check_variables(variables, allowed) -> tuple[str, ...]:
     return variables
 
 
-class _QuarterCar(_Objective):
+class QuarterCarDesigns(_Objective):
     """Design vector <-> ``quarter_car`` keywords: variables among (ks, cs, kp, ki, kd)."""
 
     model = staticmethod(quarter_car)
@@ -343,7 +343,7 @@ class _QuarterCar(_Objective):
         return kw
 
 
-class _FullCar(_Objective):
+class FullCarDesigns(_Objective):
     """Design vector <-> ``full_car`` keywords: variables among (ksf, ksr, csf, csr) and the
     twelve gains ``kp_fl, ki_fl, kd_fl, kp_fr, ...`` (Table 4's order)."""
 
@@ -369,7 +369,7 @@ class _CB:
 
     def _init_cb(self, variables, params, road, alpha, constraints, bounds, all_constraints,
                  default_constraints, variant, options):
-        self.variables = _check_variables(variables, self.allowed)
+        self.variables = check_variables(variables, self.allowed)
         self.params = params
         self.road = road
         self.alpha = check_alpha(alpha)
@@ -414,7 +414,7 @@ class _CB:
         g.update(mode_constraints(system))
 
 
-class QuarterCarCB(_CB, _QuarterCar):
+class QuarterCarCB(_CB, QuarterCarDesigns):
     """GA-CB cost of the quarter car (section 4.2) over any subset of (ks, cs, kp, ki, kd).
 
     Stages of the paper: ``("ks", "cs")`` passive with g1-g5; ``("kp", "ki", "kd")`` PID gains
@@ -462,10 +462,10 @@ class QuarterCarCB(_CB, _QuarterCar):
             "g8": peak["force_qc"] - L["force_qc"],
         }
         self._mode_constraints(system, g)
-        return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
+        return combine_constraints(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
-class FullCarCB(_CB, _FullCar):
+class FullCarCB(_CB, FullCarDesigns):
     """GA-CB cost of the full car (section 4.3): Ksf, Ksr, Csf, Csr and/or the 12 PID gains.
 
     ``variables`` default: the four springs/dampers then the gains in Table 4's order
@@ -530,7 +530,7 @@ class FullCarCB(_CB, _FullCar):
             g["g19"] = _window(modes["pitch"], lo, hi)
             g["g20"] = _window(modes["roll"], lo, hi)
         self._mode_constraints(system, g)
-        return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
+        return combine_constraints(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
 def _finite(J):
@@ -540,7 +540,7 @@ def _finite(J):
     return J
 
 
-def _combine(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
+def combine_constraints(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
     # unstable rows hold inf (never simulated): replace them before any arithmetic
     G = np.stack([np.where(stable, g[k], 0.0) for k in names], axis=1)
     f = np.where(stable, f, 0.0)
@@ -630,7 +630,7 @@ def lqr_cost(system, road, weights: dict, cost_horizon: str):
     return J, parts, s.stable
 
 
-class QuarterCarLQR(_LQR, _QuarterCar):
+class QuarterCarLQR(_LQR, QuarterCarDesigns):
     """GA-LQR cost of the quarter car over the PID gains (kp, ki, kd), Table 2 springs."""
 
     variables = ("kp", "ki", "kd")
@@ -642,7 +642,7 @@ class QuarterCarLQR(_LQR, _QuarterCar):
                        mode_limits)
 
 
-class FullCarLQR(_LQR, _FullCar):
+class FullCarLQR(_LQR, FullCarDesigns):
     """GA-LQR cost of the full car over the 12 PID gains (Table 4 order), Table 2 springs."""
 
     variables = tuple(FULL_CAR_GAIN_NAMES)

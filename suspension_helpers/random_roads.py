@@ -73,7 +73,7 @@ import scipy.special
 
 from .metrics import corner_sprung_masses
 from .models import LinearSystem, full_car_geometry, with_weighting
-from .objectives import (MODE_CONSTRAINTS, Evaluation, _check_variables, _combine, _FullCar, _QuarterCar,
+from .objectives import (MODE_CONSTRAINTS, Evaluation, check_variables, combine_constraints, FullCarDesigns, QuarterCarDesigns,
                          check_alpha, mode_constraints)
 from .parameters import FullCarParameters, QuarterCarParameters
 from .roads import ROAD_RANGES, RoadInput
@@ -615,7 +615,7 @@ class _RandomRoadObjective:
 
     def _init_random_road(self, variables, params, road_class, speed, alpha, tyre_load_limit,
                           travel_rms_limit, bounds):
-        self.variables = _check_variables(variables, self.allowed)
+        self.variables = check_variables(variables, self.allowed)
         self.params = params
         self.road_class, self.speed = check_class(road_class), check_speed(speed)
         self.alpha = check_alpha(alpha)
@@ -631,13 +631,13 @@ class _RandomRoadObjective:
         r = stationary_response(system, self.road_class, self.speed, **self._road_options())
         g = {"g1": r.tyre_load.max(axis=1) - self.tyre_load_limit,
              "g2": r.travel.max(axis=1) - self.travel_rms_limit, **mode_constraints(system)}
-        return _combine(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
+        return combine_constraints(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
 
     def _road_options(self) -> dict:
         return {}
 
 
-class QuarterCarRandomRoad(_RandomRoadObjective, _QuarterCar):
+class QuarterCarRandomRoad(_RandomRoadObjective, QuarterCarDesigns):
     """The random-road GA objective of the quarter car (:class:`_RandomRoadObjective`);
     variables among (ks, cs, kp, ki, kd)."""
 
@@ -649,7 +649,7 @@ class QuarterCarRandomRoad(_RandomRoadObjective, _QuarterCar):
                                speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
 
 
-class FullCarRandomRoad(_RandomRoadObjective, _FullCar):
+class FullCarRandomRoad(_RandomRoadObjective, FullCarDesigns):
     """The random-road GA objective of the full car (:class:`_RandomRoadObjective`): heave
     a_w, the worst corner's tyre load and travel; the rear delay by Pade sections, left and
     right tracks of ``coherence`` (:data:`COHERENCES`). Variables among (ksf, ksr, csf, csr)

@@ -100,13 +100,13 @@ from urllib.parse import quote
 import yaml
 
 from suspension_helpers.declarations import PARAMETERS
-from suspension_helpers.notebook_tools import RESULTS_FILE, _assignments, parameters_cells
+from suspension_helpers.engine import INTERRUPTED, STOP, default_jobs, one_line
+from suspension_helpers.notebook_tools import RESULTS_FILE, assignments, parameters_cells
 
 NOTEBOOK_PATTERN = re.compile(r"^(?P<number>\d+)_(?P<rest>.+)\.ipynb$")
 SECTION_PATTERN = re.compile(r"^\d+_")
 KERNEL_NAME = "python3"
 MANIFEST_FILE = "study_runs.json"
-INTERRUPTED = "interrupted"  # NotebookRun.error of the notebook a Ctrl-C stopped
 # The kernel must draw inline (PNG outputs embedded in the notebook and the
 # HTML). `make` exports MPLBACKEND=Agg for headless scripts and tests; the
 # kernel would inherit it and then show no figures, so the kernel gets the
@@ -128,74 +128,13 @@ class StudyError(Exception):
     """Bad selection or parameters: nothing was run."""
 
 
-class _Stop:
-    """Lets another thread stop this process's running notebook (or sweep point), as Ctrl-C
-    stops the serial runner: with a KeyboardInterrupt raised in the thread that runs it.
-
-    A dask worker runs a notebook in a task thread, while ``Client.run`` calls reach its main
-    thread; the worker processes ignore SIGINT (a Ctrl-C in the terminal reaches the whole
-    process group), and the runner calls :func:`request_stop` on every worker instead. Work
-    is stopped by run token: code inside ``interruptible(token)`` gets the KeyboardInterrupt
-    (once), and work of a stopped token that has not started yet does not start. A token of
-    None is never stopped (the serial runner).
-    """
-
-    def __init__(self):
-        self._lock = threading.Lock()
-        self._stopped: set[str] = set()
-        self._running: dict[int, str] = {}  # thread id -> token, inside interruptible()
-
-    def stopped(self, token: str | None) -> bool:
-        with self._lock:
-            return token is not None and token in self._stopped
-
-    @contextlib.contextmanager
-    def interruptible(self, token: str | None):
-        """A block that :meth:`request` may interrupt; raises KeyboardInterrupt at once if
-        *token* was stopped already."""
-        if token is None:
-            yield
-            return
-        thread = threading.get_ident()
-        with self._lock:
-            if token in self._stopped:
-                raise KeyboardInterrupt
-            self._running[thread] = token
-        try:
-            yield
-        finally:
-            with self._lock:
-                self._running.pop(thread, None)
-
-    def request(self, token: str) -> int:
-        """Stop the work of *token*: a KeyboardInterrupt in each thread running it (it arrives
-        at the thread's next Python instruction); returns how many were running."""
-        import ctypes
-
-        with self._lock:  # held: a thread leaving its block gets it in that block's finally
-            self._stopped.add(token)
-            threads = [t for t, tok in self._running.items() if tok == token]
-            for t in threads:
-                del self._running[t]  # one interrupt each
-                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(t), ctypes.py_object(KeyboardInterrupt))
-        return len(threads)
-
-
-STOP = _Stop()
-
-
-def request_stop(token: str) -> int:
-    """Stop this process's work of run *token* (:class:`_Stop`); for ``Client.run``."""
-    return STOP.request(token)
-
-
 @dataclass
 class Notebook:
     name: str  # file name without .ipynb, e.g. "03_ga_cb_quarter_car"
     number: str  # "03"
     path: Path
     parameters: list[str]
-    # name -> the literal of its parameters cell (a _NotALiteral if it is none)
+    # name -> the literal of its parameters cell (a NotALiteral if it is none)
     defaults: dict[str, Any] = field(default_factory=dict)
 
 
@@ -242,7 +181,7 @@ def discover_notebooks(notebook_dir: Path | str | None = None) -> list[Notebook]
     return found
 
 
-class _NotALiteral:
+class NotALiteral:
     """The default of a parameter whose value in the parameters cell is no literal."""
 
     def __init__(self, source: str):
@@ -254,13 +193,13 @@ class _NotALiteral:
 
 def _read_parameters(path: Path) -> dict[str, Any]:
     """``{name: default}`` of notebook *path*'s parameters cell, in order; StudyError if it
-    is no notebook. A value that is no literal is kept as a :class:`_NotALiteral`."""
+    is no notebook. A value that is no literal is kept as a :class:`NotALiteral`."""
     import nbformat
 
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise StudyError(f"cannot read notebook {path}: {_one_line(exc)}") from None
+        raise StudyError(f"cannot read notebook {path}: {one_line(exc)}") from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -271,11 +210,11 @@ def _read_parameters(path: Path) -> dict[str, Any]:
         nb = nbformat.reads(text, as_version=4)
         nbformat.validate(nb)
     except Exception as exc:  # noqa: BLE001 - nbformat raises many kinds (ValidationError, TypeError, ...)
-        raise StudyError(f"{path} is not a valid notebook: {_one_line(exc)}") from None
+        raise StudyError(f"{path} is not a valid notebook: {one_line(exc)}") from None
     defaults: dict[str, Any] = {}
     try:
         for cell in parameters_cells(nb):
-            for name, node in _assignments(cell.source):
+            for name, node in assignments(cell.source):
                 defaults[name] = _literal(node)
     except SyntaxError as exc:
         raise StudyError(
@@ -286,22 +225,14 @@ def _read_parameters(path: Path) -> dict[str, Any]:
 
 def _literal(node: ast.expr | None) -> Any:
     if node is None:  # a = b, c = ...: no value of its own
-        return _NotALiteral("?")
+        return NotALiteral("?")
     try:
         return ast.literal_eval(node)
     except (ValueError, TypeError, SyntaxError, MemoryError, RecursionError):
-        return _NotALiteral(ast.unparse(node))
+        return NotALiteral(ast.unparse(node))
 
 
-def _one_line(exc: BaseException) -> str:
-    """A short one-line description of *exc* for an error message."""
-    if isinstance(exc, OSError) and exc.strerror:
-        return exc.strerror
-    lines = str(exc).strip().splitlines()
-    return lines[0] if lines else type(exc).__name__
-
-
-def _did_you_mean(word: str, candidates: Sequence[str]) -> str | None:
+def did_you_mean(word: str, candidates: Sequence[str]) -> str | None:
     """The candidate closest to *word* (difflib), or None if none is close."""
     close = difflib.get_close_matches(word, list(candidates), n=1)
     return close[0] if close else None
@@ -311,10 +242,10 @@ def _closest_notebook(key: str, available: Sequence[Notebook]) -> str | None:
     """The notebook name closest to *key*: by whole name, else by the name without its number
     (so ``ga_cb_quater_car`` finds ``03_ga_cb_quarter_car``)."""
     names = [nb.name for nb in available]
-    match = _did_you_mean(key, names)
+    match = did_you_mean(key, names)
     if match is None:
         rests = {SECTION_PATTERN.sub("", nb.name, count=1): nb.name for nb in available}
-        rest = _did_you_mean(SECTION_PATTERN.sub("", key, count=1), list(rests))
+        rest = did_you_mean(SECTION_PATTERN.sub("", key, count=1), list(rests))
         match = rests[rest] if rest is not None else None
     return match
 
@@ -399,7 +330,7 @@ def _type_name(value: Any) -> str:
 def _fits_type(default: Any, value: Any) -> bool:
     """Whether *value* has the type of the literal *default* (int is fine for a float; a
     bool is no number; a None default takes anything)."""
-    if default is None or isinstance(default, _NotALiteral):
+    if default is None or isinstance(default, NotALiteral):
         return True
     if isinstance(default, bool) or isinstance(value, bool):
         return isinstance(default, bool) and isinstance(value, bool)
@@ -432,7 +363,7 @@ def check_parameter(notebook: Notebook, name: str, value: Any) -> tuple[Any, str
     """
     default = notebook.defaults.get(name)
     choices = _allowed_values(name)
-    if choices is not None and not isinstance(default, _NotALiteral):
+    if choices is not None and not isinstance(default, NotALiteral):
         if value is None and (default is None or PARAMETERS[name].none):
             return value, None
         ok, value = _normalised_choice(name, value)
@@ -440,7 +371,7 @@ def check_parameter(notebook: Notebook, name: str, value: Any) -> tuple[Any, str
             return value, None
     elif _fits_type(default, value):
         declared = PARAMETERS.get(name)
-        if declared is None or isinstance(default, _NotALiteral):
+        if declared is None or isinstance(default, NotALiteral):
             return value, None
         try:                       # the declared range too, before any kernel starts
             declared.check(value)
@@ -452,7 +383,7 @@ def check_parameter(notebook: Notebook, name: str, value: Any) -> tuple[Any, str
 
 def describe_parameter(name: str, default: Any) -> str:
     """``seed = 2024  (int)``: a parameter's default, type and allowed values, for --list."""
-    if isinstance(default, _NotALiteral):
+    if isinstance(default, NotALiteral):
         return f"{name} = {default!r}  (not a literal: not checked)"
     details = [_type_name(default)]
     notes = []
@@ -524,7 +455,7 @@ def read_yaml_file(path: Path | str, label: str, error: type[Exception] = StudyE
     except FileNotFoundError:
         raise error(f"{label} {path}: no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"{label} {path}: cannot read it: {_one_line(exc)}") from None
+        raise error(f"{label} {path}: cannot read it: {one_line(exc)}") from None
     except yaml.YAMLError as exc:
         raise error(f"{label} {path}: not valid YAML: {_yaml_problem(exc)}") from None
 
@@ -588,7 +519,7 @@ def resolve_parameters(
                     errors.append(f"{name}: output_dir is set by the runner; use -o/--output-dir")
                 elif param not in by_name[name].parameters:
                     own = [p for p in by_name[name].parameters if p != "output_dir"]
-                    match = _did_you_mean(param, own)
+                    match = did_you_mean(param, own)
                     hint = (f"; did you mean {match!r}?" if match
                             else f" (its parameters: {', '.join(own) or 'none'})")
                     errors.append(f"{name} has no parameter {param!r}{hint}")
@@ -630,7 +561,7 @@ def _unknown_parameter(param: str, selected: Sequence[Notebook], available: Sequ
     if elsewhere:
         return f"{text} (it is a parameter of {', '.join(elsewhere)}; select with -n)"
     known = list(dict.fromkeys(p for nb in selected for p in nb.parameters if p != "output_dir"))
-    match = _did_you_mean(param, known)
+    match = did_you_mean(param, known)
     if match:
         return f"{text}; did you mean {match!r}?"
     return f"{text} (their parameters: {', '.join(known) or 'none'})"
@@ -924,7 +855,7 @@ def run_notebook(
     try:
         work_dir.mkdir()
     except OSError as exc:
-        _fail(run, f"cannot create {work_dir}: {_one_line(exc)}")
+        _fail(run, f"cannot create {work_dir}: {one_line(exc)}")
         run.finished = _utc_now()
         return run
     executed = work_dir / f"{name}.ipynb"
@@ -1005,12 +936,12 @@ def _replace_folder(new_dir: Path, final_dir: Path) -> str | None:
     except OSError as exc:
         if previous.exists() and not final_dir.exists():
             previous.rename(final_dir)
-        return f"cannot move this run to {final_dir} ({_one_line(exc)}): it is in {new_dir}"
+        return f"cannot move this run to {final_dir} ({one_line(exc)}): it is in {new_dir}"
     if previous.exists():
         try:
             shutil.rmtree(previous)
         except OSError as exc:
-            print(f"warning: cannot delete the previous run {previous}: {_one_line(exc)}", file=sys.stderr)
+            print(f"warning: cannot delete the previous run {previous}: {one_line(exc)}", file=sys.stderr)
     return None
 
 
@@ -1035,18 +966,18 @@ def _collect_outputs(run: NotebookRun, folder: Path) -> None:
             run.error = run.error or f"unreadable {RESULTS_FILE}: {exc}"
 
 
-def _prepare_output_root(output_root: Path) -> None:
+def prepare_output_root(output_root: Path) -> None:
     """Create OUTPUT_DIR if needed; StudyError if it is a file or cannot be written."""
     if output_root.exists() and not output_root.is_dir():
         raise StudyError(f"output folder {output_root} is a file, not a folder")
     try:
         output_root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise StudyError(f"cannot create output folder {output_root}: {_one_line(exc)}") from None
+        raise StudyError(f"cannot create output folder {output_root}: {one_line(exc)}") from None
     try:
         probe = tempfile.mkdtemp(prefix=".write-test-", dir=output_root)
     except OSError as exc:
-        raise StudyError(f"output folder {output_root} is not writable: {_one_line(exc)}") from None
+        raise StudyError(f"output folder {output_root} is not writable: {one_line(exc)}") from None
     os.rmdir(probe)
 
 
@@ -1079,7 +1010,7 @@ def run_study(
     selected = select_notebooks(available, notebooks)
     parameters = resolve_parameters(selected, available, overrides)
     output_root = Path(output_dir).resolve() if output_dir is not None else REPO_ROOT / "output"
-    _prepare_output_root(output_root)
+    prepare_output_root(output_root)
 
     warning = _kernel_python_warning()
     if warning:
@@ -1172,7 +1103,7 @@ def _notebook_task(notebook: Notebook, parameters: dict[str, Any], output_root: 
         with environment_variables(environment or {}):
             return run_notebook(notebook, parameters, output_root, html=html, quiet=True, stop=stop)
     finally:
-        _close_thread_event_loop()
+        close_thread_event_loop()
 
 
 def runner_environment() -> dict[str, str | None]:
@@ -1191,7 +1122,7 @@ def runner_environment() -> dict[str, str | None]:
 
 
 
-def _close_thread_event_loop() -> None:
+def close_thread_event_loop() -> None:
     """Close the asyncio loop that nbclient left set in this thread (a worker's task thread
     is reused; the next notebook gets a new loop), so no loop is left unclosed at exit."""
     import asyncio
@@ -1256,7 +1187,7 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun],
     for run in runs:
         records[run.name] = _record(run, output_root)
     records = dict(sorted(records.items()))
-    _write_text_whole(manifest_path, json.dumps(records, indent=2, default=str) + "\n")
+    write_text_whole(manifest_path, json.dumps(records, indent=2, default=str) + "\n")
 
     rows, results = [], {}
     for name, rec in records.items():
@@ -1288,7 +1219,7 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun],
         generated=_utc_now(), rows=rows,
         **study_summary(records, results, {name for name in records if name in current}, wall_seconds))
     index = output_root / "index.html"
-    _write_text_whole(index, page)
+    write_text_whole(index, page)
     return index
 
 
@@ -1348,7 +1279,7 @@ def study_summary(records: Mapping[str, Mapping[str, Any]], results: Mapping[str
             "key_findings": found, "run_line": run_line}
 
 
-def _write_text_whole(path: Path, text: str) -> None:
+def write_text_whole(path: Path, text: str) -> None:
     """Write *path* through a temporary file, so that it is never left half written."""
     temporary = path.with_name(f".{path.name}.writing")
     temporary.write_text(text, encoding="utf-8")
@@ -1546,14 +1477,6 @@ def build_parser() -> argparse.ArgumentParser:
         "type and allowed values; run nothing"
     )
     return parser
-
-
-def default_jobs() -> int:
-    """The number of cores this process may use (the default of ``-j``)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
 
 
 def _jobs(text: str) -> int:

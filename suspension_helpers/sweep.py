@@ -88,9 +88,9 @@ from typing import Any
 import yaml
 
 from suspension_helpers import study
-from suspension_helpers.engine import (CONNECT_TIMEOUT, ClusterError, Lost, check_workers, default_workers,
-                                       local_client, remote_client, run_calls)
-from suspension_helpers.study import INTERRUPTED, STOP, StudyError
+from suspension_helpers.engine import (CONNECT_TIMEOUT, INTERRUPTED, STOP, ClusterError, Lost, check_workers,
+                                       default_workers, local_client, one_line, remote_client, run_calls)
+from suspension_helpers.study import StudyError
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 POINTS_DIR = "points"
@@ -409,7 +409,7 @@ class NotebookTarget(Target):
 
             merged = {**self.defaults(), **values}
             check_parameters({k: v for k, v in merged.items()
-                              if k in _CHECKED and not isinstance(v, study._NotALiteral)}, model=model)
+                              if k in _CHECKED and not isinstance(v, study.NotALiteral)}, model=model)
 
     def _model(self) -> str | None:
         """The car whose parameters the notebook takes: none if it has no road or GA ones."""
@@ -428,7 +428,7 @@ class NotebookTarget(Target):
             with study.environment_variables(self.environment):
                 run = study.run_notebook(self.notebook, values, root, html=self.html, quiet=True, stop=stop)
         finally:
-            study._close_thread_event_loop()
+            study.close_thread_event_loop()
         status = "interrupted" if run.interrupted else run.status
         error = run.error and (f"{run.error} in {run.cell}" if run.cell else run.error)
         report = run.paths.get("html") or run.paths.get("notebook")
@@ -472,7 +472,7 @@ def load_spec(path: Path | str) -> dict[str, Any]:
 
 
 def _hint(word: str, known: Sequence[str]) -> str:
-    match = study._did_you_mean(word, known)
+    match = study.did_you_mean(word, known)
     return f"; did you mean {match!r}?" if match else ""
 
 
@@ -621,7 +621,7 @@ def _check_points(target: Target, points: list[Point], swept: list[str], where: 
         try:
             target.check(dict(point.values))
         except (ValueError, TypeError) as exc:
-            problems.setdefault(study._one_line(exc), []).append(point)
+            problems.setdefault(one_line(exc), []).append(point)
     if problems:
         shown = []
         for message, bad in list(problems.items())[:3]:
@@ -717,7 +717,7 @@ def _compute_point(target: Target, values: dict[str, Any], key: str, out_dir: Pa
     except KeyboardInterrupt:
         record.update(status="interrupted", error=INTERRUPTED, result={})
     except Exception as exc:  # noqa: BLE001 - a failed point is reported, the others go on
-        record.update(status="failed", error=f"{type(exc).__name__}: {study._one_line(exc)}", result={})
+        record.update(status="failed", error=f"{type(exc).__name__}: {one_line(exc)}", result={})
     record["seconds"] = time.perf_counter() - start
     record["finished"] = _utc_now()
     if record["status"] in ("ok", "failed") and path.parent.is_dir():
@@ -753,12 +753,12 @@ def default_output_dir(spec: Any) -> Path | None:
 
 def _prepare(out_dir: Path) -> None:
     try:
-        study._prepare_output_root(out_dir)
+        study.prepare_output_root(out_dir)
         (out_dir / POINTS_DIR).mkdir(exist_ok=True)
     except StudyError as exc:
         raise SweepError(str(exc)) from None
     except OSError as exc:
-        raise SweepError(f"cannot create {out_dir / POINTS_DIR}: {study._one_line(exc)}") from None
+        raise SweepError(f"cannot create {out_dir / POINTS_DIR}: {one_line(exc)}") from None
 
 
 def run_sweep(
@@ -936,7 +936,7 @@ def write_outputs(sweep: Sweep, table, out_dir: Path, code: str) -> None:
     table.to_csv(out_dir / "results.csv", index=False)
     if importlib.util.find_spec("pyarrow") is not None:  # pragma: no cover - not installed here
         table.to_parquet(out_dir / "results.parquet", index=False)
-    study._write_text_whole(out_dir / "summary.html", summary_html(sweep, table, code))
+    study.write_text_whole(out_dir / "summary.html", summary_html(sweep, table, code))
 
 
 def _metric_columns(sweep: Sweep, table) -> list[str]:

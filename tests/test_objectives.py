@@ -760,7 +760,7 @@ def test_constructed_positive_eigenvalue_is_unstable(monkeypatch):
     assert ev.J[0] == UNSTABLE_COST and np.isfinite(ev.J[1]) and ev.J[1] < 1e6
 
 
-# Regression (fixed; objectives._combine): with alpha = 0 an unstable design gives 0 * inf in
+# Regression (fixed; objectives.combine_constraints): with alpha = 0 an unstable design gives 0 * inf in
 # ``alpha * np.maximum(G, 0).sum(axis=1)`` -> RuntimeWarning "invalid value encountered in
 # multiply" (an error under this project's filterwarnings=error); the NaN is then replaced by
 # UNSTABLE_COST, but the warning escapes.

@@ -1,0 +1,31 @@
+"""What every notebook of the study starts with, in one line::
+
+    from suspension_helpers.notebook import *; started = setup()
+
+The names the notebooks use: numpy and pandas (``np``, ``pd``), the package (``sh``) and its
+modules, the two calls every notebook makes at its ends (``notebook_inputs``, the check of its
+parameters; ``save_figure`` and ``write_results``), and :func:`setup`, which sets the study's
+plotting style and table formatter once (``plotting.use_style``) and returns the time the
+notebook started (its run time in results.json).
+"""
+import time
+
+import numpy as np
+import pandas as pd
+
+import suspension_helpers as sh
+
+from . import (claims, comfort, explorer, lqr_bound, metrics, objectives, pareto, plotting,
+               random_roads, report, sweep)
+from .inputs import check_parameters, notebook_inputs
+from .notebook_tools import save_figure, write_results
+
+__all__ = ["np", "pd", "sh", "claims", "comfort", "explorer", "lqr_bound", "metrics",
+           "objectives", "pareto", "plotting", "random_roads", "report", "sweep",
+           "check_parameters", "notebook_inputs", "save_figure", "write_results", "setup", "time"]
+
+
+def setup() -> float:
+    """The study's style for figures and tables, once a notebook; returns ``time.perf_counter()``."""
+    plotting.use_style()
+    return time.perf_counter()
