@@ -167,7 +167,7 @@ def ga_summary(objective, run, unstable: float = 1e12) -> dict[str, Any]:
     """What results.json records of one GA run: the optimum by variable name, its cost, the
     run's history (best, and median of the stable designs, per generation) and stop reason;
     after a local polish (``GAOptions.polish``) also the GA's own cost, the polish's gain
-    (GA cost - polished cost), evaluations and seconds."""
+    (GA cost - polished cost) and evaluations."""
     import numpy
 
     stable = numpy.where(run.score_history < unstable, run.score_history, numpy.nan)
@@ -179,10 +179,9 @@ def ga_summary(objective, run, unstable: float = 1e12) -> dict[str, Any]:
         "best_per_generation": run.best_per_generation,
         "median_of_stable_per_generation": numpy.nanmedian(stable, axis=1),
     }
-    if run.polish_evaluations:
+    if run.polish_evaluations:            # (its seconds are no result: make quality times it)
         summary.update(ga_cost=run.ga_fun, polish_gain=run.ga_fun - run.fun,
-                       polish_evaluations=run.polish_evaluations,
-                       polish_seconds=run.polish_seconds)
+                       polish_evaluations=run.polish_evaluations)
     return summary
 
 

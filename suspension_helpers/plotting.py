@@ -215,9 +215,9 @@ def convergence_figure(results: dict, title="GA convergence", unstable=1e12):
                          marker=".", markersize=3, label=f"{name} (final {best[-1]:.4g})")
         scores = np.where(res.score_history < unstable, res.score_history, np.nan)
         median_ax.semilogy(gens, np.nanmedian(scores, axis=1), color=f"C{k}", label=name)
-    best_ax.set_ylabel("(best - final best) / final best")
+    best_ax.set_ylabel("(best - final best) / final best [-]")
     best_ax.set_title("(a) best of each generation, above the final best")
-    median_ax.set_ylabel("cost J")
+    median_ax.set_ylabel("cost J [-]")
     median_ax.set_title("(b) median of the stable designs")
     for ax in (best_ax, median_ax):
         ax.set_xlabel("generation")
