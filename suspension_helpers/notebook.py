@@ -3,7 +3,8 @@
     from suspension_helpers.notebook import *; started = setup()
 
 The names the notebooks use: numpy and pandas (``np``, ``pd``), the package (``sh``) and its
-modules, the two calls every notebook makes at its ends (``notebook_inputs``, the check of its
+modules (none named as a notebook parameter is: ``comfort`` is one, so its ``comfort_band`` comes
+alone), the two calls every notebook makes at its ends (``notebook_inputs``, the check of its
 parameters; ``save_figure`` and ``write_results``), and :func:`setup`, which sets the study's
 plotting style and table formatter once (``plotting.use_style``) and returns the time the
 notebook started (its run time in results.json).
@@ -15,12 +16,13 @@ import pandas as pd
 
 import suspension_helpers as sh
 
-from . import (claims, comfort, explorer, lqr_bound, metrics, objectives, pareto, plotting,
+from . import (claims, explorer, flows, lqr_bound, metrics, objectives, pareto, plotting,
                random_roads, report, sweep)
+from .comfort import comfort_band
 from .inputs import check_parameters, notebook_inputs
 from .notebook_tools import save_figure, write_results
 
-__all__ = ["np", "pd", "sh", "claims", "comfort", "explorer", "lqr_bound", "metrics",
+__all__ = ["np", "pd", "sh", "claims", "comfort_band", "explorer", "flows", "lqr_bound", "metrics",
            "objectives", "pareto", "plotting", "random_roads", "report", "sweep",
            "check_parameters", "notebook_inputs", "save_figure", "write_results", "setup", "time"]
 

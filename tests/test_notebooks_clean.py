@@ -213,3 +213,12 @@ def test_no_cell_but_the_parameters_cell_assigns_a_parameter_name(path):
         for node in ast.walk(ast.parse("".join(cell["source"]))):
             if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
                 assert node.id not in PARAMETERS, f"{path.name}: a cell binds {node.id!r}"
+
+
+def test_the_notebooks_setup_line_binds_no_parameter_name():
+    """`from suspension_helpers.notebook import *` must not shadow a parameter (the check cell
+    reads the parameters from the namespace)."""
+    from suspension_helpers import notebook
+    from suspension_helpers.declarations import PARAMETERS
+
+    assert not set(notebook.__all__) & set(PARAMETERS)
