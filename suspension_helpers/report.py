@@ -386,3 +386,22 @@ def _duration(seconds: float) -> str:
     if seconds < 7200:
         return f"{seconds / 60:.3g} min"
     return f"{seconds / 3600:.3g} h"
+
+
+def ga_runs_table(runs: dict, designs: dict | None = None):
+    """One row per GA run (``runs``: label -> ``ga.GAResult``, a (variant, stage) label written
+    "variant: stage"): the optimum's variables (``designs``: label -> {variable: value}, if
+    given), the GA's cost J, the cost after the local polish (MATLAB's HybridFcn; the physical
+    variant's runs), the polish's gain and why the GA stopped."""
+    import pandas as pd
+
+    def name(label):
+        return ": ".join(label) if isinstance(label, tuple) else str(label)
+
+    rows = {name(label): {**((designs or {}).get(label, {})), "J of the GA": run.ga_fun,
+                          "J after the local polish": run.fun,
+                          "gain of the polish": run.ga_fun - run.fun, "stop": run.stop_reason}
+            for label, run in runs.items()}
+    return titled(pd.DataFrame(rows).T, "Each GA run: its optimum, the GA's cost J, the cost after "
+                  "the local polish (the physical variant; MATLAB's HybridFcn) and why the GA "
+                  "stopped", "run")
