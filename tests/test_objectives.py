@@ -1197,7 +1197,8 @@ def _committed_optima():
                         ("05_ga_lqr_full_car", "full"), ("06_ga_cb_full_car", "full")):
         results = json.loads((root / f"{name}.json").read_text(encoding="utf-8"))
         for label, design in results["optimised"].items():
-            yield pytest.param(name, model, label, design, results, id=f"{name[:2]}-{label}")
+            if label.startswith(("GA-LQR physical", "physical")):    # the printed ones are flagged
+                yield pytest.param(name, model, label, design, results, id=f"{name[:2]}-{label}")
 
 
 @pytest.mark.parametrize("name, model, label, design, results", list(_committed_optima()))
@@ -1211,8 +1212,6 @@ def test_committed_physical_optima_are_damped_decaying_and_over_by_the_horizon(
     from suspension_helpers import metrics
     from suspension_helpers.report import mode_table
 
-    if not label.startswith(("GA-LQR physical", "physical")):
-        pytest.skip("printed variant: flagged, not held to the thresholds")
     params = QuarterCarCB().params if model == "quarter" else FullCarCB().params
     if model == "full" and results["parameters"].get("rear_spring") == "38000":
         params = params.replace(ksr=38000.0)
