@@ -37,29 +37,44 @@ OBJECTIVES = ("QuarterCarLQR", "QuarterCarCB", "FullCarLQR", "FullCarCB")
 VARIANTS = ("printed", "physical")
 
 
-def run_de(objective, evaluations, seed):
-    """scipy's differential evolution with about ``evaluations`` designs evaluated in all."""
+def gain_mask(objective, log_genes: bool) -> np.ndarray:
+    """True for the variables searched on a log scale: the PID gains, with ``log_genes``."""
+    return np.array([log_genes and objectives.kind(v) in ("kp", "ki", "kd")
+                     for v in objective.variables])
+
+
+def run_de(objective, evaluations, seed, log_genes: bool = False):
+    """scipy's differential evolution with about ``evaluations`` designs evaluated in all, in
+    the same search space as the GA (the gains as log10 with ``log_genes``)."""
     lower, upper = objective.bounds()
+    log = gain_mask(objective, log_genes)
+    low = np.where(log, np.log10(lower), lower)
+    high = np.where(log, np.log10(upper), upper)
     popsize = 10                       # DE population = popsize * n_vars
     n_pop = popsize * len(lower)
     maxiter = max(1, evaluations // n_pop - 1)
     count = [0]
 
-    def fitness(X):                    # vectorized=True: X has shape (n_vars, S)
-        count[0] += X.shape[1]
-        return objective(X.T)
+    def fitness(G):                    # vectorized=True: G has shape (n_vars, S)
+        count[0] += G.shape[1]
+        X = G.T.copy()
+        X[:, log] = 10.0 ** X[:, log]
+        return objective(np.clip(X, lower, upper))
 
     result = differential_evolution(
-        fitness, list(zip(lower, upper)), popsize=popsize, maxiter=maxiter,
+        fitness, list(zip(low, high)), popsize=popsize, maxiter=maxiter,
         tol=0, seed=seed, vectorized=True, polish=False, updating="deferred")
     return float(result.fun), count[0]
 
 
-def measure(name, variant, seeds, polish_evaluations, log_genes=False):
-    """One row of the table: GA runs (with the polish) on ``seeds`` and one DE run."""
+def measure(name, variant, seeds, polish_evaluations, log_genes=None):
+    """One row of the table: GA runs (with the polish) on ``seeds`` and one DE run, both in the
+    search space the notebooks use (``log_genes`` None: the objective's own choice, log-scaled
+    gains for the physical variant, ``objectives._Objective.wants_true_optimum``)."""
     objective = getattr(objectives, name)(variant=variant)
     lower, upper = objective.bounds()
-    log = [log_genes and objectives.kind(v) in ("kp", "ki", "kd") for v in objective.variables]
+    log_genes = objective.wants_true_optimum if log_genes is None else log_genes
+    log = gain_mask(objective, log_genes)
     runs, ga_seconds = [], []
     for seed in seeds:
         start = time.perf_counter()
@@ -71,7 +86,8 @@ def measure(name, variant, seeds, polish_evaluations, log_genes=False):
               f"(+{run.polish_evaluations} evaluations, {run.polish_seconds:.1f} s)",
               file=sys.stderr, flush=True)
     start = time.perf_counter()
-    de_cost, de_evaluations = run_de(objective, 10 * runs[0].n_evaluations, seed=0)
+    de_cost, de_evaluations = run_de(objective, 10 * runs[0].n_evaluations, seed=0,
+                                     log_genes=log_genes)
     print(f"  {name} {variant} DE: {de_cost:.6g} ({de_evaluations} evaluations, "
           f"{time.perf_counter() - start:.0f} s)", file=sys.stderr, flush=True)
     unpolished = np.array([r.ga_fun for r in runs]) / de_cost
@@ -108,7 +124,9 @@ def table(rows, n_seeds) -> str:
             f"{r['median_vs_best']:.4f} | {r['worst_vs_best']:.4f} |")
     r = rows[0]
     lines.append(f"\n{n_seeds} seeds; GA: population 100, 50 generations, "
-                 f"{r['ga_evaluations']} evaluations a run, linear genes; DE: scipy's "
+                 f"{r['ga_evaluations']} evaluations a run, the gains on a log scale for the "
+                 f"physical variant (as the notebooks search them) and linear for the printed; DE: "
+                 f"scipy's "
                  f"differential_evolution (seed 0, popsize 10, no polish) with 10 times the "
                  f"GA's evaluations; GA/DE and polished/DE: cost / DE cost; polished/best: "
                  f"polished cost / the best cost any run (DE or polished GA) found; "
@@ -128,7 +146,8 @@ def main(argv=None):
     parser.add_argument("--variants", default=",".join(VARIANTS),
                         help="comma-separated, from printed,physical (default both)")
     parser.add_argument("--polish-evaluations", type=int, default=DEFAULT_POLISH_EVALUATIONS)
-    parser.add_argument("--log-genes", action="store_true", help="log10 genes for the gains")
+    parser.add_argument("--log-genes", choices=("variant", "yes", "no"), default="variant",
+                        help="log10 genes for the gains: each variant's own (default), or all/none")
     args = parser.parse_args(argv)
     names = (args.objectives.split(",") if args.objectives
              else OBJECTIVES[:2] if args.quick else OBJECTIVES)
@@ -138,7 +157,8 @@ def main(argv=None):
             parser.error(f"{value!r} is not one of {', '.join(allowed)}")
     n_seeds = args.seeds or (2 if args.quick else 5)
     with single_threaded_blas():
-        rows = [measure(name, variant, range(n_seeds), args.polish_evaluations, args.log_genes)
+        log_genes = {"variant": None, "yes": True, "no": False}[args.log_genes]
+        rows = [measure(name, variant, range(n_seeds), args.polish_evaluations, log_genes)
                 for name in names for variant in variants]
     print(table(rows, n_seeds))
 

@@ -42,7 +42,7 @@ class NotebookInputs:
     params: QuarterCarParameters | FullCarParameters
     road: RoadInput
     ga: GAOptions | None
-    log_genes: bool = False
+    log_genes: bool | None = None
     values: dict = field(default_factory=dict)
     random_road: RandomRoadSettings | None = None
 
@@ -87,9 +87,10 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
                                    if k in GA_PARAMETERS})
         except ValueError as err:
             raise _renamed(err, GA_PARAMETERS) from None
-    log_genes = values.get("log_genes", False)
-    if not isinstance(log_genes, bool):
-        raise ValueError(f"parameter 'log_genes' must be True or False; got {log_genes!r}")
+    log_genes = values.get("log_genes")
+    if not (log_genes is None or isinstance(log_genes, bool)):
+        raise ValueError(f"parameter 'log_genes' must be True, False or None (each variant's own); "
+                         f"got {log_genes!r}")
     if "alpha" in values:
         check_alpha(values["alpha"])
     for option in ("comfort", "wheel_constraint", "frequencies", "cost_horizon"):

@@ -292,24 +292,29 @@ class _Objective:
     def as_dict(self, x) -> dict[str, float]:
         return dict(zip(self.variables, np.asarray(x, dtype=float).tolist()))
 
-    def optimise(self, options: GAOptions, log_gains: bool = False) -> GAResult:
+    def optimise(self, options: GAOptions, log_gains: bool | None = None) -> GAResult:
         """One GA run (MATLAB ``ga`` semantics, :func:`suspension_helpers.ga.ga`) on this
         objective within its bounds; ``log_gains`` evolves the PID gains as log10;
-        ``options.polish`` polishes the GA's best point locally (MATLAB's ``HybridFcn``),
-        and None leaves it to the objective (:attr:`polished_by_default`)."""
+        ``options.polish`` polishes the GA's best point locally (MATLAB's ``HybridFcn``);
+        None leaves either to the objective (:attr:`wants_true_optimum`)."""
         lower, upper = self.bounds()
+        log_gains = self.wants_true_optimum if log_gains is None else log_gains
         log = [log_gains and kind(v) in ("kp", "ki", "kd") for v in self.variables]
         chosen = options.as_dict()
         if chosen["polish"] is None:
-            chosen["polish"] = self.polished_by_default
+            chosen["polish"] = self.wants_true_optimum
         return ga(self, lower, upper, log_genes=np.array(log), verbose=False, **chosen)
 
     @property
-    def polished_by_default(self) -> bool:
-        """Whether a GA run on this objective gets the local polish unless told otherwise:
-        where the study wants the true optimum (the physical variant, and the objectives
-        beyond the paper, which have no variant), not where it reproduces the paper's Table 1
-        runs (the printed variant: MATLAB's ga has no hybrid step unless asked)."""
+    def wants_true_optimum(self) -> bool:
+        """Whether a GA run on this objective searches the PID gains on a log scale and ends
+        with the local polish unless told otherwise: where the study wants the true optimum
+        (the physical variant, and the objectives beyond the paper, which have no variant),
+        not where it reproduces the paper's Table 1 runs (the printed variant: linear genes and
+        no hybrid step, as MATLAB's ga runs unless asked). The gains span five decades (1 to
+        150000): on a linear scale a random design almost never has the small derivative gains
+        a damped closed loop needs, and the full car's physical GA-CB run found no design
+        within its limits for four seeds of five."""
         return getattr(self, "variant", "physical") == "physical"
 
 

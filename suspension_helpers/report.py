@@ -19,7 +19,7 @@ import numpy as np
 # (tests/test_notebooks_clean.py checks each notebook against this table).
 DEFAULTS = {
     "seed": 2024, "population_size": 100, "generations": 50, "elite_count": 5,
-    "crossover_fraction": 0.8, "log_genes": False, "polish": None, "polish_evaluations": 3000, "alpha": 10000.0, "comfort": "weighted",
+    "crossover_fraction": 0.8, "log_genes": None, "polish": None, "polish_evaluations": 3000, "alpha": 10000.0, "comfort": "weighted",
     "wheel_constraint": None, "bounds": {}, "lqr_weights": {}, "road_height": 0.10,
     "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5, "road_start": 1.25,
     "left_right_delay": 0.25, "horizon": 10.0, "dt": 0.002, "rear_spring": "3800",

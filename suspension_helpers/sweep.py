@@ -170,7 +170,7 @@ class Target:
 
 # notebook parameters every GA problem takes, with the notebooks' defaults
 _GA_DEFAULTS = {"seed": 2024, "population_size": 100, "generations": 50, "elite_count": 5,
-                "crossover_fraction": 0.8, "log_genes": False, "polish": None,
+                "crossover_fraction": 0.8, "log_genes": None, "polish": None,
                 "polish_evaluations": 3000}
 _ROAD_DEFAULTS = {"road_height": 0.10, "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5,
                   "road_start": 1.25, "road_shape": "cosine", "horizon": 10.0, "dt": 0.002}
