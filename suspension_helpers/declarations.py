@@ -141,7 +141,8 @@ DECLARED = (
               none="each variant's own: the physical variant polished, the printed not"),
     Parameter("polish_evaluations", DEFAULT_POLISH_EVALUATIONS, "int", "the polish's budget of "
               "designs", low=1, high=MAX_POLISH_EVALUATIONS),
-    Parameter("log_genes", False, "bool", "evolve the PID gains as log10"),
+    Parameter("log_genes", None, "bool", "evolve the PID gains as log10",
+              none="each variant's own: the physical variant log-scaled, the printed linear"),
     Parameter("bounds", {}, "mapping", "the GA's bounds by variable or kind, e.g. "
               "{'kp': [1, 50000]} (Table 1's otherwise)"),
     # the objectives

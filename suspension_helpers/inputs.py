@@ -43,7 +43,7 @@ class NotebookInputs:
     params: QuarterCarParameters | FullCarParameters
     road: RoadInput
     ga: GAOptions | None
-    log_genes: bool = False
+    log_genes: bool | None = None
     values: dict = field(default_factory=dict)
     random_road: RandomRoadSettings | None = None
 
@@ -86,7 +86,7 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
                                    if k in GA_PARAMETERS})
         except ValueError as err:
             raise _renamed(err, GA_PARAMETERS) from None
-    log_genes = values.get("log_genes", False)
+    log_genes = values.get("log_genes")
     random_road = None
     if "random_class" in values:
         random_road = random_road_settings(**{k: values[k] for k in RANDOM_ROAD_PARAMETERS if k in values},
