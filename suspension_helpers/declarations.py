@@ -20,7 +20,7 @@ from typing import Any
 
 from .explorer import ROADS
 from .ga import MAX_GENERATIONS, MAX_POLISH_EVALUATIONS, MAX_POPULATION, DEFAULT_POLISH_EVALUATIONS
-from .objectives import ALPHA_RANGE, CHOICES, VARIANTS
+from .objectives import ALPHA_RANGE, CHOICES, VARIANTS, check_bounds
 from .pareto import MIN_POPULATION_PER_OBJECTIVE, OBJECTIVES
 from .parameters import REAR_SPRING_CHOICES
 from .random_roads import ISO_CLASSES
@@ -46,6 +46,7 @@ class Parameter:
     none: str = ""
     items: str | None = None
     owner: str | None = None
+    entries: Any = None   # a mapping's own check of its entries (ValueError naming the entry)
 
     def allowed(self) -> str:
         """What the parameter takes, in words."""
@@ -79,6 +80,8 @@ class Parameter:
         ok, passed = _fits(self, value)
         if not ok:
             raise ValueError(f"parameter {self.name!r} must be {self.allowed()}; got {value!r}")
+        if self.entries is not None:
+            self.entries(passed)
         return passed
 
 
@@ -144,7 +147,7 @@ DECLARED = (
     Parameter("log_genes", None, "bool", "evolve the PID gains as log10",
               none="each variant's own: the physical variant log-scaled, the printed linear"),
     Parameter("bounds", {}, "mapping", "the GA's bounds by variable or kind, e.g. "
-              "{'kp': [1, 50000]} (Table 1's otherwise)"),
+              "{'kp': [1, 50000]} (Table 1's otherwise)", entries=check_bounds),
     # the objectives
     Parameter("alpha", 10000.0, "float", "penalty weight of the constraint-based cost (Table 1)",
               low=ALPHA_RANGE[0], high=ALPHA_RANGE[1]),

@@ -222,6 +222,48 @@ def kind(variable: str) -> str:
     return variable[:2]
 
 
+DESIGN_VARIABLES = ("ks", "cs", "kp", "ki", "kd", "ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES)
+
+
+def check_bounds(bounds, variables=DESIGN_VARIABLES) -> dict:
+    """``bounds``, a mapping from a variable name (``"kp_fl"``) or a kind (``"kp"``: every such
+    variable) to ``[low, high]``, checked against ``variables``: every pair must have
+    low < high within its kind's physical range (``parameters.RANGES``), and every name must be
+    one of ``variables`` or the kind of one. ValueError naming the entry and what is allowed;
+    the ranges are checked first, so a bad pair is reported as such whatever else is wrong."""
+    bounds = {} if bounds is None else bounds
+    if not isinstance(bounds, dict):
+        raise ValueError(f"parameter 'bounds' must be a dict of variable -> [low, high]; "
+                         f"got {bounds!r}")
+    for name, pair in bounds.items():
+        if not (isinstance(name, str) and kind(name) in RANGES):
+            continue
+        low, high, _ = RANGES[kind(name)]
+        ok = (isinstance(pair, (list, tuple)) and len(pair) == 2
+              and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in pair))
+        if not (ok and low <= pair[0] < pair[1] <= high):
+            raise ValueError(f"parameter 'bounds' for {name!r} must be [low, high] with "
+                             f"low < high, both in {range_text(kind(name))}; got {pair!r}")
+    kinds = {kind(v) for v in variables}
+    unknown = [k for k in bounds if k not in variables and k not in kinds]
+    if unknown:
+        raise ValueError(f"parameter 'bounds' names unknown variable(s) {unknown}; "
+                         f"variables: {list(variables)} or their kinds {sorted(kinds)}")
+    return bounds
+
+
+def stage_bounds(bounds, stages: dict) -> dict:
+    """The ``bounds`` override of a GA run in stages (``{stage: [variables]}``, notebooks 03
+    and 06): checked against the variables of every stage together (:func:`check_bounds`:
+    refused only for a name no stage has or a range outside the physical one), then each
+    stage gets the entries that name one of its variables or their kind."""
+    check_bounds(bounds, tuple(dict.fromkeys(v for variables in stages.values() for v in variables)))
+    bounds = bounds or {}
+    return {stage: {k: pair for k, pair in bounds.items()
+                    if k in variables or k in {kind(v) for v in variables}}
+            for stage, variables in stages.items()}
+
+
 class _Objective:
     """Shared plumbing: named variables, bounds, the design vector <-> model conversion and
     the call on a population. Subclasses set ``variables``, ``params``, ``road`` and
@@ -230,30 +272,11 @@ class _Objective:
     variables: tuple[str, ...] = ()
 
     def _set_bounds(self, bounds):
-        """Table 1's bounds per kind of variable (BOUNDS), overridden by ``bounds``: a mapping
-        from a variable name (``"kp_fl"``) or a kind (``"kp"``, every such variable) to
-        ``[low, high]`` within the variable's physical range."""
-        bounds = {} if bounds is None else bounds
-        if not isinstance(bounds, dict):
-            raise ValueError(f"parameter 'bounds' must be a dict of variable -> [low, high]; "
-                             f"got {bounds!r}")
-        kinds = {kind(v) for v in self.variables}
-        unknown = [k for k in bounds if k not in self.variables and k not in kinds]
-        if unknown:
-            raise ValueError(f"parameter 'bounds' names unknown variable(s) {unknown}; "
-                             f"variables: {list(self.variables)}")
-        lower, upper = [], []
-        for v in self.variables:
-            pair = bounds.get(v, bounds.get(kind(v), BOUNDS[kind(v)]))
-            low, high, _ = RANGES[kind(v)]
-            ok = (isinstance(pair, (list, tuple)) and len(pair) == 2
-                  and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in pair))
-            if not (ok and low <= pair[0] < pair[1] <= high):
-                raise ValueError(f"parameter 'bounds' for {v!r} must be [low, high] with "
-                                 f"low < high, both in {range_text(kind(v))}; got {pair!r}")
-            lower.append(float(pair[0]))
-            upper.append(float(pair[1]))
-        self._bounds = (np.array(lower), np.array(upper))
+        """Table 1's bounds per kind of variable (BOUNDS), overridden by ``bounds``
+        (:func:`check_bounds` against this objective's variables)."""
+        bounds = check_bounds(bounds, self.variables)
+        pairs = [bounds.get(v, bounds.get(kind(v), BOUNDS[kind(v)])) for v in self.variables]
+        self._bounds = (np.array([float(p[0]) for p in pairs]), np.array([float(p[1]) for p in pairs]))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) of the GA, one entry per variable."""

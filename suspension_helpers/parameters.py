@@ -26,18 +26,21 @@ DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 PARAMETER_TABLE = DATA_DIR / "vehicle_parameters.csv"
 
 # name -> (lowest, highest, unit): the physical range of each vehicle parameter and design
-# variable in this study, inclusive. Wide enough for road vehicles; the PID gains stop at
-# 1e6 (nearly 7 times Table 1's upper bound), where the simulation still agrees with a plain
-# per-sample loop to 5e-8 of each signal's peak (1e-9 up to Table 1's bounds; the jerk rows,
-# whose entries grow as gain squared, are the worst; tests/test_simulation.py). At 1e7 they
-# lose about 1e-6.
+# variable in this study, inclusive. A range stops nonsense, not vehicles: it admits every
+# published class from a motorcycle's quarter car (ms ~ 100 kg, mu ~ 15 kg) to a heavy truck's
+# (ms ~ 4500 kg, mu ~ 1100 kg on a tandem axle, dual tyres of kt ~ 3.5e6 N/m) and the CTMS bus
+# benchmark (ms 2500 kg, mu 320 kg, ct 15020 N s/m), and race cars' stiff springs and tyres
+# (tests/test_roads_parameters.py). The PID gains stop at 1e6 (nearly 7 times Table 1's upper
+# bound), where the simulation still agrees with a plain per-sample loop to 5e-8 of each
+# signal's peak (1e-9 up to Table 1's bounds; the jerk rows, whose entries grow as gain
+# squared, are the worst; tests/test_simulation.py). At 1e7 they lose about 1e-6.
 RANGES = {
-    "ms": (10.0, 10000.0, "kg"), "mu": (5.0, 1000.0, "kg"),
-    "ks": (1e3, 1e6, "N/m"), "ksf": (1e3, 1e6, "N/m"), "ksr": (1e3, 1e6, "N/m"),
-    "cs": (0.0, 1e5, "N s/m"), "csf": (0.0, 1e5, "N s/m"), "csr": (0.0, 1e5, "N s/m"),
-    "kt": (1e4, 2e6, "N/m"), "ct": (0.0, 1e4, "N s/m"),
-    "ixx": (1.0, 1e5, "kg m^2"), "iyy": (1.0, 1e5, "kg m^2"),
-    "a": (0.1, 5.0, "m"), "b": (0.1, 5.0, "m"), "w": (0.5, 5.0, "m"),
+    "ms": (10.0, 50000.0, "kg"), "mu": (1.0, 5000.0, "kg"),
+    "ks": (1e2, 1e7, "N/m"), "ksf": (1e2, 1e7, "N/m"), "ksr": (1e2, 1e7, "N/m"),
+    "cs": (0.0, 1e6, "N s/m"), "csf": (0.0, 1e6, "N s/m"), "csr": (0.0, 1e6, "N s/m"),
+    "kt": (1e3, 1e8, "N/m"), "ct": (0.0, 1e6, "N s/m"),
+    "ixx": (0.1, 1e6, "kg m^2"), "iyy": (0.1, 1e6, "kg m^2"),
+    "a": (0.1, 10.0, "m"), "b": (0.1, 10.0, "m"), "w": (0.3, 5.0, "m"),
     "kp": (0.0, 1e6, "N/m"), "ki": (0.0, 1e6, "N/(m s)"), "kd": (0.0, 1e6, "N s/m"),
 }
 

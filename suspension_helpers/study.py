@@ -376,7 +376,9 @@ def check_parameter(notebook: Notebook, name: str, value: Any) -> tuple[Any, str
         try:                       # the declared range too, before any kernel starts
             declared.check(value)
             return value, None
-        except ValueError:
+        except ValueError as exc:
+            if declared.kind == "mapping":   # a mapping's entries, in their own words
+                return value, str(exc).removeprefix(f"parameter {name!r} ")
             return value, f"must be {declared.allowed()} (its default is {default!r})"
     return value, f"must be {_expected(name, default)} (its default is {default!r})"
 

@@ -226,7 +226,22 @@ def test_full_car_integral_states_by_hand():
 # ---------------------------------------------------------------------------------------------
 # undamped natural frequencies
 
-@pytest.mark.parametrize("params", [QuarterCarParameters.from_table(), QC])
+# Real vehicles beside Table 2's car (issue 22: a range stops nonsense, not vehicles): the
+# CTMS bus benchmark (University of Michigan "Control Tutorials for MATLAB": m1 2500 kg,
+# m2 320 kg, k1 80000 N/m, b1 350 N s/m, k2 500000 N/m, b2 15020 N s/m), a heavy truck's
+# drive axle (typical values: dual tyres on a tandem axle), a motorcycle and a race car.
+PUBLISHED_VEHICLES = {
+    "ctms_bus": dict(ms=2500.0, mu=320.0, ks=80000.0, cs=350.0, kt=500000.0, ct=15020.0),
+    "heavy_truck": dict(ms=4500.0, mu=1100.0, ks=1.0e6, cs=15000.0, kt=3.5e6, ct=3000.0),
+    "motorcycle": dict(ms=100.0, mu=15.0, ks=20000.0, cs=1500.0, kt=150000.0, ct=0.0),
+    "race_car": dict(ms=200.0, mu=30.0, ks=2.0e5, cs=5000.0, kt=3.0e5, ct=100.0),
+}
+
+
+@pytest.mark.parametrize("params", [QuarterCarParameters.from_table(), QC,
+                                    *(QuarterCarParameters.from_table(**v)
+                                      for v in PUBLISHED_VEHICLES.values())],
+                         ids=["table2", "distinct", *PUBLISHED_VEHICLES])
 def test_quarter_car_undamped_frequencies(params):
     p = params.replace(cs=0.0, ct=0.0)
     ms, mu, ks, kt = p.ms, p.mu, p.ks, p.kt
@@ -239,9 +254,13 @@ def test_quarter_car_undamped_frequencies(params):
     assert np.abs(eig.real).max() < 1e-9 * omega.max()
     np.testing.assert_allclose(np.sort(eig.imag), [-omega[1], -omega[0], omega[0], omega[1]],
                                rtol=1e-10)
-    # the body mode lies just below the ride frequency sqrt(RR/ms) (1.4129 Hz for Table 2)
+    # the body mode lies below the ride frequency sqrt(RR/ms) (1.4129 Hz for Table 2; the
+    # wheel's mass can only lower it), and within 1 % of it where the tyre is much stiffer
+    # than the spring (a road car; not the race car, whose spring is two thirds of its tyre)
     ride = np.sqrt(ks * kt / (ks + kt) / ms) / (2 * np.pi)
-    assert 0.99 * ride < omega[0] / (2 * np.pi) < ride
+    assert omega[0] / (2 * np.pi) < ride
+    if ks / kt <= 0.3:
+        assert 0.99 * ride < omega[0] / (2 * np.pi)
 
 
 def paper_fc_mass_stiffness(p):
@@ -353,10 +372,10 @@ def test_design_arrays_are_stacked():
 
 
 @pytest.mark.parametrize("kwargs, pattern", [
-    (dict(ks=-1.0), r"'ks' must be in \[1000, 1e6\] N/m; got \[-1.0\]"),
-    (dict(ks=0.0), r"'ks' must be in \[1000, 1e6\] N/m"),
+    (dict(ks=-1.0), r"'ks' must be in \[100, 1e7\] N/m; got \[-1.0\]"),
+    (dict(ks=0.0), r"'ks' must be in \[100, 1e7\] N/m"),
     (dict(ks=[30000.0, -2.0]), r"'ks' must be in .*; got \[-2.0\]"),
-    (dict(cs=-3.0), r"'cs' must be in \[0, 1e5\] N s/m"),
+    (dict(cs=-3.0), r"'cs' must be in \[0, 1e6\] N s/m"),
     (dict(kd=-5.0), r"'kd' must be in \[0, 1e6\] N s/m; got \[-5.0\]"),
     (dict(kp=[1.0, -1.0]), r"'kp' must be in \[0, 1e6\] N/m"),
     (dict(kp=6.8e29), r"'kp' must be in \[0, 1e6\] N/m; got \[6.8e\+29\]"),
@@ -374,8 +393,8 @@ def test_quarter_car_rejects_bad_designs(kwargs, pattern):
 
 
 @pytest.mark.parametrize("kwargs, pattern", [
-    (dict(ksr=-1.0), r"'ksr' must be in \[1000, 1e6\] N/m"),
-    (dict(csf=-0.5), r"'csf' must be in \[0, 1e5\] N s/m"),
+    (dict(ksr=-1.0), r"'ksr' must be in \[100, 1e7\] N/m"),
+    (dict(csf=-0.5), r"'csf' must be in \[0, 1e6\] N s/m"),
     (dict(kp=[1.0, 2.0, 3.0]), r"'kp' must hold one value per corner \(4\)"),
     (dict(ki=np.ones((2, 3))), r"'ki' must have shape \(N, 4\)"),
     (dict(kd=np.ones((2, 4, 1))), r"'kd' must have shape \(N, 4\)"),

@@ -103,54 +103,113 @@ def test_html_reports_written_with_figures(study, name):
     n_figures = len(list((out / name).glob("*.png")))
     assert full.count("data:image/png;base64") >= n_figures
     assert review.count("data:image/png;base64") >= n_figures
-    assert "check_parameters" in full and "check_parameters" not in review  # code cells only in full
+    setup = "suspension_helpers.notebook"     # the import of every notebook's first code cell
+    assert setup in full and setup not in review                 # code cells only in full
     index = (out / "index.html").read_text(encoding="utf-8")
     assert f"{name}_review.html" in index
 
 
 def test_bad_parameter_fails_that_notebook_with_a_clear_message(tmp_path):
+    """A value only the notebook can judge (the horizon against the road it builds): the run
+    fails in the kernel, with the message, and its reports are still written."""
     from suspension_helpers.study import run_study
 
-    runs = run_study(["01"], overrides={"road_speed": -2.0}, output_dir=tmp_path, quiet=True)
+    runs = run_study(["01"], overrides={"horizon": 1.0}, output_dir=tmp_path, quiet=True)
     assert runs[0].status == "failed"
-    assert "parameter 'road_speed' must be a number in [0.1, 70] m/s; got -2.0" in runs[0].error
+    assert "parameter 'horizon' (1 s) must be longer than the time the last wheel" in runs[0].error
     assert (tmp_path / "01_passive_quarter_car" / "01_passive_quarter_car.html").exists()
 
 
-@pytest.mark.parametrize("notebook, overrides, message", [
-    ("01", {"road_speed": 1e6}, "parameter 'road_speed' must be a number in [0.1, 70] m/s; "
-                                "got 1000000.0"),
+def _papermill_error(tmp_path, notebook, overrides):
+    """Run notebook *notebook* with plain papermill, as in JupyterLab or a user's own batch run
+    (no study runner, so no check before the kernel): the error it stops with."""
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    (path,) = (REPO / "notebooks").glob(f"{notebook}_*.ipynb")
+    with pytest.raises(PapermillExecutionError) as caught:
+        papermill.execute_notebook(str(path), str(tmp_path / path.name),
+                                   parameters={**overrides, "output_dir": str(tmp_path)},
+                                   cwd=str(path.parent), progress_bar=False, kernel_name="python3")
+    return caught.value
+
+
+# values the declarations judge: the runner refuses them before any kernel starts (issue 21),
+# and each notebook's own check cell refuses them too when it runs without the runner
+DECLARED_BAD = [
+    ("01", {"road_speed": 1e6}, "parameter 'road_speed' must be a number in [0.1, 70] m/s"),
+    ("02", {"bounds": {"kp": [1, 1e30]}}, "parameter 'bounds' for 'kp' must be [low, high] "
+                                          "with low < high, both in [0, 1e6] N/m"),
+    ("03", {"bounds": {"ks": [1000, 1.0e12], "kp": [1, 1.0e12]}},
+     "parameter 'bounds' for 'ks' must be [low, high] with low < high, both in [100, 1e7] N/m"),
+    ("02", {"population_size": 1}, "parameter 'population_size' must be an integer in [2, 10000]"),
+    ("01", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s"),
+    ("01", {"random_class": None, "random_speed": -1.0},
+     "parameter 'random_speed' must be a number in [0.1, 70] m/s"),   # checked though unused
+    ("08", {"road_classes": ["A", "I"]}, "parameter 'road_classes' must be a non-empty list of "
+                                         "values of ('A', 'B', 'C', 'D', 'E', 'F', 'G', 'H')"),
+    ("08", {"speeds": [10.0, 0.0]}, "parameter 'speeds' must be a non-empty list of numbers in "
+                                    "[0.1, 70] m/s"),
+    ("09", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s"),
+]
+# values only the objects the notebook builds can judge: refused in the cell after the parameters
+NOTEBOOK_BAD = [
     ("01", {"horizon": 1.0}, "parameter 'horizon' (1 s) must be longer than the time the last "
                              "wheel leaves the last bump (5.5 s)"),
     ("01", {"vehicle": {"ms": True}}, "parameter 'ms' (sprung mass) must be a number in "
-                                      "[10, 10000] kg; got True"),
-    ("02", {"bounds": {"kp": [1, 1e30]}}, "parameter 'bounds' for 'kp' must be [low, high] "
-                                          "with low < high, both in [0, 1e6] N/m"),
-    ("02", {"population_size": 1}, "parameter 'population_size' must be an integer in "
-                                   "[2, 10000], got 1"),
-    ("01", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got 0.0"),
-    ("01", {"random_length": 50.0}, "parameter 'random_length' must be a number in [100, 1e+06] m (at "
-                                    "least the longest wavelength of the band, 1 / 0.01 cycles/m); got 50.0"),
+                                      "[10, 50000] kg; got True"),
     ("01", {"random_length": 5e5}, "parameter 'random_length' must be at most 40000 m at 20 m/s "
                                    "(2,000,000 samples of 1 ms); got 500000.0"),
     ("04", {"random_length": 500.0}, "parameter 'random_length' must be a number in [1000, 1e+06] m (at "
                                      "least the longest wavelength of the band, 1 / 0.001 cycles/m); got 500.0"),
-    ("08", {"road_classes": ["A", "I"]}, "parameter 'road_classes' must be one of the ISO 8608 classes "
-                                         "('A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'); got 'I'"),
-    ("08", {"speeds": [10.0, 0.0]}, "parameter 'speeds' must be a number in [0.1, 70] m/s; got 0.0"),
-    ("08", {"random_speed": -5.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got -5.0"),
-    ("09", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s; got 0.0"),
-])
+]
+
+
+@pytest.mark.parametrize("notebook, overrides, message", DECLARED_BAD)
+def test_declared_bad_values_are_refused_before_any_kernel(tmp_path, notebook, overrides, message):
+    from suspension_helpers.study import StudyError, run_study
+
+    with pytest.raises(StudyError) as caught:
+        run_study([notebook], overrides=overrides, output_dir=tmp_path, quiet=True)
+    assert message in str(caught.value), caught.value
+    assert not any(tmp_path.iterdir()), "nothing may be written for a refused run"
+
+
+@pytest.mark.parametrize("notebook, overrides, message", DECLARED_BAD[:3] + NOTEBOOK_BAD)
 def test_bad_parameters_fail_in_the_cell_after_the_parameters(tmp_path, notebook, overrides,
                                                               message):
-    """Caught before any work, in the cell that builds the objects: the error names the
-    notebook's parameter, its value and the allowed range."""
+    """Without the runner (plain papermill, JupyterLab) the notebook's check cell refuses bad
+    values before any work: the error names the parameter, its value and the allowed range."""
+    error = _papermill_error(tmp_path, notebook, overrides)
+    assert message in error.evalue, error.evalue
+    assert "Derived values" in error.source, error.source      # the cell after the parameters
+
+
+@pytest.mark.parametrize("notebook, bounds, limits", [
+    ("03", {"kp": [1, 1000]}, {"kp": (1, 1000)}),
+    ("03", {"ks": [20000, 30000], "kd": [1, 100]}, {"ks": (20000, 30000), "kd": (1, 100)}),
+    ("06", {"ksr": [20000, 30000], "ki": [1, 500]},
+     {"ksr": (20000, 30000), **{f"ki_{c}": (1, 500) for c in ("fl", "fr", "rl", "rr")}}),
+])
+def test_valid_bounds_overrides_run_on_the_staged_notebooks(tmp_path, notebook, bounds, limits):
+    """Issue 22: a `bounds` override of one stage's variables used to fail on the other stage
+    (one dict went to every stage's objective); each stage now takes its own entries, and every
+    optimum that has the variable lies within the override (a small GA: the point is the
+    bounds, not the optimum)."""
     from suspension_helpers.study import run_study
 
-    (run,) = run_study([notebook], overrides=overrides, output_dir=tmp_path, quiet=True)
-    assert run.status == "failed"
-    assert message in run.error, run.error
-    assert "Derived values" in run.cell, run.cell              # the cell after the parameters
+    small = {"population_size": 6, "generations": 2, "elite_count": 1, "polish": False,
+             "bounds": bounds}
+    (run,) = run_study([notebook], overrides=small, output_dir=tmp_path, quiet=True, html=False)
+    assert run.status == "ok", run.error
+    results = json.loads((tmp_path / run.name / "results.json").read_text(encoding="utf-8"))
+    checked = 0
+    for stage, design in results["optimised"].items():
+        for variable, (low, high) in limits.items():
+            if variable in design:
+                assert low <= design[variable] <= high, (stage, variable, design[variable])
+                checked += 1
+    assert checked >= 2 * len(limits), checked     # both variants' stages that have them
 
 
 def test_notebook_01_without_the_random_road(tmp_path):

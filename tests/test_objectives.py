@@ -964,6 +964,48 @@ def test_bounds_override_by_kind_and_by_name():
     assert hi[names.index("kp_fl")] == 150000
 
 
+QC_STAGES = {"1 passive": ["ks", "cs"], "2 PID": ["kp", "ki", "kd"],
+             "3 all": ["ks", "cs", "kp", "ki", "kd"]}
+
+
+@pytest.mark.parametrize("bounds, passive, pid", [
+    ({"kp": [0, 1000]}, {}, {"kp": [0, 1000]}),
+    ({"ks": [10000, 20000]}, {"ks": [10000, 20000]}, {}),
+    ({"ks": [20000, 30000], "kd": [1, 100]}, {"ks": [20000, 30000]}, {"kd": [1, 100]}),
+])
+def test_bounds_of_a_staged_run_go_to_the_stages_that_have_the_variable(bounds, passive, pid):
+    """Notebooks 03 and 06 (issue 22): one `bounds` override, each stage its own entries;
+    every stage's objective is then made with them, and the combined stage takes them all."""
+    by_stage = O.stage_bounds(bounds, QC_STAGES)
+    assert by_stage == {"1 passive": passive, "2 PID": pid, "3 all": bounds}
+    for stage, variables in QC_STAGES.items():
+        lo, hi = QuarterCarCB(variables, bounds=by_stage[stage]).bounds()
+        for v, low, high in zip(variables, lo, hi):
+            assert [low, high] == list(bounds.get(v, O.BOUNDS[v])), (stage, v)
+
+
+@pytest.mark.parametrize("bounds, pattern", [
+    # the real cause, not "unknown variable kp" from the passive stage
+    ({"ks": [1000, 1.0e12], "kp": [1, 1.0e12]}, r"'bounds' for 'ks' must be \[low, high\] with "
+                                               r"low < high, both in \[100, 1e7\] N/m"),
+    ({"kp": [1, 1.0e12]}, r"'bounds' for 'kp' must be .* both in \[0, 1e6\] N/m"),
+    ({"ksf": [20000, 30000]}, r"'bounds' names unknown variable\(s\) \['ksf'\]"),
+])
+def test_bounds_of_a_staged_run_refused_only_for_their_real_cause(bounds, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        O.stage_bounds(bounds, QC_STAGES)
+
+
+def test_full_car_stage_bounds_by_kind_reach_every_corner():
+    variables = FullCarCB.allowed
+    by_stage = O.stage_bounds({"kp": [1, 50000], "ks": [20000, 60000]},
+                            {"passive": variables[:4], "all": variables})
+    assert by_stage["passive"] == {"ks": [20000, 60000]}
+    lo, hi = FullCarCB(variables, bounds=by_stage["all"]).bounds()
+    assert [hi[variables.index(f"kp_{c}")] for c in CORNERS] == [50000] * 4
+    assert hi[variables.index("ksr")] == 60000 and lo[variables.index("csf")] == O.BOUNDS["cs"][0]
+
+
 # ---------------------------------------------------------------------------------------------
 # 7. the objectives that mean what the paper says (issue 10): weighted comfort, closed-loop
 #    frequencies, the horizon-free LQR cost, the two variants
