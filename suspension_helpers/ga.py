@@ -273,6 +273,9 @@ MAX_GENERATIONS = 10000
 MAX_POLISH_EVALUATIONS = 10 ** 7
 
 
+MAX_BOUND = 1e150   # |bound| above this overflows the genes' spans and mutation (x = inf)
+
+
 def _validate_bounds(lower, upper, log_genes):
     """Check the bounds and the log-gene mask; return ``(lower, upper, log_mask)`` as
     float/bool arrays.  Raises ``ValueError`` naming the parameter and allowed range.
@@ -296,6 +299,13 @@ def _validate_bounds(lower, upper, log_genes):
         i = int(bad[0])
         raise ValueError(f"lower must be < upper elementwise; at index {i} "
                          f"lower={lower[i]!r}, upper={upper[i]!r}")
+    with np.errstate(over="ignore"):
+        wide = np.flatnonzero(~np.isfinite(upper - lower) | (np.abs(lower) > MAX_BOUND)
+                              | (np.abs(upper) > MAX_BOUND))
+    if wide.size:   # beyond this the genes' arithmetic overflows to inf
+        i = int(wide[0])
+        raise ValueError(f"lower and upper must lie within [-{MAX_BOUND:g}, {MAX_BOUND:g}]; at "
+                         f"index {i} lower={lower[i]!r}, upper={upper[i]!r}")
 
     nvars = lower.size
     if isinstance(log_genes, (bool, np.bool_)):
@@ -506,8 +516,7 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
     -------
     GAResult
         ``x``/``fun`` are the best design ever evaluated.  If no finite
-        score was ever obtained, ``fun`` is ``nan`` and ``x`` is the first
-        row of the final population (and the polish is skipped).
+        score was ever obtained, ValueError (no design to return).
     """
     GAOptions(                        # validates every option, naming it and its range
         population_size=population_size, max_generations=max_generations,
@@ -600,8 +609,10 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
                     break
 
     population = to_user(genes)
-    if best_x is None:
-        best_x, best_f = population[0].copy(), np.nan
+    if best_x is None:   # no optimum to return: an arbitrary design with fun = nan would pass silently
+        raise ValueError(f"fitness returned no finite score for any of the {n_evals} designs "
+                         f"evaluated in {gen + 1} generation(s): a fitness must give a finite "
+                         "cost for at least one design within the bounds")
     ga_x, ga_f = best_x, best_f
     polish_used, polish_seconds = 0, 0.0
     if polish and np.isfinite(best_f):

@@ -84,6 +84,9 @@ class LinearSystem:
 
     def output_matrices(self, names) -> tuple[np.ndarray, np.ndarray]:
         """Stacked (C, D) of the named outputs, shapes (N, p, n) and (N, p, m)."""
+        if isinstance(names, str) or not all(isinstance(n, str) for n in names) or not names:
+            raise ValueError(f"outputs must be a non-empty list of output names from "
+                             f"{list(self.outputs)}; got {names!r}")
         unknown = [n for n in names if n not in self.outputs]
         if unknown:
             raise ValueError(f"unknown output(s) {unknown}; available: {list(self.outputs)}")

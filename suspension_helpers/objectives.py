@@ -287,8 +287,8 @@ class _Objective:
         X = np.asarray(X, dtype=float)
         if X.ndim == 1:
             X = X[None, :]
-        if X.ndim != 2 or X.shape[1] != len(self.variables):
-            raise ValueError(f"designs must have shape (N, {len(self.variables)}) for "
+        if X.ndim != 2 or X.shape[1] != len(self.variables) or X.shape[0] == 0:
+            raise ValueError(f"designs must have shape (N, {len(self.variables)}), N >= 1, for "
                              f"variables {list(self.variables)}; got {np.shape(X)}")
         for k, v in enumerate(self.variables):
             low, high, _ = RANGES[kind(v)]
@@ -409,6 +409,8 @@ class _CB:
         if constraints is None:
             constraints = list(default_constraints) + (
                 list(MODE_CONSTRAINTS) if self.mode_limits == "on" else [])
+        if isinstance(constraints, str) or not all(isinstance(c, str) for c in constraints):
+            raise ValueError(f"constraints must be a list of constraint names; got {constraints!r}")
         self.constraints = list(constraints)
         known = {**all_constraints, **MODE_CONSTRAINTS}
         unknown = [c for c in self.constraints if c not in known]
@@ -570,7 +572,8 @@ def _finite(J):
 
 def combine_constraints(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
     # unstable rows hold inf (never simulated): replace them before any arithmetic
-    G = np.stack([np.where(stable, g[k], 0.0) for k in names], axis=1)
+    G = np.stack([np.where(stable, g[k], 0.0) for k in names], axis=1) if len(names) \
+        else np.zeros((np.size(stable), 0))          # no constraints: J = f
     f = np.where(stable, f, 0.0)
     J = f + alpha * np.maximum(G, 0.0).sum(axis=1)
     J = _finite(np.where(stable, J, UNSTABLE_COST))

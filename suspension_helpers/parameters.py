@@ -59,6 +59,20 @@ def range_text(name: str) -> str:
     return f"[{_number(low)}, {_number(high)}] {unit}"
 
 
+WHEELBASE_MAX = RANGES["a"][1] + RANGES["b"][1]     # m: the longest a + b the vehicle table allows
+
+
+def check_wheelbase(value) -> float:
+    """A wheelbase (m) above 0 and at most the longest ``a + b`` of the vehicle table's ranges,
+    as a float, or ValueError naming it and the range. (Roads take any positive delay: a
+    tiny wheelbase is how tests/test_random_roads.py checks the slope against the height.)"""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not (ok and math.isfinite(value) and 0 < value <= WHEELBASE_MAX):
+        raise ValueError(f"parameter 'wheelbase' must be a number in (0, {WHEELBASE_MAX:g}] m "
+                         f"(a + b within the vehicle table's ranges); got {value!r}")
+    return float(value)
+
+
 def check_value(name: str, value, description: str = "") -> float:
     """Return ``value`` as float, or raise ValueError naming ``name``, the value and its range."""
     low, high, unit = RANGES[name]

@@ -75,7 +75,7 @@ from .metrics import corner_sprung_masses
 from .models import LinearSystem, full_car_geometry, with_weighting
 from .objectives import (MODE_CONSTRAINTS, Evaluation, check_variables, combine_constraints, FullCarDesigns, QuarterCarDesigns,
                          check_alpha, mode_constraints)
-from .parameters import FullCarParameters, QuarterCarParameters
+from .parameters import FullCarParameters, QuarterCarParameters, check_wheelbase
 from .roads import ROAD_RANGES, RoadInput
 from .simulation import simulate
 
@@ -246,9 +246,7 @@ def full_car_random_road(settings: RandomRoadSettings | None = None, wheelbase: 
                          **changes) -> RoadInput:
     """Left and right tracks under fl, fr (delay 0) and rl, rr (delay ``wheelbase / speed``)."""
     s = (settings or RandomRoadSettings()).replace(**changes)
-    if (isinstance(wheelbase, bool) or not isinstance(wheelbase, numbers.Real)
-            or not (math.isfinite(wheelbase) and wheelbase > 0)):
-        raise ValueError(f"'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
+    wheelbase = check_wheelbase(wheelbase)
     return _random_road(s, ("fl", "fr", "rl", "rr"), [0, 1, 0, 1], [0.0, 0.0, wheelbase, wheelbase])
 
 
@@ -501,9 +499,7 @@ def _delay_options(system: LinearSystem, speed, coherence, wheelbase, delay_sect
         raise ValueError(f"unknown model {system.model!r}: 'quarter' or 'full'")
     if wheelbase is None:
         wheelbase = system.params.wheelbase
-    if (isinstance(wheelbase, (bool, np.bool_)) or not isinstance(wheelbase, numbers.Real)
-            or not (math.isfinite(wheelbase) and wheelbase > 0)):
-        raise ValueError(f"parameter 'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
+    wheelbase = check_wheelbase(wheelbase)
     delay = wheelbase / check_speed(speed)
     return delay, check_delay_sections(delay_sections, delay)
 
@@ -540,6 +536,9 @@ def stationary_response(system: LinearSystem, road_class: str, speed: float,
     Wk filter is appended to the body acceleration (``zs_acc``; ``z_acc``, heave at the CG, on
     the full car) unless the system has it (``models.with_weighting``). ``coherence``,
     ``wheelbase`` and ``delay_sections``: full car only, as in :func:`stationary_variances`."""
+    if not isinstance(system, LinearSystem):
+        raise TypeError(f"parameter 'system' must be a LinearSystem (models.quarter_car or "
+                        f"models.full_car); got {type(system).__name__}")
     travel_limit = _real("travel_limit", travel_limit, 1e-4, 1.0, "m", "parameter")
     system, names = _body(system)
     variance, stable = stationary_variances(system, road_class, speed, names, coherence,

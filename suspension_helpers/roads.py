@@ -27,6 +27,8 @@ from dataclasses import dataclass, asdict
 
 import numpy as np
 
+from .parameters import check_wheelbase
+
 SHAPES = ("cosine", "rectangular")
 
 # name -> (lowest, highest, unit), inclusive: the physical range of each road setting
@@ -164,6 +166,31 @@ class RoadInput:
     settings: RoadSettings | None = None
     smooth: bool = False
 
+    def __post_init__(self):
+        """A road the simulation can take: ``t`` at least two finite samples, evenly spaced
+        and increasing (the simulation steps by ``dt``); ``z``, ``z_dot`` one finite row per
+        wheel of ``t``'s length; one delay per wheel. ValueError naming the field otherwise."""
+        t = np.asarray(self.t, dtype=float)
+        if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
+            raise ValueError(f"road 't' must be at least 2 finite samples (a 1-D array); got "
+                             f"shape {t.shape}")
+        steps = np.diff(t)
+        if not (steps[0] > 0 and np.allclose(steps, steps[0], rtol=1e-6, atol=0.0)):
+            raise ValueError(f"road 't' must be evenly spaced and increasing; its steps run "
+                             f"from {steps.min():g} to {steps.max():g} s")
+        n_wheels = len(self.wheels)
+        for name in ("z", "z_dot"):
+            a = np.asarray(getattr(self, name), dtype=float)
+            if a.shape != (n_wheels, t.size):
+                raise ValueError(f"road '{name}' must have shape (wheels, samples) = "
+                                 f"({n_wheels}, {t.size}); got {a.shape}")
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"road '{name}' must be finite; it has "
+                                 f"{int(np.sum(~np.isfinite(a)))} NaN or infinite sample(s)")
+        if np.shape(self.delays) != (n_wheels,) or not np.all(np.isfinite(self.delays)):
+            raise ValueError(f"road 'delays' must be one finite delay per wheel ({n_wheels}); "
+                             f"got {self.delays!r}")
+
     @property
     def dt(self) -> float:
         return float(self.t[1] - self.t[0])
@@ -205,9 +232,7 @@ def full_car_road(settings: RoadSettings | None = None, wheelbase: float = 3.1,
     fl: 0; fr: left_right_delay; rl: wheelbase / speed; rr: both. ``wheelbase`` is a + b.
     """
     s = (settings or RoadSettings()).replace(**changes) if changes else (settings or RoadSettings())
-    if (isinstance(wheelbase, bool) or not isinstance(wheelbase, (int, float, np.integer, np.floating))
-            or not (math.isfinite(wheelbase) and wheelbase > 0)):
-        raise ValueError(f"'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
+    wheelbase = check_wheelbase(wheelbase)
     rear = wheelbase / s.speed
     lr = s.left_right_delay
     return _wheel_road(s, [0.0, lr, rear, rear + lr], ("fl", "fr", "rl", "rr"))

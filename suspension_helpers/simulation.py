@@ -310,6 +310,14 @@ def discrete_problem(system: LinearSystem, road: RoadInput, names, force=None):
     return stable, (Ad, Bd, C, D[:, :, used], U[:, used])
 
 
+def _output_names(outputs, system: LinearSystem) -> list:
+    """``outputs`` as a list of names (a single name is no list: "zs" is not ["z", "s"])."""
+    if isinstance(outputs, str) or not hasattr(outputs, "__iter__"):
+        raise ValueError(f"outputs must be a non-empty list of output names from "
+                         f"{list(system.outputs)}; got {outputs!r}")
+    return list(outputs)
+
+
 def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None) -> SimulationResult:
     """Simulate every design of ``system`` over ``road``; vectorised across designs.
 
@@ -318,7 +326,7 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None) ->
     The car starts at rest in static equilibrium on a road at height 0. Designs that fail the
     stability rule get zero signals and ``stable`` False.
     """
-    names = list(system.outputs) if outputs is None else list(outputs)
+    names = list(system.outputs) if outputs is None else _output_names(outputs, system)
     N, p, T = system.n_designs, len(names), road.t.size
     final = np.zeros((N, system.n_states))
     with single_threaded_blas():
@@ -340,8 +348,8 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, rms_outputs=N
     objectives use). ``rms_outputs`` (default: all of ``outputs``) limits the RMS to some of
     them. Designs that fail the stability rule get peak and RMS = +inf.
     """
-    names = list(outputs)
-    rms_names = names if rms_outputs is None else list(rms_outputs)
+    names = _output_names(outputs, system)
+    rms_names = names if rms_outputs is None else _output_names(rms_outputs, system)
     missing = [r for r in rms_names if r not in names]
     if missing:
         raise ValueError(f"rms_outputs {missing} are not among the outputs {names}")

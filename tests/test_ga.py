@@ -352,12 +352,21 @@ def test_nonfinite_scores_ranked_last_and_no_crash():
     assert np.all(np.isfinite(res.scores[:5]))
 
 
-def test_all_nonfinite_fitness_does_not_crash():
-    res = ga(lambda X: np.full(X.shape[0], np.nan), -np.ones(2), np.ones(2),
-             population_size=10, max_generations=3, seed=0, verbose=False)
-    assert np.isnan(res.fun)
-    assert np.all(np.isnan(res.mean_per_generation))
-    assert res.x.shape == (2,)
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+def test_a_fitness_never_finite_is_a_clear_error_not_a_result(value):
+    """Issue 22: it used to return fun = nan and an arbitrary x, a result that passed silently."""
+    with pytest.raises(ValueError, match=r"fitness returned no finite score for any of the 40 "
+                                         r"designs evaluated in 4 generation\(s\)"):
+        ga(lambda X: np.full(X.shape[0], value), -np.ones(2), np.ones(2),
+           population_size=10, max_generations=3, seed=0, verbose=False)
+
+
+@pytest.mark.parametrize("lower, upper", [(-1.7e308, 1.7e308), (0.0, 1e200), (-1e151, 0.0)])
+def test_bounds_too_wide_to_compute_with_are_refused(lower, upper):
+    """Bounds of +-1.7e308 used to give x = inf outside them (their span overflows)."""
+    with pytest.raises(ValueError, match=r"lower and upper must lie within \[-1e\+150, 1e\+150\]"):
+        ga(lambda X: X.sum(axis=1), np.full(2, lower), np.full(2, upper), population_size=10,
+           max_generations=2, seed=0, verbose=False)
 
 
 def test_fitness_wrong_shape_raises():

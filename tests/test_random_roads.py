@@ -535,8 +535,11 @@ def test_bad_arguments_of_the_responses_and_the_objective():
         rr.simulated_response(system, road, batches=1)
     with pytest.raises(ValueError, match=r"'warm_up' \(10 s\) leaves fewer than"):
         rr.simulated_response(system, road, warm_up=10.0, batches=10 ** 6)
-    with pytest.raises(ValueError, match=r"'wheelbase' must be a finite number > 0 m; got 0"):
-        rr.full_car_random_road(wheelbase=0)
+    for bad in (0, 1e6):     # 1e6 m used to be accepted (issue 22)
+        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in "
+                                             r"\(0, 20\] m \(a \+ b within the vehicle "
+                                             rf"table's ranges\); got {bad!r}"):
+            rr.full_car_random_road(wheelbase=bad)
     with pytest.raises(ValueError, match=r"'road_class' .* got 'X'"):
         rr.QuarterCarRandomRoad(road_class="X")
     with pytest.raises(ValueError, match=r"'tyre_load_limit' must be a number in \[0.01, 10\];"):
@@ -557,9 +560,9 @@ def test_bad_arguments_of_the_full_car_response():
         with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer in "
                                              r"\[1, 1000\] \(None: the default rule\); got "):
             rr.stationary_response(system, "C", 20.0, delay_sections=bad)
-    for bad in (0, -1.0, float("nan"), math.inf, True, "3.1"):
-        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a finite number > 0 "
-                                             r"m; got "):
+    for bad in (0, -1.0, float("nan"), math.inf, True, "3.1", 1e6):
+        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in \(0, 20\] "
+                                             r"m \(a \+ b within .*; got "):
             rr.stationary_response(system, "C", 20.0, wheelbase=bad)
     for extra in (dict(wheelbase=3.1), dict(delay_sections=10)):
         with pytest.raises(ValueError, match=r"'wheelbase' and 'delay_sections' are for the full "

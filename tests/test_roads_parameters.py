@@ -238,8 +238,8 @@ def test_full_car_road_delays(settings, wheelbase):
 
 
 def test_full_car_road_bad_wheelbase():
-    for bad in (0.0, -3.1, math.nan, math.inf):
-        with pytest.raises(ValueError, match=r"'wheelbase' must be a finite number > 0"):
+    for bad in (0.0, -3.1, math.nan, math.inf, 25.0, 1e6):
+        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in \(0, 20\] m"):
             full_car_road(wheelbase=bad)
 
 

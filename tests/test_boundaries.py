@@ -1,0 +1,105 @@
+"""Bad input at the public API is one clear error, never a silent result or a traceback from
+deep inside numpy (issue 22). Each case here used to give NaN signals that looked stable, an
+arbitrary result, or an IndexError / broadcast error / AttributeError from inside the code."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from suspension_helpers import full_car, quarter_car, quarter_car_road, simulate, simulate_peaks
+from suspension_helpers import random_roads
+from suspension_helpers.objectives import FullCarCB, FullCarLQR, QuarterCarCB, QuarterCarLQR
+from suspension_helpers.roads import RoadInput
+
+
+def _road_like(road, **changes):
+    fields = dict(t=road.t, z=road.z, z_dot=road.z_dot, wheels=road.wheels, delays=road.delays,
+                  end_of_input=road.end_of_input)
+    return RoadInput(**{**fields, **changes})
+
+
+def test_a_road_with_one_nan_sample_is_refused():
+    """It used to simulate to NaN signals, peak [[nan]] and stable [True]."""
+    road = quarter_car_road()
+    z = road.z.copy()
+    z[0, 100] = np.nan
+    with pytest.raises(ValueError, match=r"road 'z' must be finite; it has 1 NaN or infinite "
+                                         r"sample\(s\)"):
+        _road_like(road, z=z)
+    z_dot = road.z_dot.copy()
+    z_dot[0, 5] = np.inf
+    with pytest.raises(ValueError, match=r"road 'z_dot' must be finite"):
+        _road_like(road, z_dot=z_dot)
+
+
+@pytest.mark.parametrize("changes, message", [
+    (dict(t=np.array([0.0])), r"road 't' must be at least 2 finite samples"),
+    (dict(t=np.arange(10) * 0.002), r"road 'z' must have shape \(wheels, samples\) = \(1, 10\)"),
+    (dict(t=np.r_[0.0, 0.002, 0.005, np.arange(3, 5001) * 0.002]),
+     r"road 't' must be evenly spaced and increasing"),
+    (dict(t=-np.arange(5001) * 0.002), r"road 't' must be evenly spaced and increasing"),
+    (dict(delays=np.zeros(2)), r"road 'delays' must be one finite delay per wheel \(1\)"),
+])
+def test_a_road_whose_samples_do_not_fit_is_refused(changes, message):
+    """A one-sample road used to raise an IndexError, a t shorter than z a broadcast error."""
+    road = quarter_car_road()
+    assert road.t.size == 5001
+    with pytest.raises(ValueError, match=message):
+        _road_like(road, **changes)
+
+
+@pytest.mark.parametrize("outputs", [[], "zs", [3]])
+def test_simulations_need_named_outputs(outputs):
+    """outputs=[] used to give numpy's "need at least one array to stack"."""
+    system, road = quarter_car(), quarter_car_road()
+    for run in (lambda: simulate(system, road, outputs=outputs),
+                lambda: simulate_peaks(system, road, outputs)):
+        with pytest.raises(ValueError, match=r"outputs must be a non-empty list of output names"):
+            run()
+
+
+def test_a_constraint_based_cost_without_constraints_is_its_comfort_alone():
+    """constraints=[] used to fail inside np.stack; with no constraint J is f, the comfort
+    measure the default objective reports for the same designs."""
+    for make in (QuarterCarCB, FullCarCB):
+        plain, default = make(constraints=[]), make()
+        X = np.vstack([plain.design_vector({}), plain.bounds()[0]])
+        ev = plain.evaluate(X)
+        assert ev.g.shape == (2, 0) and ev.constraint_names == []
+        np.testing.assert_array_equal(ev.J, ev.f)
+        np.testing.assert_array_equal(ev.f, default.evaluate(X).f)
+    with pytest.raises(ValueError, match=r"constraints must be a list of constraint names"):
+        QuarterCarCB(constraints="g1")
+
+
+@pytest.mark.parametrize("make", [QuarterCarCB, QuarterCarLQR, FullCarCB, FullCarLQR])
+def test_every_objective_refuses_an_empty_population_alike(make):
+    """LQR objectives used to say "design arrays disagree", CB objectives to return []."""
+    objective = make()
+    with pytest.raises(ValueError, match=rf"designs must have shape \(N, {len(objective.variables)}\), "
+                                         r"N >= 1"):
+        objective(np.empty((0, len(objective.variables))))
+
+
+@pytest.mark.parametrize("system", ["x", None, 3.0])
+def test_the_stationary_response_names_a_system_that_is_no_model(system):
+    """It used to raise an AttributeError from inside."""
+    with pytest.raises(TypeError, match=r"parameter 'system' must be a LinearSystem"):
+        random_roads.stationary_response(system, "C", 20.0)
+
+
+def test_real_vehicles_are_accepted_where_the_models_take_them():
+    """The CTMS bus (its tyre damping 15020 N s/m used to be refused) and a full car of a
+    bus's wheelbase, simulated to finite peaks on the bump."""
+    from test_models import PUBLISHED_VEHICLES
+
+    from suspension_helpers import FullCarParameters, QuarterCarParameters, full_car_road
+
+    bus = QuarterCarParameters.from_table(**PUBLISHED_VEHICLES["ctms_bus"])
+    peaks = simulate_peaks(quarter_car(bus), quarter_car_road(), ["zs", "travel_qc"])
+    assert peaks.stable.all() and np.all(np.isfinite(peaks.peak))
+    coach = FullCarParameters.from_table(ms=12000.0, mu=600.0, ksf=3.0e5, ksr=3.0e5, csf=2.0e4,
+                                         csr=2.0e4, kt=1.6e6, ixx=1.2e4, iyy=1.2e5, a=3.5, b=2.5,
+                                         w=2.1)
+    peaks = simulate_peaks(full_car(coach), full_car_road(wheelbase=coach.wheelbase), ["z"])
+    assert peaks.stable.all() and np.all(np.isfinite(peaks.peak))
