@@ -121,7 +121,10 @@ def response(values: dict, params: QuarterCarParameters | None = None):
     if road_class != "bump":
         after_fade = road.t >= road.settings.lead_in / road.settings.speed
         extra = {"a_w of this record [m/s²]": float(np.sqrt(np.mean(signals["zs_acc_Wk"][after_fade] ** 2)))}
-        a_w = float(stationary_response(system, road_class, values["road_speed"]).a_w[0])
+        response = stationary_response(system, road_class, values["road_speed"])
+        a_w = float(response.a_w[0])
+        # travel beyond the bump stops or the tyre off the ground: numbers of no real car
+        extra["within the linear model"] = bool(response.within_model[0])
     metrics = {
         "a_w [m/s²]": a_w, **extra, "ISO 2631-1 (public transport)": comfort_band(a_w),
         "peak body acceleration [m/s²]": float(np.abs(signals["zs_acc"]).max()),

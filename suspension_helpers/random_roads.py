@@ -85,6 +85,8 @@ WAVINESS = 2.0                 # w
 COHERENCES = ("independent", "identical")
 GRAVITY = 9.80665              # m/s^2
 TRAVEL_LIMIT = 0.127           # m, the GA-CB objective's travel limit (objectives.LIMITS)
+OUTSIDE_MODEL_SHARE = 0.01     # share of time beyond the travel limit or off the ground that
+                               # takes a result outside the linear model (RideResponse.within_model)
 MAX_SAMPLES = 2_000_000
 SAMPLES_PER_WAVELENGTH = 4     # at least, at the band's top frequency
 SIGNAL_FLOATS = 8_000_000      # signals simulated at once by simulated_response (64 MB)
@@ -267,6 +269,23 @@ class RideResponse:
     stable: np.ndarray
     corners: tuple
     travel_limit: float
+
+    @property
+    def lift_off(self) -> np.ndarray:
+        """(N, corners): the share of time the dynamic tyre load exceeds the static load, so
+        that the tyre would leave the ground (Gaussian, as ``travel_exceedance``); a linear
+        tyre pulls on the road instead."""
+        with np.errstate(divide="ignore"):
+            return 0.5 * scipy.special.erfc(1.0 / (np.sqrt(2.0) * self.tyre_load))
+
+    @property
+    def within_model(self) -> np.ndarray:
+        """(N,) bool: the design stays within the linear model's range on this road, at every
+        corner: the travel beyond ``travel_limit`` (the bump stops) and the tyre off the ground
+        each at most :data:`OUTSIDE_MODEL_SHARE` of the time. Where not, its numbers are
+        those of a car that cannot exist (issue 22: class H at 70 m/s gave 0.89 m RMS travel)."""
+        return (self.stable & np.all(self.travel_exceedance <= OUTSIDE_MODEL_SHARE, axis=1)
+                & np.all(self.lift_off <= OUTSIDE_MODEL_SHARE, axis=1))
 
 
 def _body(system: LinearSystem):

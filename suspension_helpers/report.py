@@ -379,6 +379,26 @@ def near_boundary(table, where: str = "") -> list[str]:
     return sentences
 
 
+def outside_model(table, where: str) -> list[str]:
+    """One sentence on the rows of a random-road table (notebook 08: one row per design, class
+    and speed) whose design leaves the linear model's range there
+    (``random_roads.RideResponse.within_model``), or none if every row stays within it."""
+    from .random_roads import OUTSIDE_MODEL_SHARE, TRAVEL_LIMIT
+
+    outside = table[~table["within the linear model"].astype(bool)]
+    if outside.empty:
+        return []
+    designs = list(dict.fromkeys(outside["design"]))
+    worst = outside.loc[outside["RMS travel [m]"].astype(float).idxmax()]
+    return [f"{where}: {len(outside)} of {len(table)} results leave the linear model's range "
+            f"(travel beyond the {TRAVEL_LIMIT:g} m limit, where the bump stops are, or the tyre "
+            f"off the ground, more than {100 * OUTSIDE_MODEL_SHARE:g} % of the time), for "
+            f"{', '.join(designs)}; the worst, {worst['design']} on class {worst['road class']} at "
+            f"{float(worst['speed [m/s]']):g} m/s, has {float(worst['RMS travel [m]']):.3g} m of RMS "
+            "travel. Their numbers are shown, but a real car there would hit its bump stops or "
+            "leave the ground, which the linear model cannot."]
+
+
 def _duration(seconds: float) -> str:
     """A time constant in s, min or h."""
     if seconds < 120:

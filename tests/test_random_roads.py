@@ -582,3 +582,43 @@ def test_bad_arguments_of_the_full_car_response():
         rr.delay_filter(0.0, 4)
     with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer"):
         rr.delay_filter(0.1, 0)
+
+
+# ---------------------------------------------------------------------------------------------
+# the linear model's range (issue 22): results of a car that would hit its bump stops or leave
+# the ground are flagged
+
+def test_lift_off_is_the_gaussian_share_of_time_the_dynamic_load_exceeds_the_static():
+    from scipy.stats import norm
+
+    response = rr.stationary_response(quarter_car(), "E", 40.0)
+    sigma = response.tyre_load[0, 0]
+    assert response.lift_off[0, 0] == pytest.approx(norm.sf(1.0 / sigma), rel=1e-12)
+
+
+@pytest.mark.parametrize("road_class, speed, within", [("A", 10.0, True), ("C", 20.0, True),
+                                                       ("E", 40.0, False), ("H", 70.0, False)])
+def test_results_outside_the_linear_model_are_flagged(road_class, speed, within):
+    """Table 2's car: within the model on smooth roads; on class E at 40 m/s its tyre leaves the
+    ground a quarter of the time, on class H at 70 m/s its RMS travel is 0.89 m (nearly 7 times the
+    travel limit): flagged, with the reason in the shares."""
+    r = rr.stationary_response(quarter_car(), road_class, speed)
+    assert bool(r.within_model[0]) is within
+    reasons = max(r.travel_exceedance[0, 0], r.lift_off[0, 0]) > rr.OUTSIDE_MODEL_SHARE
+    assert reasons is not within
+    if road_class == "H":
+        assert r.travel[0, 0] > 6.9 * rr.TRAVEL_LIMIT and r.travel_exceedance[0, 0] > 0.8
+
+
+def test_the_report_says_which_results_leave_the_model_in_one_sentence():
+    import pandas as pd
+
+    from suspension_helpers import report
+
+    table = pd.DataFrame({"design": ["passive", "passive", "active"], "road class": ["A", "H", "H"],
+                          "speed [m/s]": [10.0, 70.0, 70.0], "RMS travel [m]": [0.003, 0.89, 0.5],
+                          "within the linear model": [True, False, False]})
+    (sentence,) = report.outside_model(table, "Quarter car")
+    assert sentence.startswith("Quarter car: 2 of 3 results leave the linear model's range")
+    assert "for passive, active; the worst, passive on class H at 70 m/s, has 0.89 m" in sentence
+    assert report.outside_model(table.iloc[:1], "Quarter car") == []
