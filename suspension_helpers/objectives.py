@@ -154,10 +154,13 @@ CHOICES = {"comfort": ("weighted", "unweighted"), "wheel_constraint": WHEEL_CONS
 FULL_CAR_GAIN_NAMES = [f"{g}_{c}" for c in FULL_CAR_CORNERS for g in ("kp", "ki", "kd")]
 
 
+ALPHA_RANGE = (0.0, 1e12)
+
+
 def check_alpha(alpha) -> float:
-    """The penalty weight alpha as float: a number in [0, 1e12]."""
+    """The penalty weight alpha as float: a number in :data:`ALPHA_RANGE`, [0, 1e12]."""
     ok = isinstance(alpha, (int, float, np.floating, np.integer)) and not isinstance(alpha, bool)
-    if not (ok and np.isfinite(alpha) and 0 <= alpha <= 1e12):
+    if not (ok and np.isfinite(alpha) and ALPHA_RANGE[0] <= alpha <= ALPHA_RANGE[1]):
         raise ValueError(f"parameter 'alpha' must be a number in [0, 1e12]; got {alpha!r}")
     return float(alpha)
 
@@ -219,6 +222,48 @@ def kind(variable: str) -> str:
     return variable[:2]
 
 
+DESIGN_VARIABLES = ("ks", "cs", "kp", "ki", "kd", "ksf", "ksr", "csf", "csr", *FULL_CAR_GAIN_NAMES)
+
+
+def check_bounds(bounds, variables=DESIGN_VARIABLES) -> dict:
+    """``bounds``, a mapping from a variable name (``"kp_fl"``) or a kind (``"kp"``: every such
+    variable) to ``[low, high]``, checked against ``variables``: every pair must have
+    low < high within its kind's physical range (``parameters.RANGES``), and every name must be
+    one of ``variables`` or the kind of one. ValueError naming the entry and what is allowed;
+    the ranges are checked first, so a bad pair is reported as such whatever else is wrong."""
+    bounds = {} if bounds is None else bounds
+    if not isinstance(bounds, dict):
+        raise ValueError(f"parameter 'bounds' must be a dict of variable -> [low, high]; "
+                         f"got {bounds!r}")
+    for name, pair in bounds.items():
+        if not (isinstance(name, str) and kind(name) in RANGES):
+            continue
+        low, high, _ = RANGES[kind(name)]
+        ok = (isinstance(pair, (list, tuple)) and len(pair) == 2
+              and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in pair))
+        if not (ok and low <= pair[0] < pair[1] <= high):
+            raise ValueError(f"parameter 'bounds' for {name!r} must be [low, high] with "
+                             f"low < high, both in {range_text(kind(name))}; got {pair!r}")
+    kinds = {kind(v) for v in variables}
+    unknown = [k for k in bounds if k not in variables and k not in kinds]
+    if unknown:
+        raise ValueError(f"parameter 'bounds' names unknown variable(s) {unknown}; "
+                         f"variables: {list(variables)} or their kinds {sorted(kinds)}")
+    return bounds
+
+
+def stage_bounds(bounds, stages: dict) -> dict:
+    """The ``bounds`` override of a GA run in stages (``{stage: [variables]}``, notebooks 03
+    and 06): checked against the variables of every stage together (:func:`check_bounds`:
+    refused only for a name no stage has or a range outside the physical one), then each
+    stage gets the entries that name one of its variables or their kind."""
+    check_bounds(bounds, tuple(dict.fromkeys(v for variables in stages.values() for v in variables)))
+    bounds = bounds or {}
+    return {stage: {k: pair for k, pair in bounds.items()
+                    if k in variables or k in {kind(v) for v in variables}}
+            for stage, variables in stages.items()}
+
+
 class _Objective:
     """Shared plumbing: named variables, bounds, the design vector <-> model conversion and
     the call on a population. Subclasses set ``variables``, ``params``, ``road`` and
@@ -227,30 +272,11 @@ class _Objective:
     variables: tuple[str, ...] = ()
 
     def _set_bounds(self, bounds):
-        """Table 1's bounds per kind of variable (BOUNDS), overridden by ``bounds``: a mapping
-        from a variable name (``"kp_fl"``) or a kind (``"kp"``, every such variable) to
-        ``[low, high]`` within the variable's physical range."""
-        bounds = {} if bounds is None else bounds
-        if not isinstance(bounds, dict):
-            raise ValueError(f"parameter 'bounds' must be a dict of variable -> [low, high]; "
-                             f"got {bounds!r}")
-        kinds = {kind(v) for v in self.variables}
-        unknown = [k for k in bounds if k not in self.variables and k not in kinds]
-        if unknown:
-            raise ValueError(f"parameter 'bounds' names unknown variable(s) {unknown}; "
-                             f"variables: {list(self.variables)}")
-        lower, upper = [], []
-        for v in self.variables:
-            pair = bounds.get(v, bounds.get(kind(v), BOUNDS[kind(v)]))
-            low, high, _ = RANGES[kind(v)]
-            ok = (isinstance(pair, (list, tuple)) and len(pair) == 2
-                  and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in pair))
-            if not (ok and low <= pair[0] < pair[1] <= high):
-                raise ValueError(f"parameter 'bounds' for {v!r} must be [low, high] with "
-                                 f"low < high, both in {range_text(kind(v))}; got {pair!r}")
-            lower.append(float(pair[0]))
-            upper.append(float(pair[1]))
-        self._bounds = (np.array(lower), np.array(upper))
+        """Table 1's bounds per kind of variable (BOUNDS), overridden by ``bounds``
+        (:func:`check_bounds` against this objective's variables)."""
+        bounds = check_bounds(bounds, self.variables)
+        pairs = [bounds.get(v, bounds.get(kind(v), BOUNDS[kind(v)])) for v in self.variables]
+        self._bounds = (np.array([float(p[0]) for p in pairs]), np.array([float(p[1]) for p in pairs]))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) of the GA, one entry per variable."""
@@ -261,8 +287,8 @@ class _Objective:
         X = np.asarray(X, dtype=float)
         if X.ndim == 1:
             X = X[None, :]
-        if X.ndim != 2 or X.shape[1] != len(self.variables):
-            raise ValueError(f"designs must have shape (N, {len(self.variables)}) for "
+        if X.ndim != 2 or X.shape[1] != len(self.variables) or X.shape[0] == 0:
+            raise ValueError(f"designs must have shape (N, {len(self.variables)}), N >= 1, for "
                              f"variables {list(self.variables)}; got {np.shape(X)}")
         for k, v in enumerate(self.variables):
             low, high, _ = RANGES[kind(v)]
@@ -318,7 +344,7 @@ class _Objective:
         return getattr(self, "variant", "physical") == "physical"
 
 
-def _check_variables(variables, allowed) -> tuple[str, ...]:
+def check_variables(variables, allowed) -> tuple[str, ...]:
     variables = tuple(variables)
     duplicates = sorted({v for v in variables if variables.count(v) > 1})
     unknown = [v for v in variables if v not in allowed]
@@ -328,7 +354,7 @@ def _check_variables(variables, allowed) -> tuple[str, ...]:
     return variables
 
 
-class _QuarterCar(_Objective):
+class QuarterCarDesigns(_Objective):
     """Design vector <-> ``quarter_car`` keywords: variables among (ks, cs, kp, ki, kd)."""
 
     model = staticmethod(quarter_car)
@@ -345,7 +371,7 @@ class _QuarterCar(_Objective):
         return kw
 
 
-class _FullCar(_Objective):
+class FullCarDesigns(_Objective):
     """Design vector <-> ``full_car`` keywords: variables among (ksf, ksr, csf, csr) and the
     twelve gains ``kp_fl, ki_fl, kd_fl, kp_fr, ...`` (Table 4's order)."""
 
@@ -371,7 +397,7 @@ class _CB:
 
     def _init_cb(self, variables, params, road, alpha, constraints, bounds, all_constraints,
                  default_constraints, variant, options):
-        self.variables = _check_variables(variables, self.allowed)
+        self.variables = check_variables(variables, self.allowed)
         self.params = params
         self.road = road
         self.alpha = check_alpha(alpha)
@@ -383,6 +409,8 @@ class _CB:
         if constraints is None:
             constraints = list(default_constraints) + (
                 list(MODE_CONSTRAINTS) if self.mode_limits == "on" else [])
+        if isinstance(constraints, str) or not all(isinstance(c, str) for c in constraints):
+            raise ValueError(f"constraints must be a list of constraint names; got {constraints!r}")
         self.constraints = list(constraints)
         known = {**all_constraints, **MODE_CONSTRAINTS}
         unknown = [c for c in self.constraints if c not in known]
@@ -416,7 +444,7 @@ class _CB:
         g.update(mode_constraints(system))
 
 
-class QuarterCarCB(_CB, _QuarterCar):
+class QuarterCarCB(_CB, QuarterCarDesigns):
     """GA-CB cost of the quarter car (section 4.2) over any subset of (ks, cs, kp, ki, kd).
 
     Stages of the paper: ``("ks", "cs")`` passive with g1-g5; ``("kp", "ki", "kd")`` PID gains
@@ -464,10 +492,10 @@ class QuarterCarCB(_CB, _QuarterCar):
             "g8": peak["force_qc"] - L["force_qc"],
         }
         self._mode_constraints(system, g)
-        return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
+        return combine_constraints(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
-class FullCarCB(_CB, _FullCar):
+class FullCarCB(_CB, FullCarDesigns):
     """GA-CB cost of the full car (section 4.3): Ksf, Ksr, Csf, Csr and/or the 12 PID gains.
 
     ``variables`` default: the four springs/dampers then the gains in Table 4's order
@@ -532,7 +560,7 @@ class FullCarCB(_CB, _FullCar):
             g["g19"] = _window(modes["pitch"], lo, hi)
             g["g20"] = _window(modes["roll"], lo, hi)
         self._mode_constraints(system, g)
-        return _combine(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
+        return combine_constraints(f, g, self.constraints, self.alpha, stable, self.road.settings.horizon)
 
 
 def _finite(J):
@@ -542,9 +570,10 @@ def _finite(J):
     return J
 
 
-def _combine(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
+def combine_constraints(f, g: dict, names, alpha, stable, horizon) -> Evaluation:
     # unstable rows hold inf (never simulated): replace them before any arithmetic
-    G = np.stack([np.where(stable, g[k], 0.0) for k in names], axis=1)
+    G = np.stack([np.where(stable, g[k], 0.0) for k in names], axis=1) if len(names) \
+        else np.zeros((np.size(stable), 0))          # no constraints: J = f
     f = np.where(stable, f, 0.0)
     J = f + alpha * np.maximum(G, 0.0).sum(axis=1)
     J = _finite(np.where(stable, J, UNSTABLE_COST))
@@ -632,7 +661,7 @@ def lqr_cost(system, road, weights: dict, cost_horizon: str):
     return J, parts, s.stable
 
 
-class QuarterCarLQR(_LQR, _QuarterCar):
+class QuarterCarLQR(_LQR, QuarterCarDesigns):
     """GA-LQR cost of the quarter car over the PID gains (kp, ki, kd), Table 2 springs."""
 
     variables = ("kp", "ki", "kd")
@@ -644,7 +673,7 @@ class QuarterCarLQR(_LQR, _QuarterCar):
                        mode_limits)
 
 
-class FullCarLQR(_LQR, _FullCar):
+class FullCarLQR(_LQR, FullCarDesigns):
     """GA-LQR cost of the full car over the 12 PID gains (Table 4 order), Table 2 springs."""
 
     variables = tuple(FULL_CAR_GAIN_NAMES)

@@ -73,9 +73,9 @@ import scipy.special
 
 from .metrics import corner_sprung_masses
 from .models import LinearSystem, full_car_geometry, with_weighting
-from .objectives import (MODE_CONSTRAINTS, Evaluation, _check_variables, _combine, _FullCar, _QuarterCar,
+from .objectives import (MODE_CONSTRAINTS, Evaluation, check_variables, combine_constraints, FullCarDesigns, QuarterCarDesigns,
                          check_alpha, mode_constraints)
-from .parameters import FullCarParameters, QuarterCarParameters
+from .parameters import FullCarParameters, QuarterCarParameters, check_wheelbase
 from .roads import ROAD_RANGES, RoadInput
 from .simulation import simulate
 
@@ -85,6 +85,8 @@ WAVINESS = 2.0                 # w
 COHERENCES = ("independent", "identical")
 GRAVITY = 9.80665              # m/s^2
 TRAVEL_LIMIT = 0.127           # m, the GA-CB objective's travel limit (objectives.LIMITS)
+OUTSIDE_MODEL_SHARE = 0.01     # share of time beyond the travel limit or off the ground that
+                               # takes a result outside the linear model (RideResponse.within_model)
 MAX_SAMPLES = 2_000_000
 SAMPLES_PER_WAVELENGTH = 4     # at least, at the band's top frequency
 SIGNAL_FLOATS = 8_000_000      # signals simulated at once by simulated_response (64 MB)
@@ -246,9 +248,7 @@ def full_car_random_road(settings: RandomRoadSettings | None = None, wheelbase: 
                          **changes) -> RoadInput:
     """Left and right tracks under fl, fr (delay 0) and rl, rr (delay ``wheelbase / speed``)."""
     s = (settings or RandomRoadSettings()).replace(**changes)
-    if (isinstance(wheelbase, bool) or not isinstance(wheelbase, numbers.Real)
-            or not (math.isfinite(wheelbase) and wheelbase > 0)):
-        raise ValueError(f"'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
+    wheelbase = check_wheelbase(wheelbase)
     return _random_road(s, ("fl", "fr", "rl", "rr"), [0, 1, 0, 1], [0.0, 0.0, wheelbase, wheelbase])
 
 
@@ -269,6 +269,23 @@ class RideResponse:
     stable: np.ndarray
     corners: tuple
     travel_limit: float
+
+    @property
+    def lift_off(self) -> np.ndarray:
+        """(N, corners): the share of time the dynamic tyre load exceeds the static load, so
+        that the tyre would leave the ground (Gaussian, as ``travel_exceedance``); a linear
+        tyre pulls on the road instead."""
+        with np.errstate(divide="ignore"):
+            return 0.5 * scipy.special.erfc(1.0 / (np.sqrt(2.0) * self.tyre_load))
+
+    @property
+    def within_model(self) -> np.ndarray:
+        """(N,) bool: the design stays within the linear model's range on this road, at every
+        corner: the travel beyond ``travel_limit`` (the bump stops) and the tyre off the ground
+        each at most :data:`OUTSIDE_MODEL_SHARE` of the time. Where not, its numbers are
+        those of a car that cannot exist (issue 22: class H at 70 m/s gave 0.89 m RMS travel)."""
+        return (self.stable & np.all(self.travel_exceedance <= OUTSIDE_MODEL_SHARE, axis=1)
+                & np.all(self.lift_off <= OUTSIDE_MODEL_SHARE, axis=1))
 
 
 def _body(system: LinearSystem):
@@ -501,9 +518,7 @@ def _delay_options(system: LinearSystem, speed, coherence, wheelbase, delay_sect
         raise ValueError(f"unknown model {system.model!r}: 'quarter' or 'full'")
     if wheelbase is None:
         wheelbase = system.params.wheelbase
-    if (isinstance(wheelbase, (bool, np.bool_)) or not isinstance(wheelbase, numbers.Real)
-            or not (math.isfinite(wheelbase) and wheelbase > 0)):
-        raise ValueError(f"parameter 'wheelbase' must be a finite number > 0 m; got {wheelbase!r}")
+    wheelbase = check_wheelbase(wheelbase)
     delay = wheelbase / check_speed(speed)
     return delay, check_delay_sections(delay_sections, delay)
 
@@ -540,6 +555,9 @@ def stationary_response(system: LinearSystem, road_class: str, speed: float,
     Wk filter is appended to the body acceleration (``zs_acc``; ``z_acc``, heave at the CG, on
     the full car) unless the system has it (``models.with_weighting``). ``coherence``,
     ``wheelbase`` and ``delay_sections``: full car only, as in :func:`stationary_variances`."""
+    if not isinstance(system, LinearSystem):
+        raise TypeError(f"parameter 'system' must be a LinearSystem (models.quarter_car or "
+                        f"models.full_car); got {type(system).__name__}")
     travel_limit = _real("travel_limit", travel_limit, 1e-4, 1.0, "m", "parameter")
     system, names = _body(system)
     variance, stable = stationary_variances(system, road_class, speed, names, coherence,
@@ -615,7 +633,7 @@ class _RandomRoadObjective:
 
     def _init_random_road(self, variables, params, road_class, speed, alpha, tyre_load_limit,
                           travel_rms_limit, bounds):
-        self.variables = _check_variables(variables, self.allowed)
+        self.variables = check_variables(variables, self.allowed)
         self.params = params
         self.road_class, self.speed = check_class(road_class), check_speed(speed)
         self.alpha = check_alpha(alpha)
@@ -631,13 +649,13 @@ class _RandomRoadObjective:
         r = stationary_response(system, self.road_class, self.speed, **self._road_options())
         g = {"g1": r.tyre_load.max(axis=1) - self.tyre_load_limit,
              "g2": r.travel.max(axis=1) - self.travel_rms_limit, **mode_constraints(system)}
-        return _combine(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
+        return combine_constraints(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
 
     def _road_options(self) -> dict:
         return {}
 
 
-class QuarterCarRandomRoad(_RandomRoadObjective, _QuarterCar):
+class QuarterCarRandomRoad(_RandomRoadObjective, QuarterCarDesigns):
     """The random-road GA objective of the quarter car (:class:`_RandomRoadObjective`);
     variables among (ks, cs, kp, ki, kd)."""
 
@@ -649,7 +667,7 @@ class QuarterCarRandomRoad(_RandomRoadObjective, _QuarterCar):
                                speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
 
 
-class FullCarRandomRoad(_RandomRoadObjective, _FullCar):
+class FullCarRandomRoad(_RandomRoadObjective, FullCarDesigns):
     """The random-road GA objective of the full car (:class:`_RandomRoadObjective`): heave
     a_w, the worst corner's tyre load and travel; the rear delay by Pade sections, left and
     right tracks of ``coherence`` (:data:`COHERENCES`). Variables among (ksf, ksr, csf, csr)

@@ -88,9 +88,9 @@ from typing import Any
 import yaml
 
 from suspension_helpers import study
-from suspension_helpers.engine import (CONNECT_TIMEOUT, ClusterError, Lost, check_workers, default_workers,
-                                       local_client, remote_client, run_calls)
-from suspension_helpers.study import INTERRUPTED, STOP, StudyError
+from suspension_helpers.engine import (CONNECT_TIMEOUT, INTERRUPTED, STOP, ClusterError, Lost, check_workers,
+                                       default_workers, local_client, one_line, remote_client, run_calls)
+from suspension_helpers.study import StudyError
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 POINTS_DIR = "points"
@@ -168,16 +168,23 @@ class Target:
         raise NotImplementedError
 
 
+def _declared(*names) -> dict[str, Any]:
+    """The notebooks' defaults of ``names`` (declarations.PARAMETERS)."""
+    from suspension_helpers.declarations import PARAMETERS
+
+    return {name: PARAMETERS[name].default for name in names}
+
+
 # notebook parameters every GA problem takes, with the notebooks' defaults
-_GA_DEFAULTS = {"seed": 2024, "population_size": 100, "generations": 50, "elite_count": 5,
-                "crossover_fraction": 0.8, "log_genes": None, "polish": None,
-                "polish_evaluations": 3000}
-_ROAD_DEFAULTS = {"road_height": 0.10, "road_length": 5.0, "road_speed": 2.5, "road_spacing": 2.5,
-                  "road_start": 1.25, "road_shape": "cosine", "horizon": 10.0, "dt": 0.002}
-_FULL_CAR_DEFAULTS = {"left_right_delay": 0.25, "rear_spring": "3800"}
-_CB_DEFAULTS = {"alpha": 10000.0, "variant": "printed", "comfort": "weighted", "wheel_constraint": None,
-                "frequencies": None, "bounds": {}}
-_LQR_DEFAULTS = {"variant": "printed", "cost_horizon": None, "lqr_weights": {}, "bounds": {}}
+_GA_DEFAULTS = _declared("seed", "population_size", "generations", "elite_count",
+                         "crossover_fraction", "log_genes", "polish", "polish_evaluations")
+_ROAD_DEFAULTS = _declared("road_height", "road_length", "road_speed", "road_spacing", "road_start",
+                           "road_shape", "horizon", "dt")
+_FULL_CAR_DEFAULTS = _declared("left_right_delay", "rear_spring")
+# the objectives' own options (variant and the options it sets are the objectives')
+_CB_DEFAULTS = {**_declared("alpha", "comfort", "wheel_constraint", "bounds"), "variant": "printed",
+                "frequencies": None}
+_LQR_DEFAULTS = {**_declared("lqr_weights", "bounds"), "variant": "printed", "cost_horizon": None}
 # what inputs.check_parameters builds and checks (the rest goes to the objective)
 _CHECKED = (set(_GA_DEFAULTS) | set(_ROAD_DEFAULTS) | set(_FULL_CAR_DEFAULTS)
             | {"vehicle", "alpha", "comfort", "wheel_constraint", "frequencies", "cost_horizon"})
@@ -338,7 +345,7 @@ def _fc_random(P, v):
     return _random_road(FullCarRandomRoad, P, v, coherence=v["coherence"])
 
 
-_RANDOM_DEFAULTS = {"road_class": "C", "random_speed": 20.0, "alpha": 10000.0, "bounds": {}}
+_RANDOM_DEFAULTS = _declared("road_class", "random_speed", "alpha", "bounds")
 _QC_VARIABLES = ["ks", "cs", "kp", "ki", "kd"]
 _FC_VARIABLES = ["ksf", "ksr", "csf", "csr"] + [f"{g}_{c}" for c in ("fl", "fr", "rl", "rr")
                                                for g in ("kp", "ki", "kd")]
@@ -402,7 +409,7 @@ class NotebookTarget(Target):
 
             merged = {**self.defaults(), **values}
             check_parameters({k: v for k, v in merged.items()
-                              if k in _CHECKED and not isinstance(v, study._NotALiteral)}, model=model)
+                              if k in _CHECKED and not isinstance(v, study.NotALiteral)}, model=model)
 
     def _model(self) -> str | None:
         """The car whose parameters the notebook takes: none if it has no road or GA ones."""
@@ -421,7 +428,7 @@ class NotebookTarget(Target):
             with study.environment_variables(self.environment):
                 run = study.run_notebook(self.notebook, values, root, html=self.html, quiet=True, stop=stop)
         finally:
-            study._close_thread_event_loop()
+            study.close_thread_event_loop()
         status = "interrupted" if run.interrupted else run.status
         error = run.error and (f"{run.error} in {run.cell}" if run.cell else run.error)
         report = run.paths.get("html") or run.paths.get("notebook")
@@ -465,7 +472,7 @@ def load_spec(path: Path | str) -> dict[str, Any]:
 
 
 def _hint(word: str, known: Sequence[str]) -> str:
-    match = study._did_you_mean(word, known)
+    match = study.did_you_mean(word, known)
     return f"; did you mean {match!r}?" if match else ""
 
 
@@ -614,7 +621,7 @@ def _check_points(target: Target, points: list[Point], swept: list[str], where: 
         try:
             target.check(dict(point.values))
         except (ValueError, TypeError) as exc:
-            problems.setdefault(study._one_line(exc), []).append(point)
+            problems.setdefault(one_line(exc), []).append(point)
     if problems:
         shown = []
         for message, bad in list(problems.items())[:3]:
@@ -710,7 +717,7 @@ def _compute_point(target: Target, values: dict[str, Any], key: str, out_dir: Pa
     except KeyboardInterrupt:
         record.update(status="interrupted", error=INTERRUPTED, result={})
     except Exception as exc:  # noqa: BLE001 - a failed point is reported, the others go on
-        record.update(status="failed", error=f"{type(exc).__name__}: {study._one_line(exc)}", result={})
+        record.update(status="failed", error=f"{type(exc).__name__}: {one_line(exc)}", result={})
     record["seconds"] = time.perf_counter() - start
     record["finished"] = _utc_now()
     if record["status"] in ("ok", "failed") and path.parent.is_dir():
@@ -746,12 +753,12 @@ def default_output_dir(spec: Any) -> Path | None:
 
 def _prepare(out_dir: Path) -> None:
     try:
-        study._prepare_output_root(out_dir)
+        study.prepare_output_root(out_dir)
         (out_dir / POINTS_DIR).mkdir(exist_ok=True)
     except StudyError as exc:
         raise SweepError(str(exc)) from None
     except OSError as exc:
-        raise SweepError(f"cannot create {out_dir / POINTS_DIR}: {study._one_line(exc)}") from None
+        raise SweepError(f"cannot create {out_dir / POINTS_DIR}: {one_line(exc)}") from None
 
 
 def run_sweep(
@@ -929,7 +936,7 @@ def write_outputs(sweep: Sweep, table, out_dir: Path, code: str) -> None:
     table.to_csv(out_dir / "results.csv", index=False)
     if importlib.util.find_spec("pyarrow") is not None:  # pragma: no cover - not installed here
         table.to_parquet(out_dir / "results.parquet", index=False)
-    study._write_text_whole(out_dir / "summary.html", summary_html(sweep, table, code))
+    study.write_text_whole(out_dir / "summary.html", summary_html(sweep, table, code))
 
 
 def _metric_columns(sweep: Sweep, table) -> list[str]:

@@ -535,8 +535,11 @@ def test_bad_arguments_of_the_responses_and_the_objective():
         rr.simulated_response(system, road, batches=1)
     with pytest.raises(ValueError, match=r"'warm_up' \(10 s\) leaves fewer than"):
         rr.simulated_response(system, road, warm_up=10.0, batches=10 ** 6)
-    with pytest.raises(ValueError, match=r"'wheelbase' must be a finite number > 0 m; got 0"):
-        rr.full_car_random_road(wheelbase=0)
+    for bad in (0, 1e6):     # 1e6 m used to be accepted (issue 22)
+        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in "
+                                             r"\(0, 20\] m \(a \+ b within the vehicle "
+                                             rf"table's ranges\); got {bad!r}"):
+            rr.full_car_random_road(wheelbase=bad)
     with pytest.raises(ValueError, match=r"'road_class' .* got 'X'"):
         rr.QuarterCarRandomRoad(road_class="X")
     with pytest.raises(ValueError, match=r"'tyre_load_limit' must be a number in \[0.01, 10\];"):
@@ -557,9 +560,9 @@ def test_bad_arguments_of_the_full_car_response():
         with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer in "
                                              r"\[1, 1000\] \(None: the default rule\); got "):
             rr.stationary_response(system, "C", 20.0, delay_sections=bad)
-    for bad in (0, -1.0, float("nan"), math.inf, True, "3.1"):
-        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a finite number > 0 "
-                                             r"m; got "):
+    for bad in (0, -1.0, float("nan"), math.inf, True, "3.1", 1e6):
+        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in \(0, 20\] "
+                                             r"m \(a \+ b within .*; got "):
             rr.stationary_response(system, "C", 20.0, wheelbase=bad)
     for extra in (dict(wheelbase=3.1), dict(delay_sections=10)):
         with pytest.raises(ValueError, match=r"'wheelbase' and 'delay_sections' are for the full "
@@ -579,3 +582,43 @@ def test_bad_arguments_of_the_full_car_response():
         rr.delay_filter(0.0, 4)
     with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer"):
         rr.delay_filter(0.1, 0)
+
+
+# ---------------------------------------------------------------------------------------------
+# the linear model's range (issue 22): results of a car that would hit its bump stops or leave
+# the ground are flagged
+
+def test_lift_off_is_the_gaussian_share_of_time_the_dynamic_load_exceeds_the_static():
+    from scipy.stats import norm
+
+    response = rr.stationary_response(quarter_car(), "E", 40.0)
+    sigma = response.tyre_load[0, 0]
+    assert response.lift_off[0, 0] == pytest.approx(norm.sf(1.0 / sigma), rel=1e-12)
+
+
+@pytest.mark.parametrize("road_class, speed, within", [("A", 10.0, True), ("C", 20.0, True),
+                                                       ("E", 40.0, False), ("H", 70.0, False)])
+def test_results_outside_the_linear_model_are_flagged(road_class, speed, within):
+    """Table 2's car: within the model on smooth roads; on class E at 40 m/s its tyre leaves the
+    ground a quarter of the time, on class H at 70 m/s its RMS travel is 0.89 m (nearly 7 times the
+    travel limit): flagged, with the reason in the shares."""
+    r = rr.stationary_response(quarter_car(), road_class, speed)
+    assert bool(r.within_model[0]) is within
+    reasons = max(r.travel_exceedance[0, 0], r.lift_off[0, 0]) > rr.OUTSIDE_MODEL_SHARE
+    assert reasons is not within
+    if road_class == "H":
+        assert r.travel[0, 0] > 6.9 * rr.TRAVEL_LIMIT and r.travel_exceedance[0, 0] > 0.8
+
+
+def test_the_report_says_which_results_leave_the_model_in_one_sentence():
+    import pandas as pd
+
+    from suspension_helpers import report
+
+    table = pd.DataFrame({"design": ["passive", "passive", "active"], "road class": ["A", "H", "H"],
+                          "speed [m/s]": [10.0, 70.0, 70.0], "RMS travel [m]": [0.003, 0.89, 0.5],
+                          "within the linear model": [True, False, False]})
+    (sentence,) = report.outside_model(table, "Quarter car")
+    assert sentence.startswith("Quarter car: 2 of 3 results leave the linear model's range")
+    assert "for passive, active; the worst, passive on class H at 70 m/s, has 0.89 m" in sentence
+    assert report.outside_model(table.iloc[:1], "Quarter car") == []

@@ -60,29 +60,29 @@ def test_parameter_table_has_sources():
 
 
 @pytest.mark.parametrize("cls, name, value, allowed", [
-    (QuarterCarParameters, "ms", 0.0, r"\[10, 10000\] kg"),
-    (QuarterCarParameters, "ms", -375.0, r"\[10, 10000\] kg"),
-    (QuarterCarParameters, "ms", 1e6, r"\[10, 10000\] kg"),
-    (QuarterCarParameters, "ms", True, r"\[10, 10000\] kg"),        # a bool is not a mass
-    (QuarterCarParameters, "mu", -1.0, r"\[5, 1000\] kg"),
-    (QuarterCarParameters, "ks", 0.0, r"\[1000, 1e6\] N/m"),
-    (QuarterCarParameters, "kt", -190000.0, r"\[10000, 2e6\] N/m"),
-    (QuarterCarParameters, "cs", -1.0, r"\[0, 1e5\] N s/m"),
-    (QuarterCarParameters, "ct", -0.1, r"\[0, 10000\] N s/m"),
-    (QuarterCarParameters, "ks", math.nan, r"\[1000, 1e6\] N/m"),
-    (QuarterCarParameters, "cs", math.nan, r"\[0, 1e5\] N s/m"),
-    (QuarterCarParameters, "kt", math.inf, r"\[10000, 2e6\] N/m"),
-    (QuarterCarParameters, "cs", math.inf, r"\[0, 1e5\] N s/m"),
-    (QuarterCarParameters, "ms", "heavy", r"\[10, 10000\] kg"),
-    (QuarterCarParameters, "ms", None, r"\[10, 10000\] kg"),
-    (FullCarParameters, "ixx", 0.0, r"\[1, 1e5\] kg m\^2"),
-    (FullCarParameters, "iyy", -2100.0, r"\[1, 1e5\] kg m\^2"),
-    (FullCarParameters, "a", 0.0, r"\[0.1, 5\] m"),
-    (FullCarParameters, "b", -1.7, r"\[0.1, 5\] m"),
-    (FullCarParameters, "w", math.nan, r"\[0.5, 5\] m"),
-    (FullCarParameters, "ksr", 0.0, r"\[1000, 1e6\] N/m"),
-    (FullCarParameters, "csr", -1100.0, r"\[0, 1e5\] N s/m"),
-    (FullCarParameters, "csf", math.inf, r"\[0, 1e5\] N s/m"),
+    (QuarterCarParameters, "ms", 0.0, r"\[10, 50000\] kg"),
+    (QuarterCarParameters, "ms", -375.0, r"\[10, 50000\] kg"),
+    (QuarterCarParameters, "ms", 1e6, r"\[10, 50000\] kg"),
+    (QuarterCarParameters, "ms", True, r"\[10, 50000\] kg"),        # a bool is not a mass
+    (QuarterCarParameters, "mu", -1.0, r"\[1, 5000\] kg"),
+    (QuarterCarParameters, "ks", 0.0, r"\[100, 1e7\] N/m"),
+    (QuarterCarParameters, "kt", -190000.0, r"\[1000, 1e8\] N/m"),
+    (QuarterCarParameters, "cs", -1.0, r"\[0, 1e6\] N s/m"),
+    (QuarterCarParameters, "ct", -0.1, r"\[0, 1e6\] N s/m"),
+    (QuarterCarParameters, "ks", math.nan, r"\[100, 1e7\] N/m"),
+    (QuarterCarParameters, "cs", math.nan, r"\[0, 1e6\] N s/m"),
+    (QuarterCarParameters, "kt", math.inf, r"\[1000, 1e8\] N/m"),
+    (QuarterCarParameters, "cs", math.inf, r"\[0, 1e6\] N s/m"),
+    (QuarterCarParameters, "ms", "heavy", r"\[10, 50000\] kg"),
+    (QuarterCarParameters, "ms", None, r"\[10, 50000\] kg"),
+    (FullCarParameters, "ixx", 0.0, r"\[0.1, 1e6\] kg m\^2"),
+    (FullCarParameters, "iyy", -2100.0, r"\[0.1, 1e6\] kg m\^2"),
+    (FullCarParameters, "a", 0.0, r"\[0.1, 10\] m"),
+    (FullCarParameters, "b", -1.7, r"\[0.1, 10\] m"),
+    (FullCarParameters, "w", math.nan, r"\[0.3, 5\] m"),
+    (FullCarParameters, "ksr", 0.0, r"\[100, 1e7\] N/m"),
+    (FullCarParameters, "csr", -1100.0, r"\[0, 1e6\] N s/m"),
+    (FullCarParameters, "csf", math.inf, r"\[0, 1e6\] N s/m"),
 ])
 def test_bad_parameter_values_name_the_parameter_and_range(cls, name, value, allowed):
     pattern = rf"parameter '{name}' .*must be a number in {allowed}; got {re.escape(repr(value))}"
@@ -238,8 +238,8 @@ def test_full_car_road_delays(settings, wheelbase):
 
 
 def test_full_car_road_bad_wheelbase():
-    for bad in (0.0, -3.1, math.nan, math.inf):
-        with pytest.raises(ValueError, match=r"'wheelbase' must be a finite number > 0"):
+    for bad in (0.0, -3.1, math.nan, math.inf, 25.0, 1e6):
+        with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in \(0, 20\] m"):
             full_car_road(wheelbase=bad)
 
 
