@@ -83,6 +83,7 @@ import difflib
 import filecmp
 import json
 import logging
+import math
 import os
 import re
 import secrets
@@ -619,8 +620,10 @@ def _kernel_python_warning() -> str | None:
     return None
 
 
-def _engine_options() -> dict[str, Any]:
-    """Extra options for papermill's nbclient engine.
+def _engine_options(connection_dir: Path | None = None) -> dict[str, Any]:
+    """Extra options for papermill's nbclient engine; the kernel's connection file is written
+    in *connection_dir* (the run's folder) rather than jupyter_client's /tmp/tmpXXXX.json, so
+    that a killed run leaves it where the next run removes it (:func:`remove_leftovers`).
 
     The kernel and the runner talk over local TCP; with CurveZMQ available the
     kernel manager provisions keys ("auto"), which encrypts that channel and
@@ -630,13 +633,13 @@ def _engine_options() -> dict[str, Any]:
     import zmq
     from traitlets.config import Config
 
-    options: dict[str, Any] = {"kernel_manager_class": _kernel_manager_class()}
+    options: dict[str, Any] = {"kernel_manager_class": _kernel_manager_class(connection_dir)}
     if zmq.has("curve"):
         options["config"] = Config({"KernelManager": {"transport_encryption": "auto"}})
     return options
 
 
-def _kernel_manager_class() -> type:
+def _kernel_manager_class(connection_dir: Path | None = None) -> type:
     """nbclient's kernel manager, except that Ctrl-C kills the kernel at once and no
     shutdown interrupts the kernel first.
 
@@ -658,6 +661,11 @@ def _kernel_manager_class() -> type:
     from jupyter_client.manager import AsyncKernelManager
 
     class KernelManager(AsyncKernelManager):
+        def write_connection_file(self, **kwargs: Any) -> None:
+            if connection_dir is not None and not self.connection_file:
+                self.connection_file = str(Path(connection_dir) / f"kernel-{secrets.token_hex(4)}.json")
+            super().write_connection_file(**kwargs)
+
         async def shutdown_kernel(self, now: bool = False, restart: bool = False) -> None:
             interrupted = isinstance(sys.exc_info()[1], KeyboardInterrupt)
             await super().shutdown_kernel(now=now or interrupted, restart=restart)
@@ -873,7 +881,7 @@ def run_notebook(
                 language="python",
                 cwd=str(notebook.path.parent),
                 progress_bar=not quiet,
-                **_engine_options(),
+                **_engine_options(work_dir),
             )
     except PapermillExecutionError as exc:
         run.status, run.error, run.cell = "failed", f"{exc.ename}: {exc.evalue}", _describe_cell(exc)
@@ -983,6 +991,53 @@ def prepare_output_root(output_root: Path) -> None:
     os.rmdir(probe)
 
 
+@contextlib.contextmanager
+def output_lock(output_root: Path):
+    """Hold *output_root* for one run: a second run into the same folder is refused with a
+    StudyError instead of silently replacing the first one's files. An advisory lock
+    (``fcntl.flock``) on the folder itself, so it leaves no file behind, and the system
+    releases it when the process ends, even by SIGKILL: a killed run never leaves it held."""
+    import fcntl
+
+    folder = os.open(output_root, os.O_RDONLY)
+    try:
+        fcntl.flock(folder, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(folder)
+        raise StudyError(f"output folder {output_root} is in use by another study run; wait "
+                         "for it to finish or give another -o") from None
+    try:
+        yield
+    finally:
+        os.close(folder)                 # closing releases the lock
+
+
+def remove_leftovers(output_root: Path) -> list[str]:
+    """Remove what a killed run left in *output_root*: its ``.NN_name.running-*`` folders (the
+    partial run, with its kernel's connection file) and half-written ``.*.writing`` files.
+    Called under :func:`output_lock`, so no running study owns them. Returns their names."""
+    removed = []
+    for path in sorted(output_root.glob(".*.running-*")):
+        shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink(missing_ok=True)
+        removed.append(path.name)
+    for path in sorted(output_root.glob(".*.writing")):
+        path.unlink(missing_ok=True)
+        removed.append(path.name)
+    return removed
+
+
+def mark_unfinished(output_root: Path, names: Sequence[str]) -> None:
+    """Record in ``study_runs.json`` that the notebooks *names* have started: each keeps its last
+    finished run's record, with ``"unfinished"`` set to this start time until this run writes
+    its own. A run killed before that leaves the mark, and the index says so."""
+    records = _read_manifest(output_root)
+    started = _utc_now()
+    for name in names:
+        records[name] = {**records.get(name, {}), "unfinished": started}
+    write_text_whole(output_root / MANIFEST_FILE, json.dumps(dict(sorted(records.items())),
+                                                             indent=2, default=str) + "\n")
+
+
 def run_study(
     notebooks: Sequence[str] | None = None,
     overrides: Mapping[str, Any] | Sequence[Mapping[str, Any]] | None = None,
@@ -1013,7 +1068,17 @@ def run_study(
     parameters = resolve_parameters(selected, available, overrides)
     output_root = Path(output_dir).resolve() if output_dir is not None else REPO_ROOT / "output"
     prepare_output_root(output_root)
+    with output_lock(output_root):
+        remove_leftovers(output_root)
+        mark_unfinished(output_root, [nb.name for nb in selected])
+        return _run_selected(selected, parameters, output_root, html, quiet, jobs)
 
+
+def _run_selected(selected, parameters, output_root: Path, html: bool, quiet: bool,
+                  jobs: int) -> list[NotebookRun]:
+    """:func:`run_study`'s runs, under its lock; the index is written however they end (a
+    kill aside), and the notebooks that did not run lose their "unfinished" mark."""
+    not_run = lambda runs: [nb.name for nb in selected if nb.name not in {r.name for r in runs}]
     warning = _kernel_python_warning()
     if warning:
         print(warning, file=sys.stderr)
@@ -1027,7 +1092,7 @@ def run_study(
         finally:
             order = {nb.name: i for i, nb in enumerate(selected)}
             runs.sort(key=lambda run: order[run.name])
-            write_index(output_root, runs, time.perf_counter() - started)
+            write_index(output_root, runs, time.perf_counter() - started, not_run(runs))
         return runs
     try:
         for i, nb in enumerate(selected, start=1):
@@ -1041,7 +1106,7 @@ def run_study(
             if run.interrupted:
                 raise KeyboardInterrupt
     finally:
-        write_index(output_root, runs, time.perf_counter() - started)
+        write_index(output_root, runs, time.perf_counter() - started, not_run(runs))
     return runs
 
 
@@ -1165,8 +1230,19 @@ def _record(run: NotebookRun, output_root: Path) -> dict[str, Any]:
     }
 
 
+def _read_manifest(output_root: Path) -> dict[str, dict[str, Any]]:
+    """``study_runs.json`` of *output_root*: the last record of every notebook run into it
+    ({} if there is none or it cannot be read)."""
+    path = output_root / MANIFEST_FILE
+    try:
+        records = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+    except (OSError, ValueError):
+        return {}
+    return records if isinstance(records, dict) else {}
+
+
 def write_index(output_root: Path, runs: Sequence[NotebookRun],
-                wall_seconds: float | None = None) -> Path:
+                wall_seconds: float | None = None, not_run: Sequence[str] = ()) -> Path:
     """Write ``index.html`` for *runs* plus earlier runs recorded in the same folder.
 
     ``study_runs.json`` keeps the last record of every notebook run into this
@@ -1177,23 +1253,22 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun],
     from suspension_helpers.report import cell_text
 
     manifest_path = output_root / MANIFEST_FILE
-    records: dict[str, dict[str, Any]] = {}
-    if manifest_path.is_file():
-        try:
-            records = json.loads(manifest_path.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            records = {}
-        if not isinstance(records, dict):
-            records = {}
+    records = _read_manifest(output_root)
     current = {run.name for run in runs}
     for run in runs:
         records[run.name] = _record(run, output_root)
+    for name in not_run:                   # selected, but this run ended before them
+        records.get(name, {}).pop("unfinished", None)
+    records = {name: rec for name, rec in records.items() if rec}
     records = dict(sorted(records.items()))
     write_text_whole(manifest_path, json.dumps(records, indent=2, default=str) + "\n")
 
     rows, results = [], {}
     for name, rec in records.items():
-        row = {"name": name, "status": rec["status"], "seconds": f"{rec['seconds']:.1f}",
+        if "status" not in rec:            # only a mark: its first run was killed
+            rec = {**rec, "status": "did not finish", "seconds": math.nan, "finished": "-"}
+        row = {"name": name, "status": rec["status"], "seconds": f"{rec['seconds']:.1f}"
+               if math.isfinite(rec["seconds"]) else "-",
                "finished": rec["finished"], "earlier": name not in current,
                "error": (rec["error"] + (f" in {rec['cell']}" if rec.get("cell") else "")) if rec.get("error") else "",
                "parameters": ", ".join(f"{k}={v!r}" for k, v in (rec.get("parameters") or {}).items()) or "defaults",
@@ -1216,6 +1291,10 @@ def write_index(output_root: Path, runs: Sequence[NotebookRun],
             row["note"] = "results.json is from an earlier run"
         else:
             row["note"] = "no results.json"
+        if rec.get("unfinished") and name not in current:
+            row["note"] = "; ".join(filter(None, [
+                f"a later run started {rec['unfinished']} and did not finish (its runner was "
+                "killed); this row and the folder are the last run that did", row["note"]]))
         rows.append(row)
     page = _templates().get_template("index.html.j2").render(
         generated=_utc_now(), rows=rows,
@@ -1495,6 +1574,7 @@ def _jobs(text: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     index = (Path(args.output_dir).resolve() if args.output_dir else REPO_ROOT / "output") / "index.html"
+    began = _utc_now()     # the runs that finish after it are this command's
     try:
         if args.list:
             print(list_notebooks(select_notebooks(discover_notebooks(args.notebook_dir), args.notebook)))
@@ -1547,7 +1627,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         if index.is_file():
-            print(f"interrupted: study stopped; the notebooks that finished are in {index}", file=sys.stderr)
+            finished = sum(rec.get("finished", "") >= began and rec.get("error") != INTERRUPTED
+                           for rec in _read_manifest(index.parent).values() if "status" in rec)
+            print(f"interrupted: study stopped; {finished} notebook{'s' if finished != 1 else ''} "
+                  f"of this run finished; every notebook's last run is in {index}", file=sys.stderr)
         else:
             print("interrupted: study stopped before any notebook finished", file=sys.stderr)
         return 130

@@ -377,7 +377,7 @@ def test_ctrl_c_records_the_finished_notebooks_and_exits_130(tmp_path, make_note
     assert result.returncode == 130, result
     assert "Traceback" not in result.stderr + result.stdout, result.stderr
     assert result.stderr.strip().splitlines() == [
-        f"interrupted: study stopped; the notebooks that finished are in {out / 'index.html'}"]
+        f"interrupted: study stopped; 1 notebook of this run finished; every notebook's last run is in {out / 'index.html'}"]
     manifest = json.loads((out / study.MANIFEST_FILE).read_text())
     assert sorted(manifest) == ["01_good", "02_stop"], "03_later never started"
     assert manifest["01_good"]["status"] == "ok"
@@ -506,7 +506,7 @@ def test_ctrl_c_with_parallel_notebooks_stops_every_running_one(tmp_path, make_n
     # jupyter_client interrupts every kernel it shuts down; one busy with a message then logs
     # "[IPKernelApp] ERROR | KeyboardInterrupt caught in kernel" (serial runs too): not ours
     ours = [line for line in stderr.strip().splitlines() if not line.startswith("[IPKernelApp] ")]
-    assert ours == [f"interrupted: study stopped; the notebooks that finished are in {out / 'index.html'}"], stderr
+    assert ours == [f"interrupted: study stopped; 1 notebook of this run finished; every notebook's last run is in {out / 'index.html'}"], stderr
     manifest = json.loads((out / study.MANIFEST_FILE).read_text())
     assert sorted(manifest) == ["01_good", "02_stop", "03_slow"], "04_later never started"
     assert manifest["01_good"]["status"] == "ok"
@@ -522,6 +522,76 @@ def test_ctrl_c_with_parallel_notebooks_stops_every_running_one(tmp_path, make_n
     while _live_in_group(runner.pid) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not _live_in_group(runner.pid), "no worker of the runner's process group is left"
+
+
+def _start_slow_run(folder: Path, out: Path, temporary: Path | None = None) -> subprocess.Popen:
+    """``study -n 02_slow`` in a session of its own (its temporary files in *temporary*),
+    returned once its notebook is running."""
+    env = {**os.environ, **({"TMPDIR": str(temporary)} if temporary else {})}
+    runner = subprocess.Popen([sys.executable, "-m", "suspension_helpers.study", "--notebook-dir", str(folder),
+                               "-n", "02_slow", "-o", str(out), "-q", "-j", "1"], cwd=REPO,
+                              start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True, env=env)
+    deadline = time.monotonic() + 90
+    while not (out / "slow-started").exists():
+        if runner.poll() is not None or time.monotonic() > deadline:
+            runner.kill()
+            pytest.fail(f"the slow notebook did not start: {runner.communicate()}")
+        time.sleep(0.1)
+    return runner
+
+
+def _kill(runner: subprocess.Popen) -> None:
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(runner.pid, signal.SIGKILL)
+    runner.communicate()
+
+
+@pytest.mark.notebooks
+def test_a_killed_run_leaves_nothing_the_next_run_does_not_remove(tmp_path, make_notebook):
+    """Issue 22: a SIGKILLed runner left kernel connection files in /tmp and its hidden
+    `.running-*` folder, which survived a later successful run, and index.html had no trace of
+    the run that died. Now the connection file is inside the run's folder, the next run removes
+    that folder, and the index says the notebook's run did not finish."""
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    make_notebook(folder / "02_slow.ipynb", SLOW)
+    out = tmp_path / "out"
+    temporary = tmp_path / "tmp"          # the runner's TMPDIR (jupyter_client's default place)
+    temporary.mkdir()
+    runner = _start_slow_run(folder, out, temporary)
+    (running,) = out.glob(".02_slow.running-*")
+    assert list(running.glob("kernel-*.json")), "the kernel's connection file is in the run's folder"
+    _kill(runner)
+    assert list(temporary.glob("*.json")) == [], "no connection file in the temporary folder"
+    assert json.loads((out / study.MANIFEST_FILE).read_text())["02_slow"].keys() == {"unfinished"}
+
+    result = run_cli("--notebook-dir", folder, "-n", "01_good", "-o", out, "-q", "-j", "1")
+    assert result.returncode == 0, result
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")], "the killed run's folder is gone"
+    index = (out / "index.html").read_text()
+    row = next(line for line in index.splitlines() if "<td>02_slow</td>" in line)
+    assert "did not finish" in row and "was killed" in row, row
+    assert "<td>01_good</td>" in index
+
+
+@pytest.mark.notebooks
+def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path, make_notebook):
+    """Two runs into one folder used to replace each other's files silently."""
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    make_notebook(folder / "02_slow.ipynb", SLOW)
+    out = tmp_path / "out"
+    runner = _start_slow_run(folder, out)
+    try:
+        second = run_cli("--notebook-dir", folder, "-n", "01_good", "-o", out, "-q", "-j", "1")
+    finally:
+        _kill(runner)
+    assert second.returncode == 2, second
+    assert_one_error_line(second.stderr, f"output folder {out} is in use by another study run")
+    assert not (out / "01_good").exists(), "the second run ran nothing"
+    # the lock went with the killed runner: the folder can be used again at once
+    assert run_cli("--notebook-dir", folder, "-n", "01_good", "-o", out, "-q", "-j", "1").returncode == 0
 
 
 def _live_in_group(pgid: int) -> list[int]:
