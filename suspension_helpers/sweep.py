@@ -87,7 +87,7 @@ from typing import Any
 
 import yaml
 
-from suspension_helpers import study
+from suspension_helpers import study, study_pages
 from suspension_helpers.engine import (CONNECT_TIMEOUT, INTERRUPTED, STOP, ClusterError, Lost, check_workers,
                                        default_workers, local_client, one_line, remote_client, run_calls)
 from suspension_helpers.study import StudyError
@@ -936,7 +936,7 @@ def write_outputs(sweep: Sweep, table, out_dir: Path, code: str) -> None:
     table.to_csv(out_dir / "results.csv", index=False)
     if importlib.util.find_spec("pyarrow") is not None:  # pragma: no cover - not installed here
         table.to_parquet(out_dir / "results.parquet", index=False)
-    study.write_text_whole(out_dir / "summary.html", summary_html(sweep, table, code))
+    study_pages.write_text_whole(out_dir / "summary.html", summary_html(sweep, table, code))
 
 
 def _metric_columns(sweep: Sweep, table) -> list[str]:

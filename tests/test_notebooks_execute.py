@@ -363,7 +363,7 @@ def test_review_reports_have_no_loose_ends(study, name):
 def test_index_opens_with_the_conclusion(study):
     """index.html's first section holds the tally over every notebook, the causes of most
     disagreements and the key findings, each linked to the report that shows it."""
-    from suspension_helpers.study import SUMMARY_NOTEBOOKS
+    from suspension_helpers.study_pages import SUMMARY_NOTEBOOKS
 
     out, _ = study
     index = (out / "index.html").read_text(encoding="utf-8")

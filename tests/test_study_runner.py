@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from suspension_helpers import study
+from suspension_helpers import study, study_pages
 from suspension_helpers.notebook_tools import FIGURE_DPI, parameter_names, save_figure, write_results
 
 CODE_TOKEN = "code_only_token_4711"
@@ -207,7 +207,7 @@ def test_the_report_template_loads_nothing_from_elsewhere(tmp_path):
     nbformat.write(nb, executed)
     (tmp_path / "results.json").write_text(json.dumps({"key_findings": ["Comfort improves by a third."],
                                                         "claims": [{"verdict": "reproduced"}]}))
-    full, review = study.render_html(executed, tmp_path, "01_t", tmp_path, finished="2024-05-01T10:00:00+00:00",
+    full, review = study_pages.render_html(executed, tmp_path, "01_t", tmp_path, finished="2024-05-01T10:00:00+00:00",
                                      status="ok", parameters={"seed": 7})
     for page in (full.read_text(), review.read_text()):
         assert not EXTERNAL_LOAD.search(page), EXTERNAL_LOAD.search(page)
@@ -247,7 +247,7 @@ def test_index(study_run):
     assert "twice x" in index and "failed" in index and "x must be positive" in index
     assert "2 of 3 reproduced (1 partly)" in index
     assert FINDING in index and "A second finding" not in index
-    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    manifest = json.loads((out / study_pages.MANIFEST_FILE).read_text())
     assert manifest["01_good"]["status"] == "ok" and manifest["02_bad"]["status"] == "failed"
     assert manifest["01_good"]["finished"] == runs["01_good"].finished
     assert manifest["02_bad"]["finished"] == runs["02_bad"].finished
@@ -259,12 +259,12 @@ def test_index_records_each_notebooks_own_finish_time(tmp_path):
         study.NotebookRun("01_a", "ok", 1.0, finished="2024-05-01T10:00:00+00:00"),
         study.NotebookRun("02_b", "failed", 2.0, error="ValueError: no", finished="2024-05-01T10:07:30+00:00"),
     ]
-    index = study.write_index(tmp_path, runs).read_text()
-    manifest = json.loads((tmp_path / study.MANIFEST_FILE).read_text())
+    index = study_pages.write_index(tmp_path, runs).read_text()
+    manifest = json.loads((tmp_path / study_pages.MANIFEST_FILE).read_text())
     assert manifest["01_a"]["finished"] == "2024-05-01T10:00:00+00:00"
     assert manifest["02_b"]["finished"] == "2024-05-01T10:07:30+00:00"
     assert "2024-05-01T10:00:00+00:00" in index and "2024-05-01T10:07:30+00:00" in index
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", study.MANIFEST_FILE]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", study_pages.MANIFEST_FILE]
 
 
 def test_index_shows_claims_and_the_first_finding(tmp_path):
@@ -281,7 +281,7 @@ def test_index_shows_claims_and_the_first_finding(tmp_path):
         (tmp_path / name / "results.json").write_text(json.dumps(data))
         runs.append(study.NotebookRun(name, "ok", 1.0, finished="2024-05-01T10:00:00+00:00",
                                       paths={"results": tmp_path / name / "results.json"}))
-    index = study.write_index(tmp_path, runs).read_text()
+    index = study_pages.write_index(tmp_path, runs).read_text()
     rows = {name: next(line for line in index.splitlines() if f"<td>{name}</td>" in line) for name in results}
     assert "2 of 5 reproduced (1 partly, 1 not testable)" in rows["01_claims"]
     assert '<p class="finding">Ride comfort improves by a third.</p>' in rows["01_claims"]
@@ -339,13 +339,13 @@ def test_rerun_replaces_the_notebook_folder_whether_ok_or_failed(tmp_path, make_
         "03_partial.html", "03_partial.ipynb", "03_partial_review.html", "new.png"]
     assert partial.paths["figures"] == [out / "03_partial" / "new.png"] and "results" not in partial.paths
     assert "failed after drawing" in (out / "03_partial" / "03_partial.html").read_text()
-    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    manifest = json.loads((out / study_pages.MANIFEST_FILE).read_text())
     assert manifest["03_partial"]["results"] is None
     assert manifest["03_partial"]["html"] == "03_partial/03_partial.html"
     index = (out / "index.html").read_text()
     assert "<th>old</th>" not in index and "results.json is from an earlier run" not in index
     assert "no results.json" in index
-    assert sorted(p.name for p in out.iterdir()) == ["01_good", "03_partial", "index.html", study.MANIFEST_FILE]
+    assert sorted(p.name for p in out.iterdir()) == ["01_good", "03_partial", "index.html", study_pages.MANIFEST_FILE]
 
 
 @pytest.mark.notebooks
@@ -358,7 +358,7 @@ def test_file_in_place_of_a_notebook_folder_fails_only_that_notebook(notebook_di
     assert code == 1
     assert (out / "02_bad").read_text() == "someone's file", "the file is left alone"
     assert (out / "01_good" / "results.json").is_file(), "the other notebook ran"
-    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    manifest = json.loads((out / study_pages.MANIFEST_FILE).read_text())
     assert manifest["01_good"]["status"] == "ok"
     assert manifest["02_bad"]["status"] == "failed" and manifest["02_bad"]["html"] is None
     assert f"{out / '02_bad'} is a file, not a folder" in manifest["02_bad"]["error"]
@@ -378,7 +378,7 @@ def test_ctrl_c_records_the_finished_notebooks_and_exits_130(tmp_path, make_note
     assert "Traceback" not in result.stderr + result.stdout, result.stderr
     assert result.stderr.strip().splitlines() == [
         f"interrupted: study stopped; 1 notebook of this run finished; every notebook's last run is in {out / 'index.html'}"]
-    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    manifest = json.loads((out / study_pages.MANIFEST_FILE).read_text())
     assert sorted(manifest) == ["01_good", "02_stop"], "03_later never started"
     assert manifest["01_good"]["status"] == "ok"
     assert manifest["02_stop"]["status"] == "failed" and manifest["02_stop"]["error"] == "interrupted"
@@ -389,7 +389,7 @@ def test_ctrl_c_records_the_finished_notebooks_and_exits_130(tmp_path, make_note
     assert ".running-" not in executed
     printed = ["".join(o.get("text", "")) for c in json.loads(executed)["cells"] for o in c.get("outputs", [])]
     assert "started\n" in printed and "never printed\n" not in printed
-    assert sorted(p.name for p in out.iterdir()) == ["01_good", "02_stop", "index.html", study.MANIFEST_FILE]
+    assert sorted(p.name for p in out.iterdir()) == ["01_good", "02_stop", "index.html", study_pages.MANIFEST_FILE]
 
 
 # --------------------------------------------------------------------------
@@ -417,8 +417,8 @@ def test_parallel_run_gives_the_serial_runs_outputs(notebook_dir, study_run, tmp
     summary = printed[printed.index("\nnotebook  "):].splitlines()
     assert [line.split()[:2] for line in summary[2:4]] == [["01_good", "ok"], ["02_bad", "failed"]], summary
     assert _listing(out) == _listing(serial_out)
-    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
-    expected = json.loads((serial_out / study.MANIFEST_FILE).read_text())
+    manifest = json.loads((out / study_pages.MANIFEST_FILE).read_text())
+    expected = json.loads((serial_out / study_pages.MANIFEST_FILE).read_text())
     for record in (*manifest.values(), *expected.values()):
         del record["seconds"], record["finished"]
     assert manifest == expected
@@ -507,7 +507,7 @@ def test_ctrl_c_with_parallel_notebooks_stops_every_running_one(tmp_path, make_n
     # "[IPKernelApp] ERROR | KeyboardInterrupt caught in kernel" (serial runs too): not ours
     ours = [line for line in stderr.strip().splitlines() if not line.startswith("[IPKernelApp] ")]
     assert ours == [f"interrupted: study stopped; 1 notebook of this run finished; every notebook's last run is in {out / 'index.html'}"], stderr
-    manifest = json.loads((out / study.MANIFEST_FILE).read_text())
+    manifest = json.loads((out / study_pages.MANIFEST_FILE).read_text())
     assert sorted(manifest) == ["01_good", "02_stop", "03_slow"], "04_later never started"
     assert manifest["01_good"]["status"] == "ok"
     for name in ("02_stop", "03_slow"):
@@ -517,7 +517,7 @@ def test_ctrl_c_with_parallel_notebooks_stops_every_running_one(tmp_path, make_n
     assert "started\n" in printed and "never printed\n" not in printed
     assert ".running-" not in executed
     assert sorted(p.name for p in out.iterdir()) == [
-        "01_good", "02_stop", "03_slow", "index.html", "slow-started", study.MANIFEST_FILE]
+        "01_good", "02_stop", "03_slow", "index.html", "slow-started", study_pages.MANIFEST_FILE]
     deadline = time.monotonic() + 10
     while _live_in_group(runner.pid) and time.monotonic() < deadline:
         time.sleep(0.1)
@@ -564,7 +564,7 @@ def test_a_killed_run_leaves_nothing_the_next_run_does_not_remove(tmp_path, make
     assert list(running.glob("kernel-*.json")), "the kernel's connection file is in the run's folder"
     _kill(runner)
     assert list(temporary.glob("*.json")) == [], "no connection file in the temporary folder"
-    assert json.loads((out / study.MANIFEST_FILE).read_text())["02_slow"].keys() == {"unfinished"}
+    assert json.loads((out / study_pages.MANIFEST_FILE).read_text())["02_slow"].keys() == {"unfinished"}
 
     result = run_cli("--notebook-dir", folder, "-n", "01_good", "-o", out, "-q", "-j", "1")
     assert result.returncode == 0, result
