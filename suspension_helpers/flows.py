@@ -52,7 +52,7 @@ def ga_lqr_conclusion(model: str, name: str, P, lqr: dict, runs: dict, costs, ta
     findings = list(key)
     for v in variants:
         findings += report.worse_than_passive(table, "passive", f"GA-LQR {v} (this study)")
-    findings += bounds_found + report.near_boundary(table)
+    findings += bounds_found + report.near_boundary(table) + report.outside_model_on_the_bump(table)
     _show(found, findings)
     results = {
         "claims": found, "findings": findings, "key_findings": key,
@@ -132,7 +132,7 @@ def ga_cb_conclusion(model: str, name: str, P, stage_objectives: dict, combined:
     findings = list(key)
     for v in variants:
         findings += report.worse_than_passive(table, "passive (Table 2)", f"GA-CB {v} (this study)")
-    findings += bounds_found + report.near_boundary(table)
+    findings += bounds_found + report.near_boundary(table) + report.outside_model_on_the_bump(table)
     if paper_frequency is not None:
         findings.append(
             f"Table 5's Ks = {paper_design['ks']:g} N/m gives the paper's design a damped ride "

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .models import FULL_CAR_CORNERS, mode_margins, quarter_car
-from .parameters import FullCarParameters, QuarterCarParameters
+from .parameters import GRAVITY, FullCarParameters, QuarterCarParameters
 from .simulation import lyapunov_tail, simulate
 
 SETTLING_BAND = 0.02
@@ -372,5 +372,36 @@ def compare_designs(objective, designs: dict) -> "pandas.DataFrame":
     table["slowest_decay_rate"] = margins["decay_rate"]
     table["smallest_damping_ratio"] = margins["damping_ratio"]
     table["near_boundary"] = margins["near_boundary"]
+    for name, values in outside_model(result).items():
+        table[name] = values
     table.index = list(designs)
     return table
+
+
+def outside_model(result) -> dict:
+    """How far each design of a simulation goes towards the edges of the linear model's range,
+    as columns (N,), the worst corner's: ``travel_to_limit``, the peak suspension travel over
+    the 0.127 m limit (where the bump stops are); ``tyre_rise_to_static``, the wheel's
+    greatest rise above the road over the tyre's static deflection (above 1 the linear tyre
+    pulls on the road: a real one leaves it); ``force_to_limit``, the peak actuator force over
+    the paper's limit (400 N on the quarter car, 1000 N front and 1500 N rear on the full
+    car); and ``within_model``: stable, and each ratio at most 1. NaN for unstable designs."""
+    from .objectives import LIMITS
+
+    p, corners = result.system.params, result.system.corners
+    if result.system.model == "quarter":
+        loads, force_limits = [p.ms + p.mu], [LIMITS["force_qc"]]
+    else:
+        front, rear = corner_sprung_masses(p)
+        loads = [front + p.mu, front + p.mu, rear + p.mu, rear + p.mu]
+        force_limits = [LIMITS["force_front"]] * 2 + [LIMITS["force_rear"]] * 2
+    static = np.array(loads) * GRAVITY / p.kt                  # static tyre deflection, m
+    travel = np.stack([peak(result, f"travel_{c}") for c in corners], axis=1)
+    rise = np.stack([result[f"tyre_deflection_{c}"].max(axis=1) for c in corners], axis=1)
+    force = np.stack([peak(result, f"force_{c}") for c in corners], axis=1)
+    ratios = {"travel_to_limit": (travel / LIMITS["travel"]).max(axis=1),
+              "tyre_rise_to_static": (rise / static).max(axis=1),
+              "force_to_limit": (force / np.array(force_limits)).max(axis=1)}
+    ratios = {k: np.where(result.stable, v, np.nan) for k, v in ratios.items()}
+    within = result.stable & np.all([np.nan_to_num(v) <= 1.0 for v in ratios.values()], axis=0)
+    return {**ratios, "within_model": within}

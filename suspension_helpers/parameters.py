@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+GRAVITY = 9.80665              # m/s^2, standard gravity (static loads, static tyre deflection)
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 PARAMETER_TABLE = DATA_DIR / "vehicle_parameters.csv"
 

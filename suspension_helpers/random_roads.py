@@ -75,7 +75,7 @@ from .metrics import corner_sprung_masses
 from .models import LinearSystem, full_car_geometry, with_weighting
 from .objectives import (MODE_CONSTRAINTS, Evaluation, check_variables, combine_constraints, FullCarDesigns, QuarterCarDesigns,
                          check_alpha, mode_constraints)
-from .parameters import FullCarParameters, QuarterCarParameters, check_wheelbase
+from .parameters import GRAVITY, FullCarParameters, QuarterCarParameters, check_wheelbase
 from .roads import ROAD_RANGES, RoadInput
 from .simulation import simulate
 
@@ -83,7 +83,6 @@ ISO_CLASSES = {c: 16e-6 * 4 ** i for i, c in enumerate("ABCDEFGH")}   # Gd(n0), 
 REFERENCE_FREQUENCY = 0.1      # n0, cycles/m
 WAVINESS = 2.0                 # w
 COHERENCES = ("independent", "identical")
-GRAVITY = 9.80665              # m/s^2
 TRAVEL_LIMIT = 0.127           # m, the GA-CB objective's travel limit (objectives.LIMITS)
 OUTSIDE_MODEL_SHARE = 0.01     # share of time beyond the travel limit or off the ground that
                                # takes a result outside the linear model (RideResponse.within_model)

@@ -50,6 +50,10 @@ METRICS = {
     "slowest_decay_rate": ("slowest decay rate of a mode", "1/s", 1.0),
     "smallest_damping_ratio": ("smallest damping ratio of a mode", "", 1.0),
     "near_boundary": ("near the stability boundary", "", None),
+    "travel_to_limit": ("peak travel over its 0.127 m limit (worst corner)", "", 1.0),
+    "tyre_rise_to_static": ("greatest wheel rise over the tyre's static deflection (above 1: off the ground)", "", 1.0),
+    "force_to_limit": ("peak actuator force over the paper's limit (worst corner)", "", 1.0),
+    "within_model": ("within the linear model (each of the three at most 1)", "", None),
 }
 CORNER_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
 UNITS = {"ks": "N/m", "cs": "N s/m", "kp": "N/m", "ki": "N/(m s)", "kd": "N s/m"}
@@ -222,7 +226,9 @@ def _text(value) -> str:
 
 # columns for which a larger value is not worse (flags, and margins where larger is better)
 NOT_WORSE_WHEN_LARGER = ("stable", "near_boundary", "slowest_decay_rate",
-                         "smallest_damping_ratio", "energy_after_horizon")
+                         "smallest_damping_ratio", "energy_after_horizon",
+                         # the model's range (metrics.outside_model): reported on its own
+                         "travel_to_limit", "tyre_rise_to_static", "force_to_limit", "within_model")
 
 
 def worse_than_passive(table, passive: str, active: str, tolerance: float = 0.01) -> list[str]:
@@ -376,6 +382,31 @@ def near_boundary(table, where: str = "") -> list[str]:
             f"has a damping ratio of {zeta:.2g} (thresholds {MIN_MODE_DECAY_RATE:g} /s and "
             f"{MIN_DAMPING_RATIO:g}); {100 * float(row['energy_after_horizon']):.2g} % of its a_w "
             "energy comes after the horizon. Its numbers are shown with that caveat.")
+    return sentences
+
+
+def outside_model_on_the_bump(table, where: str = "") -> list[str]:
+    """One sentence per design of a metrics table (``metrics.compare_designs``) that leaves the
+    linear model's range on the bump (``metrics.outside_model``), with how far; none if every
+    design stays within it. ``where`` (e.g. "On the full car,") opens each sentence."""
+    opening = f"{where} " if where else ""
+    sentences = []
+    for label in table.index:
+        row = table.loc[label]
+        if not bool(row["stable"]) or bool(row["within_model"]):
+            continue
+        reasons = []
+        if row["travel_to_limit"] > 1:
+            reasons.append(f"its peak travel is {row['travel_to_limit']:.3g} times the 0.127 m "
+                           "limit (the bump stops)")
+        if row["tyre_rise_to_static"] > 1:
+            reasons.append(f"its wheel rises {row['tyre_rise_to_static']:.3g} times the tyre's "
+                           "static deflection above the road (a real tyre leaves it)")
+        if row["force_to_limit"] > 1:
+            reasons.append(f"its peak actuator force is {row['force_to_limit']:.3g} times the "
+                           "paper's limit")
+        sentences.append(f"{opening}{label} leaves the linear model's range on the bump: "
+                         f"{'; '.join(reasons)}. Its numbers are shown with that caveat.")
     return sentences
 
 

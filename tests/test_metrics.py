@@ -367,3 +367,37 @@ def test_response_metrics_full_car_columns():
                       ("settling_time_roll", "phi")):
         assert table.loc[0, col] == metrics.settling_time(res, name)[0]
         assert 0 <= table.loc[0, col] < math.inf
+
+
+# ---------------------------------------------------------------------------------------------
+# the linear model's range on the bump (issue 22 item 4)
+
+def test_results_outside_the_linear_model_on_the_bump_are_flagged_with_how_far():
+    """The paper's road: Table 2's car stays well within (travel 7 % of its limit, the wheel
+    never near lifting). A 0.3 m bump 1 m long at 10 m/s throws it: travel 2.8 times the
+    0.127 m limit, the wheel 11 times its static tyre deflection above the road (checked here
+    from the simulated signals and the static load (ms + mu) g / kt); a stiff PID's force
+    is far above the paper's 400 N. The report says so, one sentence per design."""
+    from suspension_helpers import RoadSettings, objectives, quarter_car_road, report, simulate
+    from suspension_helpers.parameters import GRAVITY
+
+    designs = {"passive": {}, "stiff PID": {"kp": 150000.0, "kd": 3000.0}}
+    calm = metrics.compare_designs(objectives.QuarterCarCB(), designs)
+    assert calm["within_model"].all() and (calm[["travel_to_limit", "tyre_rise_to_static"]] < 0.1).all().all()
+    assert report.outside_model_on_the_bump(calm) == []
+
+    road = quarter_car_road(RoadSettings(height=0.3, length=1.0, speed=10.0))
+    objective = objectives.QuarterCarCB(road=road)
+    rough = metrics.compare_designs(objective, designs)
+    assert not rough["within_model"].any()
+    passive = simulate(objective.system(objective.design_vector({})), road)
+    p = objective.params
+    rise = passive["tyre_deflection_qc"][0].max() / ((p.ms + p.mu) * GRAVITY / p.kt)
+    assert rough.loc["passive", "tyre_rise_to_static"] == pytest.approx(rise, rel=1e-12) and rise > 10
+    assert rough.loc["passive", "travel_to_limit"] == pytest.approx(
+        np.abs(passive["travel_qc"][0]).max() / 0.127, rel=1e-12)
+    assert rough.loc["stiff PID", "force_to_limit"] > 50
+    sentences = report.outside_model_on_the_bump(rough, "On the quarter car,")
+    assert len(sentences) == 2 and sentences[1].startswith("On the quarter car, stiff PID leaves the "
+                                                           "linear model's range on the bump: ")
+    assert "times the paper's limit" in sentences[1] and "a real tyre leaves it" in sentences[0]
