@@ -897,7 +897,10 @@ def remove_leftovers(output_root: Path) -> list[str]:
     Called under :func:`output_lock`, so no running study owns them. Returns their names."""
     removed = []
     for path in sorted(output_root.glob(".*.running-*")):
-        shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink(missing_ok=True)
+        if path.is_dir():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
         removed.append(path.name)
     for path in sorted(output_root.glob(".*.writing")):
         path.unlink(missing_ok=True)
@@ -945,7 +948,9 @@ def _run_selected(selected, parameters, output_root: Path, html: bool, quiet: bo
                   jobs: int) -> list[NotebookRun]:
     """:func:`run_study`'s runs, under its lock; the index is written however they end (a
     kill aside), and the notebooks that did not run lose their "unfinished" mark."""
-    not_run = lambda runs: [nb.name for nb in selected if nb.name not in {r.name for r in runs}]
+    def not_run(runs):
+        return [nb.name for nb in selected if nb.name not in {r.name for r in runs}]
+
     warning = _kernel_python_warning()
     if warning:
         print(warning, file=sys.stderr)
