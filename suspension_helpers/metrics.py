@@ -383,7 +383,8 @@ def outside_model(result) -> dict:
     as columns (N,), the worst corner's: ``travel_to_limit``, the peak suspension travel over
     the 0.127 m limit (where the bump stops are); ``tyre_rise_to_static``, the wheel's
     greatest rise above the road over the tyre's static deflection (above 1 the linear tyre
-    pulls on the road: a real one leaves it); ``force_to_limit``, the peak actuator force over
+    pulls on the road: a real one leaves it; the tyre damping's force is left out, 2 N s/m
+    in Table 2); ``force_to_limit``, the peak actuator force over
     the paper's limit (400 N on the quarter car, 1000 N front and 1500 N rear on the full
     car); and ``within_model``: stable, and each ratio at most 1. NaN for unstable designs."""
     from .objectives import LIMITS

@@ -326,6 +326,11 @@ class _Objective:
         lower, upper = self.bounds()
         log_gains = self.wants_true_optimum if log_gains is None else log_gains
         log = [log_gains and kind(v) in ("kp", "ki", "kd") for v in self.variables]
+        low_gains = [v for v, is_log, low in zip(self.variables, log, lower) if is_log and low <= 0]
+        if low_gains:
+            raise ValueError(f"parameter 'bounds' for {low_gains} must have a low bound above 0 "
+                             "when the gains are searched on a log scale (log_genes, the physical "
+                             "variant's default); give low >= 1, or log_genes = False")
         chosen = options.as_dict()
         if chosen["polish"] is None:
             chosen["polish"] = self.wants_true_optimum
@@ -409,9 +414,12 @@ class _CB:
         if constraints is None:
             constraints = list(default_constraints) + (
                 list(MODE_CONSTRAINTS) if self.mode_limits == "on" else [])
-        if isinstance(constraints, str) or not all(isinstance(c, str) for c in constraints):
+        if isinstance(constraints, str) or not hasattr(constraints, "__iter__"):
             raise ValueError(f"constraints must be a list of constraint names; got {constraints!r}")
-        self.constraints = list(constraints)
+        constraints = list(constraints)       # once: a generator would be used up by a check
+        if not all(isinstance(c, str) for c in constraints):
+            raise ValueError(f"constraints must be a list of constraint names; got {constraints!r}")
+        self.constraints = constraints
         known = {**all_constraints, **MODE_CONSTRAINTS}
         unknown = [c for c in self.constraints if c not in known]
         if unknown:

@@ -273,7 +273,9 @@ class RideResponse:
     def lift_off(self) -> np.ndarray:
         """(N, corners): the share of time the dynamic tyre load exceeds the static load, so
         that the tyre would leave the ground (Gaussian, as ``travel_exceedance``); a linear
-        tyre pulls on the road instead."""
+        tyre pulls on the road instead. The load is the stiffness part, kt times the tyre
+        deflection, as in ``tyre_load``: the tyre damping's force is left out (2 N s/m in
+        Table 2; a heavy vehicle's tyre damping would make the share larger)."""
         with np.errstate(divide="ignore"):
             return 0.5 * scipy.special.erfc(1.0 / (np.sqrt(2.0) * self.tyre_load))
 

@@ -416,12 +416,13 @@ def outside_model(table, where: str) -> list[str]:
     (``random_roads.RideResponse.within_model``), or none if every row stays within it."""
     from .random_roads import OUTSIDE_MODEL_SHARE, TRAVEL_LIMIT
 
-    outside = table[~table["within the linear model"].astype(bool)]
+    stable = table[np.isfinite(table["RMS travel [m]"].astype(float))]   # unstable: no numbers
+    outside = stable[~stable["within the linear model"].astype(bool)]
     if outside.empty:
         return []
     designs = list(dict.fromkeys(outside["design"]))
     worst = outside.loc[outside["RMS travel [m]"].astype(float).idxmax()]
-    return [f"{where}: {len(outside)} of {len(table)} results leave the linear model's range "
+    return [f"{where}: {len(outside)} of {len(stable)} results leave the linear model's range "
             f"(travel beyond the {TRAVEL_LIMIT:g} m limit, where the bump stops are, or the tyre "
             f"off the ground, more than {100 * OUTSIDE_MODEL_SHARE:g} % of the time), for "
             f"{', '.join(designs)}; the worst, {worst['design']} on class {worst['road class']} at "

@@ -52,7 +52,7 @@ are written for the notebooks that finished and the interrupted one (failed,
 error "interrupted", its partial notebook in its folder), then the exit
 status is 130. With ``-j N`` every running notebook is interrupted so (the
 workers ignore SIGINT; the runner asks each to stop its notebook, see
-:class:`_Stop`), and the notebooks that had not started are not run.
+:class:`suspension_helpers.engine._Stop`), and the notebooks that had not started are not run.
 
 Parameter values (``-p`` and the YAML file) are YAML scalars: ``-p seed 7`` is
 an int, ``-p alpha 1e4`` a float, ``-p method lqr`` a string. A YAML file
@@ -726,7 +726,8 @@ def run_notebook(
     it (see the module docstring). Nothing is run if ``output_root/<name>`` is
     a file. A Ctrl-C while the notebook runs or its HTML is rendered stops it:
     the run is returned failed with ``error == INTERRUPTED`` (``run.interrupted``),
-    and so does :func:`request_stop` of the run token *stop* from another thread.
+    and so does :func:`suspension_helpers.engine.request_stop` of the run token *stop* from
+    another thread.
     """
     import papermill
     from papermill.exceptions import PapermillExecutionError
@@ -870,6 +871,9 @@ def prepare_output_root(output_root: Path) -> None:
     os.rmdir(probe)
 
 
+_HELD: set[Path] = set()   # the output folders this process holds (output_lock is re-entrant)
+
+
 @contextlib.contextmanager
 def output_lock(output_root: Path):
     """Hold *output_root* for one run: a second run into the same folder is refused with a
@@ -878,6 +882,10 @@ def output_lock(output_root: Path):
     releases it when the process ends, even by SIGKILL: a killed run never leaves it held."""
     import fcntl
 
+    output_root = Path(output_root).resolve()
+    if output_root in _HELD:              # main() holds it across its passes already
+        yield
+        return
     folder = os.open(output_root, os.O_RDONLY)
     try:
         fcntl.flock(folder, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -885,18 +893,34 @@ def output_lock(output_root: Path):
         os.close(folder)
         raise StudyError(f"output folder {output_root} is in use by another study run; wait "
                          "for it to finish or give another -o") from None
+    _HELD.add(output_root)
     try:
         yield
     finally:
+        _HELD.discard(output_root)
         os.close(folder)                 # closing releases the lock
 
 
 def remove_leftovers(output_root: Path) -> list[str]:
     """Remove what a killed run left in *output_root*: its ``.NN_name.running-*`` folders (the
-    partial run, with its kernel's connection file) and half-written ``.*.writing`` files.
+    partial run, with its kernel's connection file), a ``.NN_name.previous-*`` folder (the
+    run before, put back if the kill came between the two renames of :func:`_replace_folder`
+    and ``NN_name/`` is missing) and half-written ``.*.writing`` files. A ``.running-*``
+    folder that study_runs.json names (a run that could not be moved into place) is kept.
     Called under :func:`output_lock`, so no running study owns them. Returns their names."""
+    named = {Path(str(rec.get(key))).parts[0] for rec in read_manifest(output_root).values()
+             for key in ("html", "review_html", "results") if rec.get(key)}
     removed = []
+    for path in sorted(output_root.glob(".*.previous-*")):
+        final = output_root / path.name[1:].split(".previous-")[0]
+        if path.is_dir() and not final.exists():
+            path.rename(final)
+            continue
+        shutil.rmtree(path, ignore_errors=True)
+        removed.append(path.name)
     for path in sorted(output_root.glob(".*.running-*")):
+        if path.name in named:
+            continue
         if path.is_dir():
             shutil.rmtree(path, ignore_errors=True)
         else:
@@ -1036,7 +1060,7 @@ def _run_parallel(selected: Sequence[Notebook], parameters: Mapping[str, Mapping
 def _notebook_task(notebook: Notebook, parameters: dict[str, Any], output_root: Path, html: bool,
                    environment: Mapping[str, str | None] | None = None,
                    stop: str | None = None) -> NotebookRun:
-    """:func:`run_notebook` in a dask worker (no progress bar; *stop*: see :class:`_Stop`),
+    """:func:`run_notebook` in a dask worker (no progress bar; *stop*: see ``engine.STOP``),
     its kernel given the runner's *environment* (:func:`runner_environment`)."""
     try:
         with environment_variables(environment or {}):
@@ -1287,30 +1311,36 @@ def main(argv: Sequence[str] | None = None) -> int:
             readers = [nb.name for nb in selected if READS_THE_STUDY[0] in nb.parameters]
             passes = [p for p in ([nb.name for nb in selected if nb.name not in readers], readers) if p]
         runs, changes = [], []
-        for chosen in passes:
-            done = run_study(
-                notebooks=chosen,
-                overrides=layers,
-                output_dir=args.output_dir,
-                html=not args.no_html,
-                quiet=args.quiet,
-                notebook_dir=args.notebook_dir,
-                jobs=args.jobs if args.jobs is not None else default_jobs(),
-            )
-            runs += done
-            if args.update_references and all(r.ok for r in done):
-                try:
-                    changes += update_references(done)
-                except StudyError as exc:                  # a run's files, not a user error
-                    print(f"error: {exc}", file=sys.stderr)
-                    return 1
-            elif args.update_references:
-                break
+        with contextlib.ExitStack() as held:
+            if args.update_references:      # one lock over both passes and the copies
+                prepare_output_root(index.parent)
+                held.enter_context(output_lock(index.parent))
+            for chosen in passes:
+                done = run_study(
+                    notebooks=chosen,
+                    overrides=layers,
+                    output_dir=args.output_dir,
+                    html=not args.no_html,
+                    quiet=args.quiet,
+                    notebook_dir=args.notebook_dir,
+                    jobs=args.jobs if args.jobs is not None else default_jobs(),
+                )
+                runs += done
+                if args.update_references and all(r.ok for r in done):
+                    try:
+                        changes += update_references(done)
+                    except StudyError as exc:                  # a run's files, not a user error
+                        print(f"error: {exc}", file=sys.stderr)
+                        return 1
+                elif args.update_references:
+                    break
     except StudyError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         if index.is_file():
+            # the records written since this command began, the interrupted ones aside (a run
+            # holds the folder's lock while it writes them, so they are this command's)
             finished = sum(rec.get("finished", "") >= began and rec.get("error") != INTERRUPTED
                            for rec in read_manifest(index.parent).values() if "status" in rec)
             print(f"interrupted: study stopped; {finished} notebook{'s' if finished != 1 else ''} "

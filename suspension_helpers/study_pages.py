@@ -241,9 +241,14 @@ def write_index(output_root: Path, runs: Sequence[Any],
         else:
             row["note"] = "no results.json"
         if rec.get("unfinished") and name not in current:
-            row["note"] = "; ".join(filter(None, [
-                f"a later run started {rec['unfinished']} and did not finish (its runner was "
-                "killed); this row and the folder are the last run that did", row["note"]]))
+            if rec["status"] == "did not finish":      # its only run was killed
+                row["note"] = (f"its run started {rec['unfinished']} and did not finish (its "
+                               "runner was killed); no run of it has finished")
+            else:
+                row["note"] = "; ".join(filter(None, [
+                    f"a later run started {rec['unfinished']} and did not finish (its runner "
+                    "was killed); this row and the folder are the last run that did",
+                    row["note"]]))
         rows.append(row)
     page = _templates().get_template("index.html.j2").render(
         generated=utc_now(), rows=rows,

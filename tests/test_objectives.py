@@ -1268,3 +1268,17 @@ def test_committed_physical_optima_are_damped_decaying_and_over_by_the_horizon(
     assert committed, f"no row of {label} in the notebook's table of modes"
     for values in committed.values():
         assert values["near the stability boundary"] == "no"
+
+
+def test_a_zero_gain_bound_is_refused_naming_bounds_when_the_gains_are_log_scaled():
+    """{kp: [0, ...]} is within the physical range, but a log-scaled gene cannot start at 0:
+    the physical variant's run says so, naming `bounds`, before its GA starts."""
+    from suspension_helpers.ga import GAOptions
+
+    objective = QuarterCarCB(["kp", "ki", "kd"], bounds={"kp": [0, 1000]}, variant="physical")
+    with pytest.raises(ValueError, match=r"parameter 'bounds' for \['kp'\] must have a low bound "
+                                         r"above 0 when the gains are searched on a log scale"):
+        objective.optimise(GAOptions(population_size=4, max_generations=1, elite_count=1))
+    run = objective.optimise(GAOptions(population_size=4, max_generations=1, elite_count=1, polish=False),
+                             log_gains=False)
+    assert 0 <= run.x[0] <= 1000

@@ -118,20 +118,27 @@ def road_value(name):
 
 @PROPERTY
 @given(height=road_value("height"), length=road_value("length"), speed=road_value("speed"),
-       spacing=st.floats(0.0, 20.0), start=st.floats(0.0, 20.0), horizon=st.floats(0.1, 60.0),
+       spacing=st.floats(0.0, 20.0), start=st.floats(0.0, 20.0), extra=st.floats(-5.0, 20.0),
        dt=st.floats(1e-3, 0.05), shape=st.sampled_from(["cosine", "rectangular"]))
 def test_every_bump_road_in_range_is_finite_or_a_named_error(height, length, speed, spacing, start,
-                                                             horizon, dt, shape):
-    """Inside the ranges a road either builds (finite samples, the bump's height reached) or
-    is refused by one of the documented checks, each naming its parameters."""
+                                                             extra, dt, shape):
+    """Inside the ranges a road either builds (finite samples, never above the bump's height,
+    and reaching it where the bump is sampled finely enough) or is refused by one of the
+    documented checks, each naming its parameters. The horizon is drawn around the time the
+    road ends (``extra`` s after it, negative: before), so that both outcomes are common."""
+    horizon = float(np.clip((start + 2 * length + spacing) / speed + extra, 0.1, 600.0))
     try:
         road = quarter_car_road(RoadSettings(height=height, length=length, speed=speed, spacing=spacing,
                                              start=start, horizon=horizon, dt=dt, shape=shape))
     except ValueError as err:
+        event("refused")
         assert any(f"'{p}'" in str(err) for p in ("horizon", "length", "speed", "dt")), err
         return
+    event("built")
     assert np.all(np.isfinite(road.z)) and np.all(np.isfinite(road.z_dot))
     assert road.z.max() <= height * (1 + 1e-12)
+    if length / speed >= 50 * dt:             # at least 50 samples across the bump
+        assert road.z.max() >= 0.99 * height
 
 
 @PROPERTY

@@ -605,7 +605,7 @@ def test_results_outside_the_linear_model_are_flagged(road_class, speed, within)
     r = rr.stationary_response(quarter_car(), road_class, speed)
     assert bool(r.within_model[0]) is within
     reasons = max(r.travel_exceedance[0, 0], r.lift_off[0, 0]) > rr.OUTSIDE_MODEL_SHARE
-    assert reasons is not within
+    assert bool(reasons) is not within
     if road_class == "H":
         assert r.travel[0, 0] > 6.9 * rr.TRAVEL_LIMIT and r.travel_exceedance[0, 0] > 0.8
 

@@ -571,7 +571,7 @@ def test_a_killed_run_leaves_nothing_the_next_run_does_not_remove(tmp_path, make
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")], "the killed run's folder is gone"
     index = (out / "index.html").read_text()
     row = next(line for line in index.splitlines() if "<td>02_slow</td>" in line)
-    assert "did not finish" in row and "was killed" in row, row
+    assert "did not finish" in row and "was killed" in row and "no run of it has finished" in row, row
     assert "<td>01_good</td>" in index
 
 
@@ -1126,3 +1126,20 @@ def test_a_value_out_of_its_declared_range_is_refused_before_any_kernel(typed_di
     assert_one_error_line(err, "error: 01_typed: parameter 'road_speed' must be a number in [0.1, 70] m/s "
                                "(its default is 2.5); got -5 (int)")
     assert sorted((p.relative_to(out), p.read_bytes()) for p in out.rglob("*") if p.is_file()) == before
+
+
+def test_leftovers_of_a_killed_run_are_removed_and_a_named_or_previous_run_kept(tmp_path):
+    """remove_leftovers: a `.running-*` folder no record names goes; one that study_runs.json
+    names (a run that could not be moved into place) stays; a `.previous-*` folder goes, or is
+    put back if the kill came between the two renames and the notebook's folder is missing."""
+    out = tmp_path
+    for name in (".01_a.running-1111", ".02_b.running-2222", ".03_c.previous-3333",
+                 ".04_d.previous-4444", "04_d"):
+        (out / name).mkdir()
+    (out / ".index.html.writing").write_text("half")
+    (out / study_pages.MANIFEST_FILE).write_text(json.dumps(
+        {"02_b": {"status": "failed", "results": ".02_b.running-2222/results.json"}}))
+    removed = study.remove_leftovers(out)
+    assert sorted(removed) == [".01_a.running-1111", ".04_d.previous-4444", ".index.html.writing"]
+    assert sorted(p.name for p in out.iterdir()) == [".02_b.running-2222", "03_c", "04_d",
+                                                     study_pages.MANIFEST_FILE]
