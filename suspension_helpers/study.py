@@ -871,6 +871,7 @@ def prepare_output_root(output_root: Path) -> None:
     os.rmdir(probe)
 
 
+DASK_SCRATCH = ".dask-scratch"   # the workers' temporary folders during a -j run
 _HELD: set[Path] = set()   # the output folders this process holds (output_lock is re-entrant)
 
 
@@ -903,7 +904,8 @@ def output_lock(output_root: Path):
 
 def remove_leftovers(output_root: Path) -> list[str]:
     """Remove what a killed run left in *output_root*: its ``.NN_name.running-*`` folders (the
-    partial run, with its kernel's connection file), a ``.NN_name.previous-*`` folder (the
+    partial run, with its kernel's connection file), the dask workers' ``.dask-scratch``, a
+    ``.NN_name.previous-*`` folder (the
     run before, put back if the kill came between the two renames of :func:`_replace_folder`
     and ``NN_name/`` is missing) and half-written ``.*.writing`` files. A ``.running-*``
     folder that study_runs.json names (a run that could not be moved into place) is kept.
@@ -929,6 +931,9 @@ def remove_leftovers(output_root: Path) -> list[str]:
     for path in sorted(output_root.glob(".*.writing")):
         path.unlink(missing_ok=True)
         removed.append(path.name)
+    if (output_root / DASK_SCRATCH).exists():
+        shutil.rmtree(output_root / DASK_SCRATCH, ignore_errors=True)
+        removed.append(DASK_SCRATCH)
     return removed
 
 
@@ -1050,11 +1055,20 @@ def _run_parallel(selected: Sequence[Notebook], parameters: Mapping[str, Mapping
         _report_finished(f"[{len(runs)}/{total}] {nb.name}", run, quiet)
         return run.interrupted  # stops the study, as in the serial runner
 
-    with engine.local_client(workers) as client:
-        for phase in phases:
-            calls = [(nb, _notebook_task, (nb, dict(parameters[nb.name]), output_root, html, environment))
-                     for nb in phase]
-            engine.run_calls(client, calls, finished)
+    import dask
+
+    # the workers' scratch folders in the output folder, not dask's /tmp/dask-scratch-space:
+    # removed when the run ends, and by the next run (remove_leftovers) if this one is killed
+    scratch = output_root / DASK_SCRATCH
+    try:
+        with dask.config.set({"temporary-directory": str(scratch)}), \
+                engine.local_client(workers) as client:
+            for phase in phases:
+                calls = [(nb, _notebook_task, (nb, dict(parameters[nb.name]), output_root, html,
+                                               environment)) for nb in phase]
+                engine.run_calls(client, calls, finished)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _notebook_task(notebook: Notebook, parameters: dict[str, Any], output_root: Path, html: bool,

@@ -576,6 +576,35 @@ def test_a_killed_run_leaves_nothing_the_next_run_does_not_remove(tmp_path, make
 
 
 @pytest.mark.notebooks
+def test_a_killed_parallel_run_leaves_nothing_in_the_temporary_folder(tmp_path, make_notebook):
+    """-j 2: dask's workers keep their scratch folders in OUTPUT_DIR/.dask-scratch (not in
+    /tmp/dask-scratch-space, which a SIGKILL left behind), so after a kill the temporary
+    folder holds nothing of the run, and the next run into the folder removes the rest."""
+    folder = tmp_path / "nb"
+    make_notebook(folder / "01_good.ipynb", GOOD)
+    make_notebook(folder / "02_slow.ipynb", SLOW)
+    make_notebook(folder / "03_slow.ipynb", SLOW)
+    out, temporary = tmp_path / "out", tmp_path / "tmp"
+    temporary.mkdir()
+    runner = subprocess.Popen([sys.executable, "-m", "suspension_helpers.study", "--notebook-dir", str(folder),
+                               "-n", "02", "-n", "03", "-o", str(out), "-q", "-j", "2"], cwd=REPO,
+                              start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True, env={**os.environ, "TMPDIR": str(temporary)})
+    deadline = time.monotonic() + 120
+    while len(list(out.glob(".0*.running-*/kernel-*.json"))) < 2:
+        if runner.poll() is not None or time.monotonic() > deadline:
+            _kill(runner)
+            pytest.fail("the two slow notebooks did not start")
+        time.sleep(0.1)
+    _kill(runner)
+    time.sleep(2)                              # the kernels notice their parent is gone
+    assert list(temporary.iterdir()) == [], sorted(p.name for p in temporary.rglob("*"))
+    assert (out / ".dask-scratch").is_dir()
+    assert run_cli("--notebook-dir", folder, "-n", "01_good", "-o", out, "-q").returncode == 0
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.notebooks
 def test_a_second_run_into_a_folder_in_use_is_refused(tmp_path, make_notebook):
     """Two runs into one folder used to replace each other's files silently."""
     folder = tmp_path / "nb"
