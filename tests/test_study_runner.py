@@ -475,8 +475,10 @@ STOP_PARALLEL = [  # Ctrl-C in the terminal: SIGINT to the runner's process grou
 ]
 SLOW = [
     ("code", 'output_dir = "."', ["parameters"]),
-    ("code", "import pathlib, time\nprint('started')\n"
-             "(pathlib.Path(output_dir).parent / 'slow-started').touch()\ntime.sleep(60)"),
+    # the print in a cell of its own: the runner has its output before the marker exists
+    # (in one cell with the marker, a Ctrl-C could overtake the output on a loaded machine)
+    ("code", "import pathlib, time\nprint('started')"),
+    ("code", "(pathlib.Path(output_dir).parent / 'slow-started').touch()\ntime.sleep(60)"),
     ("code", 'print("never printed")'),
 ]
 
