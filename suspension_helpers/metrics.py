@@ -372,13 +372,13 @@ def compare_designs(objective, designs: dict) -> "pandas.DataFrame":
     table["slowest_decay_rate"] = margins["decay_rate"]
     table["smallest_damping_ratio"] = margins["damping_ratio"]
     table["near_boundary"] = margins["near_boundary"]
-    for name, values in outside_model(result).items():
+    for name, values in outside_model(result, objective.limits).items():
         table[name] = values
     table.index = list(designs)
     return table
 
 
-def outside_model(result) -> dict:
+def outside_model(result, limits: dict) -> dict:
     """How far each design of a simulation goes towards the edges of the linear model's range,
     as columns (N,), the worst corner's: ``travel_to_limit``, the peak suspension travel over
     the 0.127 m limit (where the bump stops are); ``tyre_rise_to_static``, the wheel's
@@ -386,21 +386,20 @@ def outside_model(result) -> dict:
     pulls on the road: a real one leaves it; the tyre damping's force is left out, 2 N s/m
     in Table 2); ``force_to_limit``, the peak actuator force over
     the paper's limit (400 N on the quarter car, 1000 N front and 1500 N rear on the full
-    car); and ``within_model``: stable, and each ratio at most 1. NaN for unstable designs."""
-    from .objectives import LIMITS
-
+    car; ``limits``: ``objectives.LIMITS``); and ``within_model``: stable, and each ratio at
+    most 1. NaN for unstable designs."""
     p, corners = result.system.params, result.system.corners
     if result.system.model == "quarter":
-        loads, force_limits = [p.ms + p.mu], [LIMITS["force_qc"]]
+        loads, force_limits = [p.ms + p.mu], [limits["force_qc"]]
     else:
         front, rear = corner_sprung_masses(p)
         loads = [front + p.mu, front + p.mu, rear + p.mu, rear + p.mu]
-        force_limits = [LIMITS["force_front"]] * 2 + [LIMITS["force_rear"]] * 2
+        force_limits = [limits["force_front"]] * 2 + [limits["force_rear"]] * 2
     static = np.array(loads) * GRAVITY / p.kt                  # static tyre deflection, m
     travel = np.stack([peak(result, f"travel_{c}") for c in corners], axis=1)
     rise = np.stack([result[f"tyre_deflection_{c}"].max(axis=1) for c in corners], axis=1)
     force = np.stack([peak(result, f"force_{c}") for c in corners], axis=1)
-    ratios = {"travel_to_limit": (travel / LIMITS["travel"]).max(axis=1),
+    ratios = {"travel_to_limit": (travel / limits["travel"]).max(axis=1),
               "tyre_rise_to_static": (rise / static).max(axis=1),
               "force_to_limit": (force / np.array(force_limits)).max(axis=1)}
     ratios = {k: np.where(result.stable, v, np.nan) for k, v in ratios.items()}

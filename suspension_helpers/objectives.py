@@ -270,6 +270,7 @@ class _Objective:
     ``model`` (``quarter_car`` or ``full_car``) and define :meth:`model_keywords`."""
 
     variables: tuple[str, ...] = ()
+    limits = LIMITS      # the paper's limits (sections 4.2-4.3), read by metrics.compare_designs
 
     def _set_bounds(self, bounds):
         """Table 1's bounds per kind of variable (BOUNDS), overridden by ``bounds``
