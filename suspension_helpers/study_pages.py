@@ -154,8 +154,7 @@ def mark_unfinished(output_root: Path, names: Sequence[str]) -> None:
     started = utc_now()
     for name in names:
         records[name] = {**records.get(name, {}), "unfinished": started}
-    write_text_whole(output_root / MANIFEST_FILE, json.dumps(dict(sorted(records.items())),
-                                                             indent=2, default=str) + "\n")
+    write_manifest(output_root, records)
 
 
 # --------------------------------------------------------------------------
@@ -190,6 +189,14 @@ def read_manifest(output_root: Path) -> dict[str, dict[str, Any]]:
     return records if isinstance(records, dict) else {}
 
 
+def write_manifest(output_root: Path, records: Mapping[str, Mapping[str, Any]]) -> dict:
+    """Write *records* as ``study_runs.json`` of *output_root*, by notebook name, whole (never
+    half written); returns them so sorted."""
+    records = dict(sorted(records.items()))
+    write_text_whole(output_root / MANIFEST_FILE, json.dumps(records, indent=2, default=str) + "\n")
+    return records
+
+
 def write_index(output_root: Path, runs: Sequence[Any],
                 wall_seconds: float | None = None, not_run: Sequence[str] = ()) -> Path:
     """Write ``index.html`` for *runs* plus earlier runs recorded in the same folder.
@@ -201,16 +208,13 @@ def write_index(output_root: Path, runs: Sequence[Any],
     """
     from suspension_helpers.report import cell_text
 
-    manifest_path = output_root / MANIFEST_FILE
     records = read_manifest(output_root)
     current = {run.name for run in runs}
     for run in runs:
         records[run.name] = _record(run, output_root)
     for name in not_run:                   # selected, but this run ended before them
         records.get(name, {}).pop("unfinished", None)
-    records = {name: rec for name, rec in records.items() if rec}
-    records = dict(sorted(records.items()))
-    write_text_whole(manifest_path, json.dumps(records, indent=2, default=str) + "\n")
+    records = write_manifest(output_root, {name: rec for name, rec in records.items() if rec})
 
     rows, results = [], {}
     for name, rec in records.items():
