@@ -279,32 +279,39 @@ def road_inputs(system: LinearSystem, road: RoadInput, force=None) -> np.ndarray
     return U
 
 
+def road_slope_states(A, B, C, D, R, U, n_c: int, dt: float):
+    """A smooth road's velocity, linear between samples, as states driven by its slopes.
+
+    With ``A' = [[A, B_road], [0, 0]]`` and the slopes held over each sample, the zero-order
+    hold is exact again (a first-order hold on the velocity); outputs take ``D u`` through the
+    new states and the jerks their ``D_acc u'`` term (``R``, ``LinearSystem.rates``) on the
+    slopes. The first ``n_c`` inputs are the road velocities, the others (the force) stay
+    inputs. Returns the new ``(A, B, C, D, U)``."""
+    N, n, m = B.shape
+    A = np.block([[A, B[:, :, :n_c]], [np.zeros((N, n_c, n + n_c))]])
+    B = np.concatenate([np.concatenate([np.zeros((N, n, n_c)), B[:, :, n_c:]], axis=2),
+                        np.broadcast_to(np.eye(n_c, m), (N, n_c, m))], axis=1)
+    C = np.concatenate([C, D[:, :, :n_c]], axis=2)
+    D = np.concatenate([R[:, :, :n_c], D[:, :, n_c:]], axis=2)
+    slopes = np.zeros((U.shape[0], n_c))
+    slopes[:-1] = np.diff(U[:, :n_c], axis=0) / dt
+    return A, B, C, D, np.concatenate([slopes, U[:, n_c:]], axis=1)
+
+
 def discrete_problem(system: LinearSystem, road: RoadInput, names, force=None):
     """Stability of every design, and ``(Ad, Bd, C, D, U)`` of the stable ones for
     :func:`block_outputs`, without the inputs that stay zero (an unused force costs nothing).
 
-    A smooth road's velocity, linear between samples, becomes states driven by its slopes:
-    with ``A' = [[A, B_road], [0, 0]]`` and the slopes held over each sample, the zero-order
-    hold is exact again (a first-order hold on the velocity); outputs take ``D u`` through the
-    new states and the jerks their ``D_acc u'`` term (``LinearSystem.rates``) on the slopes.
-    The force is held over each sample either way.
+    A smooth road's velocity becomes states driven by its slopes (:func:`road_slope_states`),
+    so that the zero-order hold is exact. The force is held over each sample either way.
     """
     C, D = system.output_matrices(names)             # checks the names
     U = road_inputs(system, road, force)
     stable = system.stable()
     A, B, C, D = system.A[stable], system.B[stable], C[stable], D[stable]
     if road.smooth:
-        N, n, m = B.shape
-        n_c = len(system.corners)
-        A = np.block([[A, B[:, :, :n_c]], [np.zeros((N, n_c, n + n_c))]])
-        B = np.concatenate([np.concatenate([np.zeros((N, n, n_c)), B[:, :, n_c:]], axis=2),
-                            np.broadcast_to(np.eye(n_c, m), (N, n_c, m))], axis=1)
-        C = np.concatenate([C, D[:, :, :n_c]], axis=2)
-        D = np.concatenate([system.rate_matrix(names)[stable][:, :, :n_c], D[:, :, n_c:]],
-                           axis=2)
-        slopes = np.zeros((U.shape[0], n_c))
-        slopes[:-1] = np.diff(U[:, :n_c], axis=0) / road.dt
-        U = np.concatenate([slopes, U[:, n_c:]], axis=1)
+        A, B, C, D, U = road_slope_states(A, B, C, D, system.rate_matrix(names)[stable], U,
+                                          len(system.corners), road.dt)
     used = np.flatnonzero(np.any(U != 0, axis=0))
     Ad, Bd = discretise(A, B[:, :, used], road.dt)
     return stable, (Ad, Bd, C, D[:, :, used], U[:, used])
