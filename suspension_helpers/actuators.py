@@ -179,8 +179,9 @@ class SampledResult:
     """Signals of a sampled-control simulation, shapes (N, ..., T).
 
     ``signals`` (N, p, T) of the outputs ``names``; per corner (N, corners, T): ``force`` (the
-    actuator's, or the whole damper's ``-c ds/dt``), ``travel_rate`` and, for a semi-active
-    damper, ``coefficient``. ``stable`` is False for a design whose sampled loop diverged
+    actuator's, or the whole damper's ``-c ds/dt``), ``command`` (the force the controller
+    holds over the step: after the limits, before the lag; a damper's part above c_min),
+    ``travel_rate`` and, for a semi-active damper, ``coefficient``. ``stable`` is False for a design whose sampled loop diverged
     (its signals are zero from the start)."""
 
     t: np.ndarray
@@ -188,6 +189,7 @@ class SampledResult:
     signals: np.ndarray
     force: np.ndarray
     travel_rate: np.ndarray
+    command: np.ndarray
     stable: np.ndarray
     coefficient: np.ndarray | None = None
     corners: tuple[str, ...] = field(default_factory=tuple)
@@ -305,6 +307,7 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
     T = road.t.size
     signals = np.zeros((N, p, T))
     force = np.zeros((N, n_c, T))
+    held = np.zeros((N, n_c, T))
     rate = np.zeros((N, n_c, T))
     semi_active = isinstance(law, SemiActiveDamper)
     coefficient = np.zeros((N, n_c, T)) if semi_active else None
@@ -341,6 +344,7 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
             else:
                 force[:, :, k] = command
             rate[:, :, k] = s_dot
+            held[:, :, k] = command
             z[:, n:u0, 0] = U[k, :n_c]
             z[:, u0:, 0] = command
             out = np.matmul(step, z)[:, :, 0]
@@ -353,9 +357,9 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
                     stable &= ~bad
                     z[bad] = 0.0
                     meas[bad] = integral[bad] = command[bad] = 0.0
-    for a in (signals, force, rate) + ((coefficient,) if semi_active else ()):
+    for a in (signals, force, held, rate) + ((coefficient,) if semi_active else ()):
         a[~stable] = 0.0
-    return SampledResult(road.t, names, signals, force, rate, stable, coefficient,
+    return SampledResult(road.t, names, signals, force, rate, held, stable, coefficient,
                          tuple(system.corners))
 
 

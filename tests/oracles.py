@@ -22,14 +22,18 @@ FC = dict(ms=1500.0, mu=59.0, ksf=35000.0, ksr=3800.0, csf=1000.0, csr=1100.0, k
 CORNERS = ("fl", "fr", "rl", "rr")
 
 
-def qc_eom(ks=QC["ks"], cs=QC["cs"], kp=0.0, ki=0.0, kd=0.0, p=QC):
-    """Eq. (2.1) with the PID force; state [zs, zs', zu, zu', int(s)]."""
+def qc_eom(ks=QC["ks"], cs=QC["cs"], kp=0.0, ki=0.0, kd=0.0, p=QC, force_limit=None):
+    """Eq. (2.1) with the PID force; state [zs, zs', zu, zu', int(s)]. ``force_limit``: the
+    force saturated at +-force_limit (then f is no longer linear: use
+    :func:`integrate_nonlinear`)."""
     ms, mu, kt, ct = p["ms"], p["mu"], p["kt"], p["ct"]
 
     def f(x, zr, zr_dot):
         zs, vs, zu, vu, integral = x
         s, s_dot = zs - zu, vs - vu
         fa = -(kp * s + ki * integral + kd * s_dot)
+        if force_limit is not None:
+            fa = np.clip(fa, -force_limit, force_limit)
         zs_dd = (-cs * s_dot - ks * s + fa) / ms
         zu_dd = (cs * s_dot + ks * s - ct * (vu - zr_dot[0]) - kt * (zu - zr[0]) - fa) / mu
         return np.array([vs, zs_dd, vu, zu_dd, s]), np.array([fa])
@@ -165,6 +169,46 @@ def _cosine_curvature(x, length, height):
     inside = (x >= 0) & (x < length)
     k = 2 * np.pi / length
     return np.where(inside, 0.5 * height * k ** 2 * np.cos(k * x), 0.0)
+
+
+def _bump_profile(road):
+    """The continuous cosine road (eq. 2.15) and its velocity at times t, per wheel."""
+    s = road.settings
+    k = 2 * np.pi / s.length
+
+    def profile(t):
+        x = s.speed * (np.asarray(t)[..., None, None] - road.delays[:, None]) - s.bump_starts
+        inside = (x > 0) & (x < s.length)
+        z = np.where(inside, 0.5 * s.height * (1 - np.cos(k * x)), 0.0).sum(axis=-1)
+        v = np.where(inside, 0.5 * s.height * k * s.speed * np.sin(k * x), 0.0).sum(axis=-1)
+        return z, v
+
+    return profile
+
+
+def integrate_nonlinear(f, n_states, road, rtol=1e-10, atol=1e-12):
+    """Radau on ``x' = f(x, z(t), z'(t))`` for any f (a saturated force, say) over the
+    continuous cosine road, every bump edge a step boundary; states at the samples, (n, T)."""
+    s = road.settings
+    profile = _bump_profile(road)
+
+    def rhs(t, x):
+        z, v = profile(t)
+        return f(x, z, v)[0]
+
+    edges = (road.delays[:, None] + np.concatenate([s.bump_starts, s.bump_starts + s.length])
+             / s.speed).ravel()
+    edges = np.unique(np.concatenate([[0.0], edges[edges < road.t[-1]], [road.t[-1]]]))
+    X = np.zeros((n_states, road.t.size))
+    x = np.zeros(n_states)
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        sol = solve_ivp(rhs, (t0, t1), x, method="Radau", rtol=rtol, atol=atol,
+                        max_step=0.002, dense_output=True)
+        assert sol.success, sol.message
+        inside = (road.t >= t0) & (road.t <= t1)
+        X[:, inside] = sol.sol(road.t[inside])
+        x = sol.sol(t1)
+    return X
 
 
 def integrate_continuous(f, n_states, road):
