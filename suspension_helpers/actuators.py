@@ -33,7 +33,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .models import LinearSystem
+from .ga import GAOptions, ga
+from .models import FULL_CAR_CORNERS, LinearSystem, full_car, quarter_car, with_weighting
+from .objectives import LIMITS, Evaluation, combine_constraints
 from .roads import RoadInput
 from .simulation import discretise, road_inputs, road_slope_states, single_threaded_blas
 
@@ -62,30 +64,49 @@ def _check_number(name: str, value, low: float, high: float, unit: str, *, open_
 
 @dataclass(frozen=True)
 class Actuator:
-    """What stands between a controller and the car. ``None``: the ideal actuator's value (no
-    limit, no lag, a controller sample equal to the road step)."""
+    """What stands between a controller and the car. Each setting is None (the ideal
+    actuator's: no limit, no lag, a controller sample equal to the road step), one number, or
+    one number per design (a sweep of settings runs as one vectorised population)."""
 
-    force_limit: float | None = None     # N, |F| at most
-    bandwidth: float | None = None       # Hz, first-order lag
-    rate_limit: float | None = None      # N/s, |dF/dt| of the command at most
-    sample_time: float | None = None     # s, the controller's sample
+    force_limit: object = None     # N, |F| at most
+    bandwidth: object = None       # Hz, first-order lag
+    rate_limit: object = None      # N/s, |dF/dt| of the command at most
+    sample_time: object = None     # s, the controller's sample
 
     def __post_init__(self):
         for name, (low, high, unit) in ACTUATOR_RANGES.items():
             value = getattr(self, name)
-            if value is not None:
-                object.__setattr__(self, name, _check_number(name, value, low, high, unit))
+            if value is None:
+                continue
+            if isinstance(value, (list, tuple, np.ndarray)):
+                values = np.asarray(value, dtype=object).ravel()
+                if np.ndim(value) != 1 or values.size == 0:
+                    raise ValueError(f"'{name}' must be a number or a 1-D list of numbers (one "
+                                     f"per design); got shape {np.shape(value)}")
+                checked = np.array([_check_number(name, v, low, high, unit) for v in values])
+            else:
+                checked = np.array([_check_number(name, value, low, high, unit)])
+            object.__setattr__(self, name, checked)
 
-    def samples_per_control(self, dt: float) -> int:
-        """Road steps per controller sample; ValueError if ``sample_time`` is not a whole
-        multiple of ``dt``."""
+    def rows(self) -> int:
+        """How many designs the settings give values for (1 when every one is shared)."""
+        sizes = {getattr(self, k).size for k in ACTUATOR_RANGES if getattr(self, k) is not None}
+        if len(sizes - {1}) > 1:
+            raise ValueError(f"the actuator's settings give different numbers of values: "
+                             f"{ {k: getattr(self, k).size for k in ACTUATOR_RANGES if getattr(self, k) is not None} }")
+        return max(sizes, default=1)
+
+    def samples_per_control(self, dt: float) -> np.ndarray:
+        """Road steps per controller sample, one per row; ValueError if a ``sample_time`` is
+        not a whole multiple of ``dt``."""
         if self.sample_time is None:
-            return 1
+            return np.ones(1, dtype=int)
         ratio = self.sample_time / dt
-        m = round(ratio)
-        if m < 1 or abs(ratio - m) > 1e-6 * m:
-            raise ValueError(f"'sample_time' ({self.sample_time:g} s) must be a whole multiple "
-                             f"of the road's step dt = {dt:g} s (1, 2, 3 ... times it)")
+        m = np.round(ratio).astype(int)
+        bad = (m < 1) | (np.abs(ratio - m) > 1e-6 * np.maximum(m, 1))
+        if bad.any():
+            raise ValueError(f"'sample_time' ({self.sample_time[bad][0]:g} s) must be a whole "
+                             f"multiple of the road's step dt = {dt:g} s (1, 2, 3 ... times it)")
         return m
 
 
@@ -250,7 +271,7 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
         raise ValueError(f"'actuator' must be an Actuator; got {type(actuator).__name__}")
     n_c = len(system.corners)
     if isinstance(controller, SemiActiveDamper):
-        if (actuator.force_limit, actuator.bandwidth, actuator.rate_limit) != (None, None, None):
+        if any(getattr(actuator, k) is not None for k in ("force_limit", "bandwidth", "rate_limit")):
             raise ValueError("a semi-active damper takes only the actuator's 'sample_time' (it "
                              "has no force limit, lag or rate limit of its own here)")
         _check_damper_plant(system, controller.c_min)
@@ -270,7 +291,8 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
 
     # designs: the car's rows and the controller's, either one or N
     sizes = {"the car's designs": system.n_designs,
-             "the controller's rows": max(a.shape[0] for a in _law_arrays(law))}
+             "the controller's rows": max(a.shape[0] for a in _law_arrays(law)),
+             "the actuator's rows": actuator.rows()}
     N = max(sizes.values())
     if set(sizes.values()) - {1, N}:
         raise ValueError(f"{sizes}: give as many of each, or one of either")
@@ -287,8 +309,12 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
         A, B, C, D, U = road_slope_states(A, B, C, D, system.rate_matrix(names), U, n_c, road.dt)
     Ns, n = A.shape[:2]
     if actuator.bandwidth is not None:       # the actuator's force as states: F' = (F_cmd - F) w
-        w = 2 * np.pi * actuator.bandwidth
-        lag = np.broadcast_to(w * np.eye(n_c), (Ns, n_c, n_c))
+        if actuator.bandwidth.size > 1:      # one car per bandwidth
+            A, B, C, D = (np.broadcast_to(a, (N,) + a.shape[1:]) for a in (A, B, C, D))
+            M = np.broadcast_to(M, (N,) + M.shape[1:])
+            Ns = N
+        w = 2 * np.pi * actuator.bandwidth[:, None, None]
+        lag = np.broadcast_to(w * np.eye(n_c)[None], (Ns, n_c, n_c))
         A = np.block([[A, B[:, :, n_c:]], [np.zeros((Ns, n_c, n)), -lag]])
         B = np.concatenate([np.concatenate([B[:, :, :n_c], np.zeros((Ns, n, n_c))], axis=2),
                             np.concatenate([np.zeros((Ns, n_c, n_c)), lag], axis=2)], axis=1)
@@ -318,24 +344,27 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
     integral = np.zeros((N, n_c))
     command = np.zeros((N, n_c))
     c = np.full((N, n_c), law.c_min) if semi_active else None
-    sample = road.dt * every
+    every = np.broadcast_to(every, (N,))
+    sample = (road.dt * every)[:, None]
+    limit = None if actuator.force_limit is None else actuator.force_limit[:, None]
+    most = None if actuator.rate_limit is None else actuator.rate_limit[:, None] * sample
     with single_threaded_blas():
         for k in range(T):
             s, s_dot = meas[:, :n_c], meas[:, n_c:2 * n_c]
-            if k % every == 0:                   # a controller sample: a new command
-                if semi_active:
-                    c = law.coefficient({"travel_rate": s_dot, "body_velocity": meas[:, 2 * n_c:3 * n_c],
-                                         "wheel_velocity": meas[:, 3 * n_c:]})
-                    command = -(c - law.c_min) * s_dot      # the part above c_min, held
-                else:
-                    new = law.desired_force({"travel": s, "travel_rate": s_dot}, integral)
-                    if actuator.force_limit is not None:
-                        new = np.clip(new, -actuator.force_limit, actuator.force_limit)
-                    if actuator.rate_limit is not None:
-                        most = actuator.rate_limit * sample
-                        new = command + np.clip(new - command, -most, most)
-                    integral = integral + sample * s
-                    command = new
+            due = (k % every == 0)[:, None]      # a controller sample: a new command
+            if semi_active:
+                c = np.where(due, law.coefficient({"travel_rate": s_dot,
+                                                   "body_velocity": meas[:, 2 * n_c:3 * n_c],
+                                                   "wheel_velocity": meas[:, 3 * n_c:]}), c)
+                command = np.where(due, -(c - law.c_min) * s_dot, command)   # above c_min
+            else:
+                new = law.desired_force({"travel": s, "travel_rate": s_dot}, integral)
+                if limit is not None:
+                    new = np.clip(new, -limit, limit)
+                if most is not None:
+                    new = command + np.clip(new - command, -most, most)
+                integral = np.where(due, integral + sample * s, integral)
+                command = np.where(due, new, command)
             if semi_active:                      # c_min's force, and the held part
                 force[:, :, k] = command - law.c_min * s_dot
                 coefficient[:, :, k] = c
@@ -367,3 +396,192 @@ def _law_arrays(law) -> list[np.ndarray]:
     if isinstance(law, SemiActiveDamper):
         return [law.c_sky, law.c_gnd]
     return [law.kp, law.ki, law.kd]
+
+
+# ---------------------------------------------------------------------------------------------
+# the study's designs on a real actuator (notebook 12)
+
+def design_population(designs, model: str, params):
+    """The passive cars and PID controllers of a list of designs (dicts of the objectives'
+    variables: ``ks, cs, kp, ki, kd``, or ``ksf .. csr, kp_fl .. kd_rr``; a variable left out
+    takes Table 2's value, or 0 for a gain), stacked: (LinearSystem of N, PIDController)."""
+    designs = list(designs)
+    if model == "quarter":
+        car = quarter_car(params, ks=[d.get("ks", params.ks) for d in designs],
+                          cs=[d.get("cs", params.cs) for d in designs])
+        gains = {g: np.array([[d.get(g, 0.0)] for d in designs]) for g in ("kp", "ki", "kd")}
+    else:
+        car = full_car(params, **{k: [d.get(k, getattr(params, k)) for d in designs]
+                                  for k in ("ksf", "ksr", "csf", "csr")})
+        gains = {g: np.array([[d.get(f"{g}_{c}", 0.0) for c in FULL_CAR_CORNERS] for d in designs])
+                 for g in ("kp", "ki", "kd")}
+    return car, PIDController(**gains)
+
+
+def _body(model: str) -> str:
+    return "zs" if model == "quarter" else "z"
+
+
+def ride_outputs(system: LinearSystem) -> tuple[LinearSystem, list[str]]:
+    """The car with the ISO 2631-1 Wk filter on its body acceleration, and the outputs the
+    measures need: the weighted and plain acceleration, each corner's travel and tyre
+    deflection."""
+    acc = f"{_body(system.model)}_acc"
+    names = ([f"{acc}_Wk", acc] + [f"travel_{c}" for c in system.corners]
+             + [f"tyre_deflection_{c}" for c in system.corners])
+    return with_weighting(system, acc, "Wk"), names
+
+
+def ride_measures(result: SampledResult, model: str) -> "pandas.DataFrame":
+    """One row per design of a sampled run of :func:`ride_outputs`' outputs: comfort (a_w, the
+    RMS of the Wk-weighted body acceleration over the run), the peaks the study's constraints
+    limit (worst corner), the jerk as the difference of the sampled acceleration, and the
+    power: peak and RMS of the total ``sum_c F_c ds_c/dt``, the mean power the actuators draw
+    (``mean(max(P_c, 0))`` summed over corners: no regeneration) and the mean the car's
+    actuators or dampers dissipate (``-mean(P)``). Diverged designs get NaN and
+    ``stable`` False."""
+    import pandas as pd
+
+    acc = f"{_body(model)}_acc"
+    corners = result.corners
+    dt = float(result.t[1] - result.t[0])
+    total = result.power.sum(axis=1)
+    columns = {
+        "a_w [m/s²]": np.sqrt(np.mean(result[f"{acc}_Wk"] ** 2, axis=1)),
+        "peak acceleration [m/s²]": np.abs(result[acc]).max(axis=1),
+        "peak jerk [m/s³]": np.abs(np.diff(result[acc], axis=1)).max(axis=1) / dt,
+        "peak travel [m]": np.max([np.abs(result[f"travel_{c}"]).max(axis=1) for c in corners], axis=0),
+        "peak tyre deflection [m]": np.max([np.abs(result[f"tyre_deflection_{c}"]).max(axis=1)
+                                            for c in corners], axis=0),
+        "peak force [N]": np.abs(result.force).max(axis=(1, 2)),
+        "peak power [W]": np.abs(total).max(axis=1),
+        "RMS power [W]": np.sqrt(np.mean(total ** 2, axis=1)),
+        "mean power drawn [W]": np.maximum(result.power, 0.0).mean(axis=2).sum(axis=1),
+        "mean power dissipated [W]": -total.mean(axis=1),
+    }
+    table = pd.DataFrame({k: np.where(result.stable, v, np.nan) for k, v in columns.items()})
+    table["stable"] = result.stable
+    return table
+
+
+def energy_per_100km(mean_power, speed: float):
+    """kWh per 100 km from a mean power (W) held at ``speed`` (m/s): ``P (1e5 / v) / 3.6e6``."""
+    return np.asarray(mean_power) * (1e5 / speed) / 3.6e6
+
+
+def run_designs(designs: dict, model: str, params, road: RoadInput, actuator=None) -> "pandas.DataFrame":
+    """:func:`ride_measures` of named PID designs (``{label: design}``, a passive one has no
+    gains) on ``road`` through one ``actuator`` (None: the ideal one, sampled every step)."""
+    car, pid = design_population(designs.values(), model, params)
+    weighted, names = ride_outputs(car)
+    table = ride_measures(simulate_sampled(weighted, road, pid, actuator, names), model)
+    table.index = list(designs)
+    return table
+
+
+SWEEPS = {"force_limit": "force limit [N]", "bandwidth": "bandwidth [Hz]",
+          "controller_rate": "controller rate [Hz]"}
+
+
+def actuator_sweep(designs: dict, model: str, params, road: RoadInput, setting: str,
+                   values) -> "pandas.DataFrame":
+    """Every named design under every value of one actuator setting (``force_limit`` N,
+    ``bandwidth`` Hz, or ``controller_rate`` Hz: a sample time of 1/rate), as one vectorised
+    population; the other settings ideal. Rows: design, the setting, :func:`ride_measures`."""
+    import pandas as pd
+
+    if setting not in SWEEPS:
+        raise ValueError(f"'setting' must be one of {tuple(SWEEPS)}; got {setting!r}")
+    values = [float(v) for v in values]
+    labels = [label for label in designs for _ in values]
+    tiled = [v for _ in designs for v in values]
+    actuator = (Actuator(sample_time=[1.0 / v for v in tiled]) if setting == "controller_rate"
+                else Actuator(**{setting: tiled}))
+    car, pid = design_population([designs[label] for label in labels], model, params)
+    weighted, names = ride_outputs(car)
+    table = ride_measures(simulate_sampled(weighted, road, pid, actuator, names), model)
+    table.insert(0, SWEEPS[setting], tiled)
+    table.insert(0, "design", labels)
+    return table
+
+
+def semi_active_car(model: str, params, c_min: float) -> LinearSystem:
+    """The car of Table 2 with its dampers at ``c_min`` (the semi-active damper's floor)."""
+    if model == "quarter":
+        return quarter_car(params, cs=c_min)
+    return full_car(params, csf=c_min, csr=c_min)
+
+
+def run_semi_active(dampers: dict, model: str, params, road: RoadInput,
+                    sample_time=None) -> "pandas.DataFrame":
+    """:func:`ride_measures` of named semi-active dampers (``{label: SemiActiveDamper}``, one
+    c_min and c_max for all) on Table 2's springs."""
+    import pandas as pd
+
+    rows = []
+    for label, damper in dampers.items():
+        weighted, names = ride_outputs(semi_active_car(model, params, damper.c_min))
+        r = simulate_sampled(weighted, road, damper, Actuator(sample_time=sample_time), names)
+        rows.append(ride_measures(r, model).assign(design=label))
+    return pd.concat(rows).set_index("design")
+
+
+class SemiActiveCB:
+    """The study's GA-CB cost (physical variant, sections 4.2-4.3) of a semi-active car on the
+    bump, over the law's gains: ``("c_sky",)``, ``("c_gnd",)`` or both for the hybrid.
+
+    ``J = f + alpha sum max(0, g)`` with f the a_w over the run and the constraints the
+    objectives' limits (``objectives.LIMITS``) on the signals: g1 (a_w), the peak travel, tyre
+    deflection and wheel against the road at each corner, the peak body acceleration and the
+    jerk (the difference of the sampled acceleration). Left out: the frequency windows and
+    mode limits (the springs are Table 2's and the car's modes are not those of a linear
+    law), the actuator force (a damper needs none) and the tail after the horizon (the law is
+    not linear; the damper is at least c_min when the road has ended).
+    """
+
+    def __init__(self, model: str, params, road: RoadInput, law: str, c_min: float,
+                 c_max: float, on_off: bool = False, alpha: float = 1e4, gain_bound: float = 2e4):
+        self.model, self.params, self.road, self.law = model, params, road, law
+        self.damper = SemiActiveDamper(c_min, c_max, law=law, on_off=on_off)
+        self.variables = {"skyhook": ("c_sky",), "groundhook": ("c_gnd",),
+                          "hybrid": ("c_sky", "c_gnd")}[law]
+        self.alpha = float(alpha)
+        self.gain_bound = _check_number("gain_bound", gain_bound, 1.0, DAMPER_RANGE[1], "N s/m")
+        self.car, self.names = ride_outputs(semi_active_car(model, params, c_min))
+
+    def bounds(self):
+        n = len(self.variables)
+        return np.zeros(n), np.full(n, self.gain_bound)
+
+    def damper_of(self, X) -> SemiActiveDamper:
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        gains = dict(zip(self.variables, X.T))
+        d = self.damper
+        return SemiActiveDamper(d.c_min, d.c_max, gains.get("c_sky", 0.0), gains.get("c_gnd", 0.0),
+                                d.law, d.on_off)
+
+    def evaluate(self, X) -> Evaluation:
+        r = simulate_sampled(self.car, self.road, self.damper_of(X), None, self.names)
+        acc = f"{_body(self.model)}_acc"
+        dt = self.road.dt
+        L = LIMITS
+        f = np.sqrt(np.mean(r[f"{acc}_Wk"] ** 2, axis=1))
+        g = {"g1": f - L["rms_acc"],
+             "peak_acc": np.abs(r[acc]).max(axis=1) - L["peak_acc"],
+             "jerk": np.abs(np.diff(r[acc], axis=1)).max(axis=1) / dt - L["jerk"]}
+        for c in r.corners:
+            tyre = np.abs(r[f"tyre_deflection_{c}"]).max(axis=1)
+            g[f"travel_{c}"] = np.abs(r[f"travel_{c}"]).max(axis=1) - L["travel"]
+            g[f"tyre_{c}"] = tyre - L["tyre"]
+            g[f"wheel_{c}"] = tyre - L["wheel"]       # |Zu - Zr|: the physical variant's g5
+        return combine_constraints(f, g, list(g), self.alpha, r.stable, self.road.settings.horizon)
+
+    def __call__(self, X) -> np.ndarray:
+        return self.evaluate(X).J
+
+    def optimise(self, options: GAOptions):
+        """The study's GA (MATLAB ``ga`` semantics, :func:`ga.ga`) on the gains, linear genes;
+        no polish (a local search would cost thousands of sampled runs for two variables)."""
+        lower, upper = self.bounds()
+        chosen = {**options.as_dict(), "polish": False}
+        return ga(self, lower, upper, verbose=False, **chosen)
