@@ -27,6 +27,7 @@ integrator up as it would in the plain PID the paper describes.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass, field
@@ -79,21 +80,24 @@ class Actuator:
             if value is None:
                 continue
             if isinstance(value, (list, tuple, np.ndarray)):
-                values = np.asarray(value, dtype=object).ravel()
-                if np.ndim(value) != 1 or values.size == 0:
-                    raise ValueError(f"'{name}' must be a number or a 1-D list of numbers (one "
-                                     f"per design); got shape {np.shape(value)}")
-                checked = np.array([_check_number(name, v, low, high, unit) for v in values])
+                values = np.asarray(value, dtype=object)
+                most = 2 if name == "force_limit" else 1     # a force limit may differ by corner
+                if not 1 <= values.ndim <= most or values.size == 0:
+                    raise ValueError(f"'{name}' must be a number or a list of numbers (one per "
+                                     f"design{'; or one row per design of one per corner' if most == 2 else ''})"
+                                     f"; got shape {np.shape(value)}")
+                checked = np.array([_check_number(name, v, low, high, unit)
+                                    for v in values.ravel()]).reshape(values.shape)
             else:
                 checked = np.array([_check_number(name, value, low, high, unit)])
             object.__setattr__(self, name, checked)
 
     def rows(self) -> int:
         """How many designs the settings give values for (1 when every one is shared)."""
-        sizes = {getattr(self, k).size for k in ACTUATOR_RANGES if getattr(self, k) is not None}
+        given = {k: len(getattr(self, k)) for k in ACTUATOR_RANGES if getattr(self, k) is not None}
+        sizes = set(given.values())
         if len(sizes - {1}) > 1:
-            raise ValueError(f"the actuator's settings give different numbers of values: "
-                             f"{ {k: getattr(self, k).size for k in ACTUATOR_RANGES if getattr(self, k) is not None} }")
+            raise ValueError(f"the actuator's settings give different numbers of rows: {given}")
         return max(sizes, default=1)
 
     def samples_per_control(self, dt: float) -> np.ndarray:
@@ -172,26 +176,25 @@ class SemiActiveDamper:
                              f"({self.c_max:g}) N s/m")
         if self.law not in LAWS:
             raise ValueError(f"'law' must be one of {LAWS}; got {self.law!r}")
-        if not isinstance(self.on_off, (bool, np.bool_)):
-            raise ValueError(f"'on_off' must be True or False; got {self.on_off!r}")
+        flags = np.asarray(self.on_off, dtype=object)
+        if flags.ndim > 2 or not all(isinstance(f, (bool, np.bool_)) for f in flags.ravel()):
+            raise ValueError(f"'on_off' must be True or False, or one of them per design; "
+                             f"got {self.on_off!r}")
 
     def prepare(self, n_corners: int) -> "SemiActiveDamper":
         use_sky, use_gnd = self.law != "groundhook", self.law != "skyhook"
         return SemiActiveDamper(self.c_min, self.c_max,
                                 _gains("c_sky", self.c_sky if use_sky else 0.0, n_corners),
                                 _gains("c_gnd", self.c_gnd if use_gnd else 0.0, n_corners),
-                                self.law, self.on_off)
+                                self.law, np.atleast_1d(np.asarray(self.on_off, dtype=bool))[:, None])
 
     def coefficient(self, m: dict) -> np.ndarray:
         """The damper coefficient the law sets from the measured signals, within bounds."""
         f = -self.c_sky * m["body_velocity"] + self.c_gnd * m["wheel_velocity"]
         v = m["travel_rate"]
         dissipative = f * v < 0
-        if self.on_off:
-            c = np.where(dissipative, self.c_max, self.c_min)
-        else:
-            wanted = np.divide(-f, v, out=np.zeros_like(v), where=dissipative)
-            c = np.clip(wanted, self.c_min, self.c_max)
+        wanted = np.divide(-f, v, out=np.zeros_like(v), where=dissipative)
+        c = np.where(self.on_off, self.c_max, np.clip(wanted, self.c_min, self.c_max))
         return np.where(dissipative, c, self.c_min)
 
 
@@ -346,7 +349,12 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
     c = np.full((N, n_c), law.c_min) if semi_active else None
     every = np.broadcast_to(every, (N,))
     sample = (road.dt * every)[:, None]
-    limit = None if actuator.force_limit is None else actuator.force_limit[:, None]
+    limit = actuator.force_limit
+    if limit is not None:
+        if limit.ndim == 2 and limit.shape[1] != n_c:
+            raise ValueError(f"'force_limit' rows must give one limit per corner ({n_c}); got "
+                             f"{limit.shape[1]}")
+        limit = limit[:, None] if limit.ndim == 1 else limit
     most = None if actuator.rate_limit is None else actuator.rate_limit[:, None] * sample
     with single_threaded_blas():
         for k in range(T):
@@ -394,7 +402,7 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
 
 def _law_arrays(law) -> list[np.ndarray]:
     if isinstance(law, SemiActiveDamper):
-        return [law.c_sky, law.c_gnd]
+        return [law.c_sky, law.c_gnd, law.on_off]
     return [law.kp, law.ki, law.kd]
 
 
@@ -505,30 +513,45 @@ def actuator_sweep(designs: dict, model: str, params, road: RoadInput, setting: 
     return table
 
 
-def semi_active_car(model: str, params, c_min: float) -> LinearSystem:
-    """The car of Table 2 with its dampers at ``c_min`` (the semi-active damper's floor)."""
+def semi_active_car(model: str, params, c_min: float, springs: dict | None = None) -> LinearSystem:
+    """The car with its dampers at ``c_min`` (the semi-active damper's floor) on ``springs``
+    (``{"ks": ...}`` or ``{"ksf": ..., "ksr": ...}``; Table 2's where not given)."""
+    springs = springs or {}
     if model == "quarter":
-        return quarter_car(params, cs=c_min)
-    return full_car(params, csf=c_min, csr=c_min)
+        return quarter_car(params, ks=springs.get("ks", params.ks), cs=c_min)
+    return full_car(params, ksf=springs.get("ksf", params.ksf), ksr=springs.get("ksr", params.ksr),
+                    csf=c_min, csr=c_min)
 
 
-def run_semi_active(dampers: dict, model: str, params, road: RoadInput,
+def semi_active_population(dampers) -> SemiActiveDamper:
+    """Named dampers of one ``c_min`` and ``c_max`` (any laws, continuous or on/off) as one
+    hybrid population: skyhook is the hybrid with ``c_gnd = 0``, groundhook with ``c_sky = 0``."""
+    dampers = list(dampers)
+    if len({(d.c_min, d.c_max) for d in dampers}) != 1:
+        raise ValueError("the dampers of one population must share c_min and c_max")
+    rows = [d.prepare(1) for d in dampers]
+    return SemiActiveDamper(dampers[0].c_min, dampers[0].c_max,
+                            np.concatenate([np.broadcast_to(r.c_sky, (1, 1))[:, 0] for r in rows]),
+                            np.concatenate([np.broadcast_to(r.c_gnd, (1, 1))[:, 0] for r in rows]),
+                            "hybrid", [bool(r.on_off[0, 0]) for r in rows])
+
+
+def run_semi_active(dampers: dict, model: str, params, road: RoadInput, springs: dict | None = None,
                     sample_time=None) -> "pandas.DataFrame":
     """:func:`ride_measures` of named semi-active dampers (``{label: SemiActiveDamper}``, one
-    c_min and c_max for all) on Table 2's springs."""
-    import pandas as pd
-
-    rows = []
-    for label, damper in dampers.items():
-        weighted, names = ride_outputs(semi_active_car(model, params, damper.c_min))
-        r = simulate_sampled(weighted, road, damper, Actuator(sample_time=sample_time), names)
-        rows.append(ride_measures(r, model).assign(design=label))
-    return pd.concat(rows).set_index("design")
+    c_min and c_max for all) on ``springs`` (:func:`semi_active_car`), as one population."""
+    population = semi_active_population(dampers.values())
+    weighted, names = ride_outputs(semi_active_car(model, params, population.c_min, springs))
+    r = simulate_sampled(weighted, road, population, Actuator(sample_time=sample_time), names)
+    table = ride_measures(r, model)
+    table.index = list(dampers)
+    return table
 
 
 class SemiActiveCB:
     """The study's GA-CB cost (physical variant, sections 4.2-4.3) of a semi-active car on the
-    bump, over the law's gains: ``("c_sky",)``, ``("c_gnd",)`` or both for the hybrid.
+    bump, over the law's gains: ``("c_sky",)``, ``("c_gnd",)`` or both for the hybrid; the car
+    on ``springs`` (:func:`semi_active_car`).
 
     ``J = f + alpha sum max(0, g)`` with f the a_w over the run and the constraints the
     objectives' limits (``objectives.LIMITS``) on the signals: g1 (a_w), the peak travel, tyre
@@ -540,18 +563,22 @@ class SemiActiveCB:
     """
 
     def __init__(self, model: str, params, road: RoadInput, law: str, c_min: float,
-                 c_max: float, on_off: bool = False, alpha: float = 1e4, gain_bound: float = 2e4):
+                 c_max: float, on_off: bool = False, alpha: float = 1e4, gain_bound: float = 5e4,
+                 springs: dict | None = None):
         self.model, self.params, self.road, self.law = model, params, road, law
         self.damper = SemiActiveDamper(c_min, c_max, law=law, on_off=on_off)
         self.variables = {"skyhook": ("c_sky",), "groundhook": ("c_gnd",),
                           "hybrid": ("c_sky", "c_gnd")}[law]
         self.alpha = float(alpha)
         self.gain_bound = _check_number("gain_bound", gain_bound, 1.0, DAMPER_RANGE[1], "N s/m")
-        self.car, self.names = ride_outputs(semi_active_car(model, params, c_min))
+        self.car, self.names = ride_outputs(semi_active_car(model, params, c_min, springs))
 
     def bounds(self):
         n = len(self.variables)
         return np.zeros(n), np.full(n, self.gain_bound)
+
+    def as_dict(self, x) -> dict[str, float]:
+        return dict(zip(self.variables, np.asarray(x, dtype=float).tolist()))
 
     def damper_of(self, X) -> SemiActiveDamper:
         X = np.atleast_2d(np.asarray(X, dtype=float))
@@ -579,9 +606,108 @@ class SemiActiveCB:
     def __call__(self, X) -> np.ndarray:
         return self.evaluate(X).J
 
-    def optimise(self, options: GAOptions):
-        """The study's GA (MATLAB ``ga`` semantics, :func:`ga.ga`) on the gains, linear genes;
-        no polish (a local search would cost thousands of sampled runs for two variables)."""
+    def optimise(self, options: GAOptions, population_size: int, max_generations: int):
+        """The study's GA (MATLAB ``ga`` semantics, :func:`ga.ga`) on the gains, with
+        ``options`` (seed, elite count, crossover fraction) but a population and a number of
+        generations for one or two variables; linear genes, no polish (a local search would
+        cost hundreds of sampled runs more)."""
         lower, upper = self.bounds()
-        chosen = {**options.as_dict(), "polish": False}
-        return ga(self, lower, upper, verbose=False, **chosen)
+        chosen = {**options.as_dict(), "polish": False, "population_size": population_size,
+                  "max_generations": max_generations}
+        chosen["elite_count"] = min(chosen["elite_count"], population_size - 1)
+        checked = GAOptions(**chosen)       # the GA's own errors name the option
+        return ga(self, lower, upper, verbose=False, **checked.as_dict())
+
+    def grid(self, points: int):
+        """The cost on a regular grid of ``points`` values per gain over the bounds: (grid's
+        designs (points**n, n), their costs), the check of a GA optimum."""
+        axes = [np.linspace(lo, hi, points) for lo, hi in zip(*self.bounds())]
+        X = np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=1)
+        return X, self(X)
+
+
+# ---------------------------------------------------------------------------------------------
+# power on ISO 8608 roads
+
+def _mean_positive_product(sx, sy, cov):
+    """E[max(XY, 0)] of zero-mean jointly Gaussian X, Y (standard deviations sx, sy): with
+    rho = cov / (sx sy), ``sx sy ((sqrt(1 - rho^2) + rho arcsin(rho)) / pi + rho / 2)``, half
+    of E|XY| = (2/pi) sx sy (sqrt(1 - rho^2) + rho arcsin rho) plus half of E[XY] = cov."""
+    scale = sx * sy
+    rho = np.clip(np.divide(cov, scale, out=np.zeros_like(scale), where=scale > 0), -1.0, 1.0)
+    return scale * ((np.sqrt(1 - rho ** 2) + rho * np.arcsin(rho)) / np.pi + rho / 2)
+
+
+def stationary_power(system: LinearSystem, road_class: str, speed: float) -> dict:
+    """Exact stationary power of the ideal actuators of N active linear designs on an ISO 8608
+    road (``random_roads.stationary_variances``: the force and the travel rate of each corner
+    are jointly Gaussian): per design (N,), summed over the corners, the mean power drawn
+    (``E[max(P_c, 0)]``, no regeneration), the mean net power ``E[P_c]`` (negative: the
+    actuators absorb more than they give, as a damper would) and the RMS power of the busiest
+    corner (``E[P^2] = s_F^2 s_v^2 (1 + 2 rho^2)``, Isserlis)."""
+    from .models import OutputRows
+    from .random_roads import stationary_variances
+
+    if not system.active:
+        raise ValueError("'system' must be an active design (with PID gains): a passive car has "
+                         "no actuator")
+    lam = 1e3       # N s/m: puts the travel rate on the force's scale in F + lam v
+    extra = {}
+    for c in system.corners:
+        Cf, Df = system.outputs[f"force_{c}"]
+        Cv = np.einsum("ni,nij->nj", system.outputs[f"travel_{c}"][0], system.A)
+        extra[f"travel_rate_{c}"] = (Cv, np.zeros_like(Df))
+        extra[f"force_and_rate_{c}"] = (Cf + lam * Cv, Df)
+    builders = {k: (lambda k=k: system.outputs[k]) for k in system.outputs}
+    builders.update({k: (lambda v=v: v) for k, v in extra.items()})
+    probe = dataclasses.replace(system, outputs=OutputRows(builders))
+    names = [f"{kind}_{c}" for c in system.corners for kind in ("force", "travel_rate", "force_and_rate")]
+    variance, stable = stationary_variances(probe, road_class, speed, names)
+    var = variance.reshape(system.n_designs, len(system.corners), 3)
+    vf, vv, vs = var[..., 0], var[..., 1], var[..., 2]
+    cov = (vs - vf - lam ** 2 * vv) / (2 * lam)
+    sf, sv = np.sqrt(vf), np.sqrt(vv)
+    rho2 = np.divide(cov ** 2, vf * vv, out=np.zeros_like(vf), where=vf * vv > 0)
+    out = {"mean power drawn [W]": _mean_positive_product(sf, sv, cov).sum(axis=1),
+           "mean net power [W]": cov.sum(axis=1),
+           "RMS power, busiest corner [W]": np.sqrt(vf * vv * (1 + 2 * rho2)).max(axis=1)}
+    return {k: np.where(stable, v, np.nan) for k, v in out.items()} | {"stable": stable}
+
+
+def paper_force_limits(model: str):
+    """The paper's g8 limits (``objectives.LIMITS``): 400 N on the quarter car; 1000 N at the
+    front and 1500 N at the rear corners of the full car (one row of four)."""
+    if model == "quarter":
+        return LIMITS["force_qc"]
+    return [[LIMITS["force_front"]] * 2 + [LIMITS["force_rear"]] * 2]
+
+
+def check_controller_rates(rates, step: float, name: str = "controller_rates") -> list[float]:
+    """The controller rates (Hz) whose sample ``1 / rate`` is a whole multiple of ``step`` (s),
+    or ValueError naming the parameter."""
+    rates = [float(r) for r in np.atleast_1d(rates)]
+    for r in rates:
+        ratio = 1.0 / (r * step)
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            raise ValueError(f"parameter {name!r}: {r:g} Hz gives a sample of {1 / r:g} s, not a "
+                             f"whole multiple of the sampled runs' step {step:g} s (control_dt); "
+                             f"allowed: {step:g} s / k, i.e. {1 / step:g} Hz divided by 1, 2, 3 ...")
+    return rates
+
+
+def better_until(sweep, column: str, reference: float, designs) -> dict:
+    """For each design of an :func:`actuator_sweep` table: the least demanding value of the
+    setting (the lowest limit or bandwidth or rate) down to which every value keeps its a_w
+    below ``reference`` (the optimised passive car's) and its loop stable; None when even
+    the most demanding value of the sweep does not."""
+    out = {}
+    for design in designs:
+        rows = sweep[sweep["design"] == design].sort_values(column, ascending=False)
+        good = (rows["stable"].astype(bool) & (rows["a_w [m/s²]"] < reference)).to_numpy()
+        kept = None
+        for value, ok in zip(rows[column], good):
+            if not ok:
+                break
+            kept = float(value)
+        out[design] = kept
+    return out

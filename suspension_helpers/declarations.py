@@ -18,6 +18,7 @@ import numbers
 from dataclasses import dataclass
 from typing import Any
 
+from .actuators import ACTUATOR_RANGES, DAMPER_RANGE
 from .explorer import ROADS
 from .ga import MAX_GENERATIONS, MAX_POLISH_EVALUATIONS, MAX_POPULATION, DEFAULT_POLISH_EVALUATIONS
 from .objectives import ALPHA_RANGE, CHOICES, VARIANTS, check_bounds
@@ -128,6 +129,11 @@ def _road(name, owner, default, meaning):
 
 _speed = ROAD_RANGES["speed"]
 _height = ROAD_RANGES["height"]
+_force = ACTUATOR_RANGES["force_limit"]
+_bandwidth = ACTUATOR_RANGES["bandwidth"]
+_sample = ACTUATOR_RANGES["sample_time"]
+_rate = (1 / _sample[1], 1 / _sample[0], "Hz")     # a controller's rate: 1 / its sample time
+_damper = DAMPER_RANGE
 DECLARED = (
     # the GA (ga.GAOptions, paper Table 1)
     Parameter("seed", 2024, "int", "seed of the GA's (or the fronts') random generator", low=0,
@@ -214,6 +220,33 @@ DECLARED = (
               low=0, high=1024),
     Parameter("sweep_dir", "../output/sweeps/11_robustness", "text", "where the robustness "
               "sweep keeps its finished runs"),
+    # real actuators and semi-active dampers (notebook 12, suspension_helpers.actuators)
+    Parameter("force_limit", None, "float", "the real actuator's force limit", _force[2],
+              _force[0], _force[1], none="the paper's g8 limits: 400 N on the quarter car, 1000 N "
+              "front and 1500 N rear on the full car"),
+    Parameter("bandwidth", 10.0, "float", "the real actuator's bandwidth (a first-order lag)",
+              _bandwidth[2], _bandwidth[0], _bandwidth[1]),
+    Parameter("controller_rate", 1000.0, "float", "the real controller's sample rate",
+              _rate[2], _rate[0], _rate[1]),
+    Parameter("force_limits", [100.0, 200.0, 400.0, 1000.0, 2000.0], "list", "force limits of "
+              "the actuator sweep", _force[2], _force[0], _force[1], items="float"),
+    Parameter("bandwidths", [1.0, 2.0, 5.0, 10.0, 20.0, 50.0], "list", "bandwidths of the "
+              "actuator sweep", _bandwidth[2], _bandwidth[0], _bandwidth[1], items="float"),
+    Parameter("controller_rates", [2000.0, 1000.0, 500.0, 200.0, 100.0], "list", "controller "
+              "rates of the actuator sweep (each sample a whole multiple of control_dt)",
+              _rate[2], _rate[0], _rate[1], items="float"),
+    Parameter("control_dt", 0.0005, "float", "time step of the sampled-control runs on the bump",
+              "s", _sample[0], 0.002),
+    Parameter("c_min", 300.0, "float", "the semi-active damper's lowest coefficient",
+              _damper[2], _damper[0], _damper[1]),
+    Parameter("c_max", 4000.0, "float", "the semi-active damper's highest coefficient",
+              _damper[2], _damper[0], _damper[1]),
+    Parameter("semi_active_population", 30, "int", "GA population of the semi-active gains "
+              "(one or two variables)", low=2, high=MAX_POPULATION, owner="population_size"),
+    Parameter("semi_active_generations", 20, "int", "GA generations of the semi-active gains",
+              low=1, high=MAX_GENERATIONS, owner="max_generations"),
+    Parameter("power_seconds", 30.0, "float", "seconds of ISO 8608 road simulated at each speed "
+              "for the actuators' power", "s", 5.0, 3600.0),
 )
 PARAMETERS = {p.name: p for p in DECLARED}
 # the notebooks' output folder: every notebook has one, set by the runner (-o), never overridden

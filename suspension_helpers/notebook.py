@@ -16,13 +16,13 @@ import pandas as pd
 
 import suspension_helpers as sh
 
-from . import (claims, explorer, flows, lqr_bound, metrics, objectives, pareto, plotting,
+from . import (actuators, claims, explorer, flows, lqr_bound, metrics, objectives, pareto, plotting,
                random_roads, report, sweep)
 from .comfort import comfort_band
 from .inputs import check_parameters, notebook_inputs
 from .notebook_tools import save_figure, write_results
 
-__all__ = ["np", "pd", "sh", "claims", "comfort_band", "explorer", "flows", "lqr_bound", "metrics",
+__all__ = ["np", "pd", "sh", "actuators", "claims", "comfort_band", "explorer", "flows", "lqr_bound", "metrics",
            "objectives", "pareto", "plotting", "random_roads", "report", "sweep",
            "check_parameters", "notebook_inputs", "save_figure", "write_results", "setup", "time"]
 

@@ -46,6 +46,9 @@ DESIGN_STYLES = {
     "GA-CB printed": {"color": "#9467bd", "marker": "X", "linestyle": "-"},
     "GA-CB physical": {"color": "#bcbd22", "marker": "P", "linestyle": "--"},
     "GA random road": {"color": "#7f7f7f", "marker": "*", "linestyle": "-."},
+    "semi-active skyhook": {"color": "#1f77b4", "marker": "o", "linestyle": "-."},
+    "semi-active groundhook": {"color": "#2ca02c", "marker": "s", "linestyle": "-."},
+    "semi-active hybrid": {"color": "#9467bd", "marker": "D", "linestyle": "-."},
 }
 OTHER = {"color": "#555555", "marker": ".", "linestyle": "-."}
 
@@ -57,6 +60,9 @@ def design_key(label: str) -> str | None:
     text = label.lower()
     if "random road" in text:
         return "GA random road"
+    for law in ("skyhook", "groundhook", "hybrid"):
+        if law in text:
+            return f"semi-active {law}"
     if "paper" in text:
         return "paper GA-LQR" if "lqr" in text else "paper GA-CB" if "cb" in text else None
     if text.startswith("passive"):
@@ -426,4 +432,50 @@ def robustness_figure(runs, variables, title=""):
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
     fig.suptitle((title + "\n" if title else "")
                  + "points: median over the seeds; bars: from their minimum to their maximum")
+    return fig
+
+
+def actuator_sweeps(sweeps: dict, designs, passive: float, passive_label: str, title=""):
+    """a_w on the bump against each actuator setting (``sweeps``: setting column -> the table
+    of ``actuators.actuator_sweep``), one line per design in its study style, on log axes; a
+    design whose sampled loop diverged at a setting has no point there (marked x on the axis).
+    The optimised passive car's a_w (``passive``) is the dashed line the active designs must
+    stay under to be worth their actuator."""
+    fig, axes = plt.subplots(1, len(sweeps), figsize=(10, 3.6), squeeze=False)
+    for ax, (column, table) in zip(axes[0], sweeps.items()):
+        for design in designs:
+            rows = table[table["design"] == design].sort_values(column)
+            style = design_style(design)
+            ax.plot(rows[column], rows["a_w [m/s²]"].astype(float), markersize=3, label=design, **style)
+            lost = rows[~rows["stable"].astype(bool)]
+            if len(lost):
+                ax.plot(lost[column], np.full(len(lost), passive * 0.5), "x",
+                        color=style.get("color", "k"), markersize=5)
+        ax.axhline(passive, color="0.3", linestyle="--", linewidth=0.9)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(column)
+        ax.set_title(f"a_w [m/s²] against {column.split(' [')[0]}")
+    axes[0][0].text(0.02, 0.02, f"dashed: {passive_label}\nx: the sampled loop diverged",
+                    transform=axes[0][0].transAxes, fontsize=6, va="bottom")
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside right upper", fontsize=6)
+    fig.suptitle(title)
+    return fig
+
+
+def energy_figure(table, designs, road_class: str, title=""):
+    """Energy the actuators draw (kWh/100 km, no regeneration) against speed on one ISO 8608
+    class, one line per design, log axes; dampers draw none and are left out."""
+    part = table[table["road class"] == road_class]
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    for design in designs:
+        rows = part[part["design"] == design].sort_values("speed [m/s]")
+        values = rows["energy drawn [kWh/100 km]"].astype(float)
+        if np.all(values > 0):
+            ax.plot(rows["speed [m/s]"], values, markersize=3, label=design, **design_style(design))
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("energy drawn [kWh/100 km]")
+    ax.set_yscale("log")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside right upper", fontsize=6)
+    fig.suptitle(title or f"Actuator energy on ISO 8608 class {road_class}")
     return fig

@@ -202,6 +202,13 @@ class RoadInput:
                              "resample over another horizon")
         return _wheel_road(self.settings.replace(horizon=horizon), self.delays, self.wheels)
 
+    def with_step(self, dt: float) -> "RoadInput":
+        """The same road under the same wheels, sampled every ``dt`` s."""
+        if self.settings is None:
+            raise ValueError("this road was given by its samples; it has no settings to "
+                             "resample at another step")
+        return _wheel_road(self.settings.replace(dt=dt), self.delays, self.wheels)
+
 
 def _wheel_road(settings: RoadSettings, delays, wheels) -> RoadInput:
     t = settings.time()
