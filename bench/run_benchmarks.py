@@ -14,6 +14,13 @@
    designs one at a time as a MATLAB ``ga`` + ``lsim`` user does: build the design's model,
    then ``lsim`` it (the median of a subset, scaled).
 
+3. Sampled control (issue 23): 100 PID designs (Table 1 gains) through an actuator saturated at
+   the paper's g8 limit with a 2 ms digital controller, 10 s of the bump, quarter and full car
+   (``actuators.simulate_sampled``). Baseline: a per-design ``scipy.integrate.solve_ivp`` (RK45,
+   rtol 1e-6) of the same saturated PID law in continuous time on the same car matrices and
+   road, run on a subset and scaled to 100. Also printed: the largest difference of the travel
+   relative to its peak (the held force against the continuous one: first order in the sample).
+
 Timings are taken in rounds, each round timing the baseline and then ours; a ratio is taken per
 round (both within a second or two, so that drifts of the machine's speed cancel), and the
 median over the rounds is printed with its range. Nothing here asserts a wall-clock time.
@@ -225,6 +232,64 @@ def random_road_benchmark(rng, rounds=3, speed=20.0, target=0.01, warm_up=10.0):
     return ratio
 
 
+def sampled_control_benchmark(model, rng, rounds=5, per_round=2):
+    """Item 3 of the module docstring; returns the median speed-up."""
+    from scipy.integrate import solve_ivp
+
+    from suspension_helpers import actuators
+
+    road = sh.quarter_car_road() if model == "quarter" else sh.full_car_road()
+    n_c = 1 if model == "quarter" else 4
+    gains = {g: rng.uniform(LOWER[g], [20000, 20000, 5000][i], (100, n_c))
+             for i, g in enumerate(("kp", "ki", "kd"))}
+    car = sh.models.quarter_car() if model == "quarter" else sh.models.full_car()
+    limit = actuators.paper_force_limits(model)
+    actuator = actuators.Actuator(force_limit=limit, sample_time=0.002)
+    travel = [f"travel_{c}" for c in car.corners]
+    # the continuous law for solve_ivp: x' = A x + B_road v(t) + B_force sat(F(x, I)), I' = s
+    A, B = car.A[0], car.B[0]
+    S = np.stack([car.outputs[name][0][0] for name in travel])          # travel rows (c, n)
+    Sdot = S @ A
+    cap = np.broadcast_to(np.asarray(limit, dtype=float).ravel(), (n_c,))
+    t, v = road.t, road.z_dot
+
+    def solve(i):
+        kp, ki, kd = (gains[g][i] for g in ("kp", "ki", "kd"))
+        n = A.shape[0]
+
+        def rhs(time_, y):
+            x, integral = y[:n], y[n:]
+            force = np.clip(-(kp * (S @ x) + ki * integral + kd * (Sdot @ x)), -cap, cap)
+            road_velocity = np.array([np.interp(time_, t, v[w]) for w in range(n_c)])
+            return np.concatenate([A @ x + B[:, :n_c] @ road_velocity + B[:, n_c:] @ force, S @ x])
+
+        sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(n + n_c), rtol=1e-6, t_eval=t)
+        return (S @ sol.y[:n])
+
+    ours, baseline, error = [], [], 0.0
+    for _ in range(rounds):
+        picked = rng.choice(100, per_round, replace=False)
+        started = time.perf_counter()
+        reference = [solve(i) for i in picked]
+        baseline.append((time.perf_counter() - started) / per_round * 100)
+        started = time.perf_counter()
+        result = actuators.simulate_sampled(car, road, actuators.PIDController(**gains), actuator,
+                                            outputs=travel)
+        ours.append(time.perf_counter() - started)
+        for i, ref in zip(picked, reference):
+            got = np.stack([result[name][i] for name in travel])
+            error = max(error, float(np.abs(got - ref).max() / np.abs(ref).max()))
+    ratio, low, high = paired(ours, baseline)
+    print(f"sampled control, {model} car: 100 PID designs, {road.t.size} samples, force limit "
+          f"{np.ravel(limit).tolist()} N, 2 ms controller")
+    print(f"  solve_ivp loop (RK45, rtol 1e-6; {rounds} rounds of {per_round}, scaled to 100): "
+          f"median {statistics.median(baseline):7.2f} s")
+    print(f"  simulate_sampled: {statistics.median(ours):.3f} s -> {ratio:5.1f} x faster "
+          f"({low:.1f}-{high:.1f} over the rounds; floor {20 if model == 'quarter' else 10} x)")
+    print(f"  max |travel, sampled - continuous| / peak: {error:.2e} (the held force's lag)")
+    return ratio
+
+
 def main():
     rng = np.random.default_rng(12345)
     print(__doc__.split("\n\n")[0] + "\n")
@@ -234,7 +299,11 @@ def main():
     print()
     for model in ("quarter", "full"):
         ratios[f"ga {model}"] = ga_benchmark(model, rng)
-    print("\nsummary (median over the rounds of the speed-up over the per-design lsim loop):")
+    print()
+    for model in ("quarter", "full"):
+        ratios[f"sampled control {model}"] = sampled_control_benchmark(model, rng)
+    print("\nsummary (median over the rounds of the speed-up over the per-design lsim loop, "
+          "or solve_ivp loop for the sampled control):")
     for name, value in ratios.items():
         if isinstance(value, dict):
             text = ", ".join(f"{k} {v:.1f} x" for k, v in value.items())

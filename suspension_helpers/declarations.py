@@ -21,7 +21,7 @@ from typing import Any
 from .actuators import ACTUATOR_RANGES, DAMPER_RANGE
 from .explorer import ROADS
 from .ga import MAX_GENERATIONS, MAX_POLISH_EVALUATIONS, MAX_POPULATION, DEFAULT_POLISH_EVALUATIONS
-from .objectives import ALPHA_RANGE, CHOICES, VARIANTS, check_bounds
+from .objectives import ALPHA_RANGE, BOUNDS, CHOICES, VARIANTS, check_bounds
 from .pareto import MIN_POPULATION_PER_OBJECTIVE, OBJECTIVES
 from .parameters import REAR_SPRING_CHOICES
 from .random_roads import ISO_CLASSES
@@ -237,9 +237,11 @@ DECLARED = (
               _rate[2], _rate[0], _rate[1], items="float"),
     Parameter("control_dt", 0.0005, "float", "time step of the sampled-control runs on the bump",
               "s", _sample[0], 0.002),
-    Parameter("c_min", 300.0, "float", "the semi-active damper's lowest coefficient",
+    Parameter("c_min", BOUNDS["cs"][0], "float", "the semi-active damper's lowest coefficient "
+              "(Table 1's lower bound of Cs)",
               _damper[2], _damper[0], _damper[1]),
-    Parameter("c_max", 4000.0, "float", "the semi-active damper's highest coefficient",
+    Parameter("c_max", BOUNDS["cs"][1], "float", "the semi-active damper's highest coefficient "
+              "(Table 1's upper bound of Cs)",
               _damper[2], _damper[0], _damper[1]),
     Parameter("semi_active_population", 30, "int", "GA population of the semi-active gains "
               "(one or two variables)", low=2, high=MAX_POPULATION, owner="population_size"),

@@ -443,13 +443,13 @@ def actuator_sweeps(sweeps: dict, designs, passive: float, passive_label: str, t
     stay under to be worth their actuator."""
     fig, axes = plt.subplots(1, len(sweeps), figsize=(10, 3.6), squeeze=False)
     for ax, (column, table) in zip(axes[0], sweeps.items()):
-        for design in designs:
+        for k, design in enumerate(designs):
             rows = table[table["design"] == design].sort_values(column)
             style = design_style(design)
             ax.plot(rows[column], rows["a_w [m/s²]"].astype(float), markersize=3, label=design, **style)
             lost = rows[~rows["stable"].astype(bool)]
             if len(lost):
-                ax.plot(lost[column], np.full(len(lost), passive * 0.5), "x",
+                ax.plot(lost[column], np.full(len(lost), passive * 0.5 * 0.93 ** k), "x",
                         color=style.get("color", "k"), markersize=5)
         ax.axhline(passive, color="0.3", linestyle="--", linewidth=0.9)
         ax.set_xscale("log")
@@ -467,7 +467,7 @@ def energy_figure(table, designs, road_class: str, title=""):
     """Energy the actuators draw (kWh/100 km, no regeneration) against speed on one ISO 8608
     class, one line per design, log axes; dampers draw none and are left out."""
     part = table[table["road class"] == road_class]
-    fig, ax = plt.subplots(figsize=(6, 3.6))
+    fig, ax = plt.subplots(figsize=(8, 3.6))
     for design in designs:
         rows = part[part["design"] == design].sort_values("speed [m/s]")
         values = rows["energy drawn [kWh/100 km]"].astype(float)

@@ -279,6 +279,19 @@ class RideResponse:
         with np.errstate(divide="ignore"):
             return 0.5 * scipy.special.erfc(1.0 / (np.sqrt(2.0) * self.tyre_load))
 
+    def scaled(self, factor: float) -> "RideResponse":
+        """The response on a road ``factor`` times this one's variance at the same speed (an
+        ISO 8608 class k steps up has ``factor = 4**k``): a linear car's RMS values scale by
+        ``sqrt(factor)``, the travel's exceedance follows from its Gaussian law again."""
+        root = np.sqrt(factor)
+        travel = self.travel * root
+        with np.errstate(divide="ignore"):
+            exceedance = np.where(self.stable[:, None],
+                                  scipy.special.erfc(self.travel_limit / (np.sqrt(2) * travel)), np.inf)
+        return RideResponse(self.a_w * root, self.acceleration * root, travel,
+                            self.tyre_deflection * root, self.tyre_load * root, exceedance,
+                            self.stable, self.corners, self.travel_limit)
+
     @property
     def within_model(self) -> np.ndarray:
         """(N,) bool: the design stays within the linear model's range on this road, at every

@@ -265,7 +265,7 @@ def write_index(output_root: Path, runs: Sequence[Any],
 # the notebooks whose key finding the index's summary quotes, in this order (the ones that
 # answer the paper's question; every notebook's own finding is in its row)
 SUMMARY_NOTEBOOKS = ("07_designs_compared", "03_ga_cb_quarter_car", "06_ga_cb_full_car",
-                     "08_random_roads", "09_design_space", "11_robustness")
+                     "08_random_roads", "09_design_space", "11_robustness", "12_real_actuators")
 PAPER = ("The paper: S. R. Mudduluru and M. Chizari, \u201cQuarter and Full Car Models Optimisation "
          "of Passive and Active Suspension System Using Genetic Algorithm\u201d (University of "
          "Hertfordshire): a genetic algorithm with two objectives tunes the springs, dampers and "

@@ -26,7 +26,7 @@ pytestmark = pytest.mark.notebooks
 NOTEBOOKS = ["01_passive_quarter_car", "02_ga_lqr_quarter_car", "03_ga_cb_quarter_car",
              "04_passive_full_car", "05_ga_lqr_full_car", "06_ga_cb_full_car",
              "07_designs_compared", "08_random_roads", "09_design_space", "10_explorer",
-             "11_robustness"]
+             "11_robustness", "12_real_actuators"]
 # the notebooks that test claims of the paper (09 and 10 go beyond it: findings only)
 CLAIM_NOTEBOOKS = NOTEBOOKS[:8]
 RTOL = 1e-9
@@ -151,6 +151,10 @@ DECLARED_BAD = [
     ("08", {"speeds": [10.0, 0.0]}, "parameter 'speeds' must be a non-empty list of numbers in "
                                     "[0.1, 70] m/s"),
     ("09", {"random_speed": 0.0}, "parameter 'random_speed' must be a number in [0.1, 70] m/s"),
+    ("12", {"bandwidth": 0.0}, "parameter 'bandwidth' must be a number in [0.1, 1000] Hz"),
+    ("12", {"force_limit": -5.0}, "parameter 'force_limit' must be a number in [1, 1e+06] N"),
+    ("12", {"controller_rate": 5.0}, "parameter 'controller_rate' must be a number in [10, 10000] Hz"),
+    ("12", {"c_max": 2e6}, "parameter 'c_max' must be a number in [0, 1e+06] N s/m"),
 ]
 # values only the objects the notebook builds can judge: refused in the cell after the parameters
 NOTEBOOK_BAD = [
@@ -162,6 +166,9 @@ NOTEBOOK_BAD = [
                                    "(2,000,000 samples of 1 ms); got 500000.0"),
     ("04", {"random_length": 500.0}, "parameter 'random_length' must be a number in [1000, 1e+06] m (at "
                                      "least the longest wavelength of the band, 1 / 0.001 cycles/m); got 500.0"),
+    ("12", {"c_min": 6000.0}, "'c_min' (6000) must not exceed 'c_max' (5500) N s/m"),
+    ("12", {"controller_rates": [2000.0, 300.0]}, "parameter 'controller_rates': 300 Hz gives a sample "
+                                                  "of 0.00333333 s, not a whole multiple"),
 ]
 
 

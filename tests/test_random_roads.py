@@ -622,3 +622,17 @@ def test_the_report_says_which_results_leave_the_model_in_one_sentence():
     assert sentence.startswith("Quarter car: 2 of 3 results leave the linear model's range")
     assert "for passive, active; the worst, passive on class H at 70 m/s, has 0.89 m" in sentence
     assert report.outside_model(table.iloc[:1], "Quarter car") == []
+
+
+def test_a_response_scaled_by_a_class_step_is_the_response_on_that_class():
+    """RideResponse.scaled: class C is class A's variance times 16; the scaled response equals
+    the one computed on class C (RMS values, exceedance, lift-off, within_model)."""
+    from suspension_helpers import models, random_roads
+
+    system = models.quarter_car(kp=[1.0, 2e4], ki=[1.0, 1e3], kd=[1.0, 3e3])
+    a = random_roads.stationary_response(system, "A", 30.0)
+    e = random_roads.stationary_response(system, "E", 30.0)
+    s = a.scaled(random_roads.ISO_CLASSES["E"] / random_roads.ISO_CLASSES["A"])
+    for name in ("a_w", "travel", "tyre_load", "travel_exceedance", "lift_off"):
+        assert np.allclose(getattr(s, name), getattr(e, name), rtol=1e-9, atol=1e-300), name
+    assert s.within_model.tolist() == e.within_model.tolist()
