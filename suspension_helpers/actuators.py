@@ -49,7 +49,7 @@ ACTUATOR_RANGES = {
 }
 DAMPER_RANGE = (0.0, 1e6, "N s/m")        # c_min, c_max, c_sky, c_gnd
 LAWS = ("skyhook", "groundhook", "hybrid")
-DIVERGED = 1e3        # a state beyond 1 km (or km/s): the sampled loop has gone unstable
+DIVERGED = 1e3        # a car state beyond 1 km (or km/s): the sampled loop has gone unstable
 CHECK_EVERY = 50      # road steps between divergence checks
 
 
@@ -388,8 +388,8 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
             signals[:, :, k] = out[:, n:n + p]
             z[:, :n, 0] = out[:, :n]
             meas = out[:, n + p:]
-            if k % CHECK_EVERY == 0:
-                bad = ~np.all(np.abs(z[:, :n, 0]) < DIVERGED, axis=1)
+            if k % CHECK_EVERY == 0:        # the car's own states (not the lag's force, in N)
+                bad = ~np.all(np.abs(z[:, :system.n_states, 0]) < DIVERGED, axis=1)
                 if bad.any():
                     stable &= ~bad
                     z[bad] = 0.0

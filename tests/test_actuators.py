@@ -217,3 +217,13 @@ def test_wrong_plant_or_gains_are_refused():
     with pytest.raises(ValueError, match="only the actuator's 'sample_time'"):
         simulate_sampled(models.quarter_car(cs=300.0), road, SemiActiveDamper(300.0, 4000.0),
                          Actuator(force_limit=100.0))
+
+
+def test_a_large_lagged_force_is_no_divergence():
+    """The lag's force is a state in newtons: a 5000 N force through a 10 Hz lag is no sign of
+    an unstable loop (it was taken for one when the check read every state as metres)."""
+    road = roads.quarter_car_road(height=0.3, speed=10.0, horizon=5.0)
+    r = simulate_sampled(models.quarter_car(), road, PIDController(kp=2e4, kd=3e3),
+                         Actuator(bandwidth=10.0))
+    assert np.abs(r.force).max() > 2e3
+    assert r.stable.all()
