@@ -227,3 +227,40 @@ def test_a_large_lagged_force_is_no_divergence():
                          Actuator(bandwidth=10.0))
     assert np.abs(r.force).max() > 2e3
     assert r.stable.all()
+
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+_SHORT = roads.quarter_car_road(horizon=6.0)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(kp=st.floats(0.0, 5e4), ki=st.floats(0.0, 5e4), kd=st.floats(0.0, 1e4),
+       limit=st.one_of(st.none(), st.floats(1.0, 1e4)), bandwidth=st.one_of(st.none(), st.floats(0.5, 200.0)),
+       rate=st.one_of(st.none(), st.floats(10.0, 1e6)), every=st.integers(1, 5))
+def test_any_pid_through_any_actuator_gives_finite_limited_signals(kp, ki, kd, limit, bandwidth, rate, every):
+    """Inside the declared ranges: finite signals (or a flagged divergence, zeros), and the
+    applied force never beyond its limit."""
+    r = simulate_sampled(models.quarter_car(), _SHORT, PIDController(kp=kp, ki=ki, kd=kd),
+                         Actuator(force_limit=limit, bandwidth=bandwidth, rate_limit=rate,
+                                  sample_time=every * _SHORT.dt))
+    assert np.all(np.isfinite(r.signals)) and np.all(np.isfinite(r.force))
+    if limit is not None:
+        assert np.abs(r.force).max() <= limit * (1 + 1e-12)
+    if not r.stable[0]:
+        assert np.all(r.signals == 0)
+
+
+@settings(max_examples=20, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(c_min=st.floats(0.0, 3000.0), width=st.floats(0.0, 8000.0), c_sky=st.floats(0.0, 1e5),
+       c_gnd=st.floats(0.0, 1e5), law=st.sampled_from(["skyhook", "groundhook", "hybrid"]),
+       on_off=st.booleans())
+def test_any_semi_active_damper_dissipates_and_stays_in_its_range(c_min, width, c_sky, c_gnd, law, on_off):
+    damper = SemiActiveDamper(c_min, c_min + width, c_sky=c_sky, c_gnd=c_gnd, law=law, on_off=on_off)
+    r = simulate_sampled(models.quarter_car(cs=c_min), _SHORT, damper)
+    assert r.stable.all() and np.all(np.isfinite(r.signals))
+    scale = max(np.abs(r.force).max() * np.abs(r.travel_rate).max(), 1e-300)
+    assert r.power.max() <= 1e-12 * scale
+    assert r.coefficient.min() >= c_min - 1e-9 and r.coefficient.max() <= c_min + width + 1e-9
