@@ -77,7 +77,7 @@ def sweep_round(tmp: Path) -> dict[str, float]:
         raw = time.perf_counter() - start
 
     start = time.perf_counter()
-    with engine.local_client(2) as client:
+    with engine.local_client(2, scratch=tmp / ".dask-scratch") as client:
         engine.run_calls(client, [(p, _warm, (target, p.values)) for p in warm], lambda name, result: None)
         started = time.perf_counter() - start
 

@@ -20,9 +20,11 @@ import dataclasses
 import logging
 import os
 import secrets
+import shutil
 import signal
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 from distributed.diagnostics.plugin import WorkerPlugin
@@ -164,7 +166,7 @@ def _sigint_ignored_here() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def local_client(workers: int | None = None):
+def local_client(workers: int | None = None, scratch: Path | str | None = None):
     """A ``distributed.Client`` on a new LocalCluster of *workers* (default: one per core)
     single-thread worker processes, closed with all its processes on exit.
 
@@ -172,15 +174,20 @@ def local_client(workers: int | None = None):
     which is not installed), logs below ERROR are silenced, the workers ignore SIGINT, and
     :data:`CLUSTER_CONFIG` holds the settings that differ from dask's defaults. This
     process's environment is left as it was (dask's nanny copies the workers' variables
-    into it).
+    into it). *scratch*: the folder for the workers' temporary files (dask's
+    ``temporary-directory``) instead of dask's ``/tmp/dask-scratch-space``, which a killed
+    run leaves behind; removed when the cluster closes.
     """
     import dask
     from distributed import Client, LocalCluster
 
     n = check_workers(workers)
+    config = dict(CLUSTER_CONFIG)
+    if scratch is not None:
+        config["temporary-directory"] = str(scratch)
     environment = dict(os.environ)
     try:
-        with dask.config.set(CLUSTER_CONFIG), _sigint_ignored_here():
+        with dask.config.set(config), _sigint_ignored_here():
             # the scheduler's HTTP server always starts: on a free loopback port, never a fixed one
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                    dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
@@ -190,6 +197,8 @@ def local_client(workers: int | None = None):
             yield client
     finally:
         _restore_environment(environment)
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _restore_environment(environment: Mapping[str, str]) -> None:

@@ -1055,20 +1055,13 @@ def _run_parallel(selected: Sequence[Notebook], parameters: Mapping[str, Mapping
         _report_finished(f"[{len(runs)}/{total}] {nb.name}", run, quiet)
         return run.interrupted  # stops the study, as in the serial runner
 
-    import dask
-
     # the workers' scratch folders in the output folder, not dask's /tmp/dask-scratch-space:
     # removed when the run ends, and by the next run (remove_leftovers) if this one is killed
-    scratch = output_root / DASK_SCRATCH
-    try:
-        with dask.config.set({"temporary-directory": str(scratch)}), \
-                engine.local_client(workers) as client:
-            for phase in phases:
-                calls = [(nb, _notebook_task, (nb, dict(parameters[nb.name]), output_root, html,
-                                               environment)) for nb in phase]
-                engine.run_calls(client, calls, finished)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    with engine.local_client(workers, scratch=output_root / DASK_SCRATCH) as client:
+        for phase in phases:
+            calls = [(nb, _notebook_task, (nb, dict(parameters[nb.name]), output_root, html,
+                                           environment)) for nb in phase]
+            engine.run_calls(client, calls, finished)
 
 
 def _notebook_task(notebook: Notebook, parameters: dict[str, Any], output_root: Path, html: bool,

@@ -49,7 +49,9 @@ client), and dask runs the killed point again on another worker.
 
 Engine: a ``distributed.LocalCluster`` of one single-thread worker process per core (``-j``
 to choose), or ``--scheduler ADDRESS`` for a running cluster (an unreachable address is an
-error within ``--connect-timeout`` seconds). Workers of a running cluster must have this
+error within ``--connect-timeout`` seconds). The local workers keep their temporary folders in
+``OUTPUT_DIR/.dask-scratch`` (``engine.local_client``'s *scratch*), removed when the sweep
+ends. Workers of a running cluster must have this
 package installed at the same code version (a point computed by a worker whose code
 differs fails, naming both versions), and notebook sweeps need the output folder on a file
 system they share. The engine itself (the cluster, the calls, Ctrl-C) is
@@ -114,9 +116,10 @@ def _check_workers(workers: Any) -> int:
 
 
 @contextlib.contextmanager
-def _client_for(workers=None, scheduler=None, client=None, timeout=CONNECT_TIMEOUT):
-    """The given client, one of the running scheduler, or one of a new LocalCluster; a
-    scheduler that cannot be reached is a SweepError (nothing ran)."""
+def _client_for(workers=None, scheduler=None, client=None, timeout=CONNECT_TIMEOUT, scratch=None):
+    """The given client, one of the running scheduler, or one of a new LocalCluster (its
+    workers' temporary files in *scratch*); a scheduler that cannot be reached is a
+    SweepError (nothing ran)."""
     if client is not None:
         yield client
     elif scheduler:
@@ -127,7 +130,7 @@ def _client_for(workers=None, scheduler=None, client=None, timeout=CONNECT_TIMEO
         with connected:
             yield connected
     else:
-        with local_client(workers) as local:
+        with local_client(workers, scratch=scratch) as local:
             yield local
 
 
@@ -820,7 +823,9 @@ def run_sweep(
     if todo:
         if client is None and not scheduler:  # no more local workers than points to run
             workers = min(_check_workers(workers), len(todo))
-        with _client_for(workers, scheduler, client, connect_timeout) as connected:  # SweepError: nothing ran
+        # a local cluster's scratch in the sweep's folder, not /tmp/dask-scratch-space
+        scratch = out_dir / study.DASK_SCRATCH
+        with _client_for(workers, scheduler, client, connect_timeout, scratch) as connected:  # SweepError: nothing ran
             try:
                 _compute(sweep, todo, records, out_dir, code, connected, quiet, len(cached),
                          where=_where(workers, scheduler, client))

@@ -52,7 +52,7 @@ class Scripted(sweep.Target):
 
     def solve(self, values, out_dir, key, stop):
         log = Path(self.log)
-        (log / f"call-{values['n']}-{os.getpid()}-{time.time_ns()}").touch()
+        (log / f"call-{values['n']}-{os.getpid()}-{time.time_ns()}").write_text(_worker_folder())
         if values["kill"] and not (log / "killed").exists():
             (log / "killed").touch()
             os.kill(os.getpid(), signal.SIGKILL)
@@ -60,6 +60,16 @@ class Scripted(sweep.Target):
             raise ValueError(f"point n={values['n']} fails on purpose")
         time.sleep(values["sleep"])
         return {"J": float(values["n"]) ** 2, "pid": os.getpid()}
+
+
+def _worker_folder() -> str:
+    """The dask worker's own temporary folder ("" outside a worker)."""
+    from distributed import get_worker
+
+    try:
+        return get_worker().local_directory
+    except ValueError:
+        return ""
 
 
 def calls(log: Path) -> dict[int, int]:
@@ -381,6 +391,20 @@ def test_a_worker_killed_mid_sweep_loses_no_finished_point(tmp_path, scripted):
     assert again["cached"].all() and sum(calls(scripted).values()) == 7
 
 
+def test_a_sweeps_workers_keep_their_scratch_in_its_folder_and_it_goes_when_it_ends(tmp_path, scripted):
+    """Issue 22: a sweep's own LocalCluster kept dask's default scratch, /tmp/dask-scratch-space
+    (left behind by a killed run); its workers now keep their temporary folders in the sweep's
+    OUTPUT_DIR/.dask-scratch, removed when the sweep ends (as the study runner's -j does)."""
+    out = tmp_path / "out"
+    table = sweep.run_sweep({"problem": "scripted", "points": [{"n": 1}, {"n": 2}]}, out, workers=1,
+                            quiet=True)
+    assert list(table["status"]) == ["ok", "ok"]
+    folders = {path.read_text() for path in scripted.glob("call-*")}
+    assert len(folders) == 1 and "" not in folders, folders
+    assert Path(folders.pop()).is_relative_to(out.resolve() / ".dask-scratch")
+    assert not (out / ".dask-scratch").exists(), "the scratch goes with the cluster"
+
+
 TINY_NOTEBOOK = [
     ("code", 'output_dir = "."\nx = 1', ["parameters"]),
     ("code", "from suspension_helpers.notebook_tools import write_results\n"
@@ -410,7 +434,7 @@ def test_notebook_sweep(tmp_path, make_notebook, client, monkeypatch):
 def test_cli_runs_a_sweep_and_prints_progress(tmp_path, capsys, monkeypatch, client):
     spec = _write_spec(tmp_path, {"problem": "qc_lqr", "fixed": TINY_GA, "grid": {"seed": [3, 4]}})
     # the CLI's local cluster: this module's (starting one more would only cost time)
-    monkeypatch.setattr(sweep, "local_client", lambda workers: _same(client))
+    monkeypatch.setattr(sweep, "local_client", lambda workers, scratch=None: _same(client))
     assert sweep.main([str(spec), "-o", str(tmp_path / "out"), "-j", "2"]) == 0
     printed = capsys.readouterr().out
     assert "sweep: 2 points, 0 stored, 2 to run on 2 local workers" in printed
