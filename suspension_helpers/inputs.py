@@ -6,8 +6,10 @@ Each notebook's ``parameters`` cell holds literals only; the next cell calls
 ``-p road_speed 1e6`` fails there with ``parameter 'road_speed' must be a number in [0.1, 70]
 m/s; got 1000000.0``, whether or not the notebook then uses the value. Then the objects the
 notebook needs are built, and each checks what only it can (a bump of at least 10 samples, a
-horizon that outlasts the road, the Table 2 overrides); their messages name a value by the
-notebook's name, through the declarations' ``owner`` names.
+horizon that outlasts the road, the Table 2 overrides, the ISO 8608 road's length at its
+speed, built and checked even when ``random_class`` None turns it off); their messages name a
+value by the notebook's name, through the declarations' ``owner`` names. The study runner
+calls :func:`check_parameters` too, before any kernel starts (``study.check_inputs``).
 """
 from __future__ import annotations
 
@@ -112,11 +114,12 @@ def random_road_settings(random_class=None, random_speed=20.0, random_length=200
     car 1000 m: with independent tracks its warp is stationary down to the longest, and those
     above 100 m hold 0.5-5 % of the travel's variance) down to 0.1 m; the time step 1 ms, or
     less at speeds above 20 m/s (five samples a 0.1 m wavelength). Errors name the notebook's
-    parameters."""
-    if random_class is None:
-        return None
+    parameters; with ``random_class`` None the other values are still checked."""
+    # None: no road is ridden, but its values are checked as a class C road's (the class
+    # changes no check), so a value the notebook then ignores is no nonsense either
+    road_class = "C" if random_class is None else random_class
     try:
-        check_class(random_class), check_speed(random_speed)
+        check_class(road_class), check_speed(random_speed)
     except ValueError as err:
         raise _renamed(err, RANDOM_ROAD_PARAMETERS) from None
     dt = min(1e-3, 0.02 / random_speed)
@@ -125,7 +128,8 @@ def random_road_settings(random_class=None, random_speed=20.0, random_length=200
         raise ValueError(f"parameter 'random_length' must be at most {longest:g} m at {random_speed:g} m/s "
                          f"({MAX_SAMPLES:,} samples of {dt * 1e3:.3g} ms); got {random_length!r}")
     try:
-        return RandomRoadSettings(road_class=random_class, speed=random_speed, length=random_length,
-                                  seed=road_seed, dt=dt, band=(1 / longest_wavelength, 10.0))
+        settings = RandomRoadSettings(road_class=road_class, speed=random_speed, length=random_length,
+                                      seed=road_seed, dt=dt, band=(1 / longest_wavelength, 10.0))
     except ValueError as err:
         raise _renamed(err, RANDOM_ROAD_PARAMETERS) from None
+    return None if random_class is None else settings

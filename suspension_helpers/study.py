@@ -42,7 +42,8 @@ Faults. Before anything runs, and with exit status 2 and one ``error:`` line:
 an unknown notebook or parameter (with the closest known name: "did you mean
 'road_speed'?"), a value of the wrong type for its notebook (checked against
 the default's literal type in the parameters cell, see
-:func:`check_parameter`), a ``-f`` file that is missing, not YAML or
+:func:`check_parameter`) or that the notebook's check cell would refuse
+(:func:`check_inputs`), a ``-f`` file that is missing, not YAML or
 not a mapping, a ``NN_name.ipynb`` that is not a readable notebook (other
 files in the notebook folder are ignored), and an ``OUTPUT_DIR`` that is a
 file or cannot be written. If ``OUTPUT_DIR/<name>`` is a file, that notebook
@@ -98,6 +99,7 @@ import yaml
 
 from suspension_helpers.declarations import PARAMETERS
 from suspension_helpers.engine import INTERRUPTED, STOP, default_jobs, one_line
+from suspension_helpers.inputs import check_parameters
 from suspension_helpers.notebook_tools import RESULTS_FILE, assignments, parameters_cells
 from suspension_helpers.study_pages import (mark_unfinished, read_manifest, render_html, utc_now,
                                             write_index)
@@ -134,6 +136,9 @@ class Notebook:
     parameters: list[str]
     # name -> the literal of its parameters cell (a NotALiteral if it is none)
     defaults: dict[str, Any] = field(default_factory=dict)
+    # the car its check cell builds, notebook_inputs(globals(), "quarter"): "quarter" or
+    # "full" (None: it has no such cell)
+    model: str | None = None
 
 
 @dataclass
@@ -174,8 +179,9 @@ def discover_notebooks(notebook_dir: Path | str | None = None) -> list[Notebook]
     for path in sorted(folder.glob("*.ipynb")):
         match = NOTEBOOK_PATTERN.match(path.name)
         if match:
-            defaults = _read_parameters(path)
-            found.append(Notebook(path.stem, match["number"], path.resolve(), list(defaults), defaults))
+            defaults, model = _read_notebook(path)
+            found.append(Notebook(path.stem, match["number"], path.resolve(), list(defaults), defaults,
+                                  model))
     return found
 
 
@@ -189,9 +195,10 @@ class NotALiteral:
         return self.source
 
 
-def _read_parameters(path: Path) -> dict[str, Any]:
-    """``{name: default}`` of notebook *path*'s parameters cell, in order; StudyError if it
-    is no notebook. A value that is no literal is kept as a :class:`NotALiteral`."""
+def _read_notebook(path: Path) -> tuple[dict[str, Any], str | None]:
+    """``({name: default}, model)``: notebook *path*'s parameters cell, in order (a value that
+    is no literal kept as a :class:`NotALiteral`), and the car its check cell builds
+    (:func:`_checked_model`); StudyError if it is no notebook."""
     import nbformat
 
     try:
@@ -218,7 +225,27 @@ def _read_parameters(path: Path) -> dict[str, Any]:
         raise StudyError(
             f"{path}: its parameters cell is not valid Python (line {exc.lineno}: {exc.msg})"
         ) from None
-    return defaults
+    return defaults, _checked_model(nb)
+
+
+def _checked_model(nb) -> str | None:
+    """The model of the notebook's check cell, ``P = notebook_inputs(globals(), "full")``
+    (the notebook convention): "quarter" or "full", or None if no code cell makes that call
+    with a literal model."""
+    for cell in nb.cells:
+        if cell.cell_type != "code" or "notebook_inputs" not in cell.source:
+            continue
+        try:
+            tree = ast.parse(cell.source)
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+                    and node.func.id == "notebook_inputs" and len(node.args) == 2
+                    and isinstance(node.args[1], ast.Constant)
+                    and node.args[1].value in ("quarter", "full")):
+                return node.args[1].value
+    return None
 
 
 def _literal(node: ast.expr | None) -> Any:
@@ -549,9 +576,34 @@ def resolve_parameters(
                 wrong.setdefault((param, problem, shown), []).append(nb.name)
     for (param, problem, shown), names in wrong.items():
         errors.append(f"{', '.join(names)}: parameter {param!r} {problem}; got {shown}")
+    # then what the notebook's check cell judges together (the horizon against the road, the
+    # vehicle's overrides, the random road's length at its speed, ...), before any kernel too
+    failed = {name for names in wrong.values() for name in names}
+    together: dict[str, list[str]] = {}
+    for nb in selected:
+        problem = None if nb.name in failed else check_inputs(nb, resolved[nb.name])
+        if problem:
+            together.setdefault(problem, []).append(nb.name)
+    for problem, names in together.items():
+        errors.append(f"{', '.join(names)}: {problem}")
     if errors:
         raise StudyError("; ".join(errors))
     return resolved
+
+
+def check_inputs(notebook: Notebook, overrides: Mapping[str, Any]) -> str | None:
+    """What the notebook's check cell would stop at with these *overrides*: the message of
+    :func:`inputs.check_parameters` on its declared parameters (its defaults, with the
+    overrides) for the car the cell names, or None if they pass or it has no such cell."""
+    if notebook.model is None:
+        return None
+    values = {name: value for name, value in {**notebook.defaults, **overrides}.items()
+              if name in PARAMETERS and not isinstance(value, NotALiteral)}
+    try:
+        check_parameters(values, notebook.model)
+    except (ValueError, TypeError) as exc:
+        return one_line(exc)
+    return None
 
 
 def _unknown_parameter(param: str, selected: Sequence[Notebook], available: Sequence[Notebook]) -> str:

@@ -400,26 +400,16 @@ class NotebookTarget(Target):
         return {"kind": self.kind, "notebook": self.name, "notebook_sha256": self.digest}
 
     def check(self, values: dict[str, Any]) -> None:
-        """Each value against its default's type and allowed set (as ``study -p``), then the
-        car's, the road's and the GA's values by :func:`inputs.check_parameters`."""
+        """Each value against its default's type and allowed set, then all of them as the
+        notebook's check cell will (both as ``study -p``: :func:`study.check_parameter`,
+        :func:`study.check_inputs`)."""
         for name, value in values.items():
             value, problem = study.check_parameter(self.notebook, name, value)
             if problem:
                 raise ValueError(f"parameter {name!r} {problem}; got {value!r}")
-        model = self._model()
-        if model is not None:
-            from suspension_helpers.inputs import check_parameters
-
-            merged = {**self.defaults(), **values}
-            check_parameters({k: v for k, v in merged.items()
-                              if k in _CHECKED and not isinstance(v, study.NotALiteral)}, model=model)
-
-    def _model(self) -> str | None:
-        """The car whose parameters the notebook takes: none if it has no road or GA ones."""
-        names = set(self.notebook.parameters)
-        if not names & (_CHECKED - {"vehicle"}):
-            return None
-        return "full" if names & set(_FULL_CAR_DEFAULTS) else "quarter"
+        problem = study.check_inputs(self.notebook, values)
+        if problem:
+            raise ValueError(problem)
 
     def solve(self, values: dict[str, Any], out_dir: Path, key: str, stop: str | None) -> dict[str, Any]:
         if not out_dir.is_dir():

@@ -103,3 +103,24 @@ def test_real_vehicles_are_accepted_where_the_models_take_them():
                                          w=2.1)
     peaks = simulate_peaks(full_car(coach), full_car_road(wheelbase=coach.wheelbase), ["z"])
     assert peaks.stable.all() and np.all(np.isfinite(peaks.peak))
+
+
+@pytest.mark.parametrize("model, values, message", [
+    ("quarter", {"random_speed": -1.0}, r"parameter 'random_speed' must be a number in \[0.1, 70\] m/s"),
+    ("quarter", {"random_length": 5e5}, r"parameter 'random_length' must be at most 40000 m at 20 m/s"),
+    ("quarter", {"random_speed": 70.0, "random_length": 5e4},
+     r"parameter 'random_length' must be at most 40000 m at 70 m/s \(2,000,000 samples of 0.286 ms\)"),
+    ("quarter", {"road_seed": -1}, r"parameter 'road_seed' must be an integer in \[0, 2\*\*32 - 1\]"),
+    ("full", {"random_length": 500.0}, r"parameter 'random_length' must be a number in \[1000, 1e\+06\] m"),
+])
+def test_random_road_values_are_checked_when_random_class_turns_the_road_off(model, values, message):
+    """random_class None (no ISO 8608 road) used to skip the random road's checks, so a -1 speed
+    or a profile too long for its samples ran silently (issue 22); a notebook's check cell
+    (inputs.check_parameters, which notebook_inputs calls) refuses them whether or not the road
+    is ridden."""
+    from suspension_helpers.inputs import check_parameters
+
+    for random_class in ("C", None):
+        with pytest.raises(ValueError, match=message):
+            check_parameters({"random_class": random_class, **values}, model)
+    assert check_parameters({"random_class": None}, model).random_road is None

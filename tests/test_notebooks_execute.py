@@ -109,17 +109,6 @@ def test_html_reports_written_with_figures(study, name):
     assert f"{name}_review.html" in index
 
 
-def test_bad_parameter_fails_that_notebook_with_a_clear_message(tmp_path):
-    """A value only the notebook can judge (the horizon against the road it builds): the run
-    fails in the kernel, with the message, and its reports are still written."""
-    from suspension_helpers.study import run_study
-
-    runs = run_study(["01"], overrides={"horizon": 1.0}, output_dir=tmp_path, quiet=True)
-    assert runs[0].status == "failed"
-    assert "parameter 'horizon' (1 s) must be longer than the time the last wheel" in runs[0].error
-    assert (tmp_path / "01_passive_quarter_car" / "01_passive_quarter_car.html").exists()
-
-
 def _papermill_error(tmp_path, notebook, overrides):
     """Run notebook *notebook* with plain papermill, as in JupyterLab or a user's own batch run
     (no study runner, so no check before the kernel): the error it stops with."""
@@ -162,11 +151,30 @@ NOTEBOOK_BAD = [
                                    "(2,000,000 samples of 1 ms); got 500000.0"),
     ("04", {"random_length": 500.0}, "parameter 'random_length' must be a number in [1000, 1e+06] m (at "
                                      "least the longest wavelength of the band, 1 / 0.001 cycles/m); got 500.0"),
+    # checked though unused: random_class None turns the random road off (issue 22)
+    ("01", {"random_class": None, "random_length": 5e5}, "parameter 'random_length' must be at most "
+                                                         "40000 m at 20 m/s"),
+    ("04", {"random_class": None, "random_length": 500.0}, "parameter 'random_length' must be a number "
+                                                           "in [1000, 1e+06] m"),
 ]
 
 
 @pytest.mark.parametrize("notebook, overrides, message", DECLARED_BAD)
 def test_declared_bad_values_are_refused_before_any_kernel(tmp_path, notebook, overrides, message):
+    from suspension_helpers.study import StudyError, run_study
+
+    with pytest.raises(StudyError) as caught:
+        run_study([notebook], overrides=overrides, output_dir=tmp_path, quiet=True)
+    assert message in str(caught.value), caught.value
+    assert not any(tmp_path.iterdir()), "nothing may be written for a refused run"
+
+
+@pytest.mark.parametrize("notebook, overrides, message", NOTEBOOK_BAD)
+def test_values_the_check_cell_judges_together_are_refused_before_any_kernel_too(tmp_path, notebook,
+                                                                                 overrides, message):
+    """The runner makes the notebook's check cell's own checks too (study.check_inputs, with the
+    car the cell names) before any kernel starts: a horizon shorter than the road used to fail
+    only in the kernel, after its start-up."""
     from suspension_helpers.study import StudyError, run_study
 
     with pytest.raises(StudyError) as caught:

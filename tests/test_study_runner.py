@@ -1159,6 +1159,28 @@ def test_a_value_out_of_its_declared_range_is_refused_before_any_kernel(typed_di
     assert sorted((p.relative_to(out), p.read_bytes()) for p in out.rglob("*") if p.is_file()) == before
 
 
+@pytest.mark.parametrize("notebook, name, value, message", [
+    ("01", "random_speed", "-1", "parameter 'random_speed' must be a number in [0.1, 70] m/s "
+                                 "(its default is 20.0); got -1 (int)"),
+    ("01", "random_length", "5e5", "parameter 'random_length' must be at most 40000 m at 20 m/s "
+                                   "(2,000,000 samples of 1 ms); got 500000.0"),
+    ("04", "random_length", "500", "parameter 'random_length' must be a number in [1000, 1e+06] m"),
+    ("04", "road_seed", "-3", "parameter 'road_seed' must be an integer in [0, 2**32 - 1]"),
+])
+def test_values_random_class_null_leaves_unused_are_refused_before_any_kernel(tmp_path, capsys, notebook,
+                                                                             name, value, message):
+    """`-n 01 -p random_class null -p random_speed -1` used to exit 0 with the -1 ignored (issue
+    22): the random road's values are checked whether or not random_class turns it off."""
+    out = tmp_path / "out"
+    start = time.perf_counter()
+    code = study.main(["-n", notebook, "-o", str(out), "-q", "-p", "random_class", "null",
+                       "-p", name, value])
+    err = capsys.readouterr().err
+    assert code == 2 and time.perf_counter() - start < 10.0, err   # generous: the machine is shared
+    assert_one_error_line(err, message)
+    assert not out.exists(), "refused before the output folder is made, so before any kernel"
+
+
 def test_leftovers_of_a_killed_run_are_removed_and_a_named_or_previous_run_kept(tmp_path):
     """remove_leftovers: a `.running-*` folder no record names goes; one that study_runs.json
     names (a run that could not be moved into place) stays; a `.previous-*` folder goes, or is
