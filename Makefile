@@ -12,7 +12,7 @@ STAMP  := $(VENV)/.installed
 HEADLESS := MPLBACKEND=Agg
 
 .DEFAULT_GOAL := help
-.PHONY: help venv test study lab bench quality references strip clean distclean sweep sweep-bench
+.PHONY: help venv test study lab bench quality probe references strip clean distclean sweep sweep-bench
 
 help:
 	@echo "make study       run every notebook -> output/index.html"
@@ -20,6 +20,7 @@ help:
 	@echo "make lab         JupyterLab in notebooks/"
 	@echo "make bench       run bench/run_benchmarks.py (speed-ups over a per-design lsim loop)"
 	@echo "make quality     run bench/ga_quality.py (GA against differential evolution, 5 seeds)"
+	@echo "make probe       run bench/probe_boundaries.py (bad inputs at every boundary: clear errors only)"
 	@echo "make references  rerun at default parameters and refresh data/reference/ and figures/"
 	@echo "make sweep SPEC=x.yaml  run a parameter sweep on dask (JOBS=N, SCHEDULER=tcp://host:8786)"
 	@echo "make sweep-bench run bench/sweep_bench.py (dask engine against serial, study -j 2 against -j 1)"
@@ -68,6 +69,9 @@ bench: venv
 
 quality: venv
 	$(VPY) bench/ga_quality.py --seeds 5
+
+probe: venv
+	$(HEADLESS) $(VPY) bench/probe_boundaries.py
 
 strip: venv
 	$(VPY) tools/strip_notebooks.py

@@ -18,7 +18,7 @@ import numbers
 from dataclasses import dataclass
 from typing import Any
 
-from .explorer import ROADS
+from .explorer import ROADS, check_start
 from .ga import MAX_GENERATIONS, MAX_POLISH_EVALUATIONS, MAX_POPULATION, DEFAULT_POLISH_EVALUATIONS
 from .objectives import ALPHA_RANGE, CHOICES, VARIANTS, check_bounds
 from .pareto import MIN_POPULATION_PER_OBJECTIVE, OBJECTIVES
@@ -200,7 +200,7 @@ DECLARED = (
               high=MAX_GENERATIONS),
     Parameter("front_seeds", 5, "int", "seeds of each Pareto front", low=1, high=50),
     Parameter("start", {}, "mapping", "the explorer's start design and road, e.g. "
-              "{'kp': 20000.0}"),
+              "{'kp': 20000.0}", entries=check_start),
     Parameter("road", "bump", "choice", "the explorer's road: the bump or an ISO 8608 class",
               choices=ROADS),
     Parameter("seeds", 10, "int", "GA seeds of each robustness problem", low=1, high=1000),

@@ -80,6 +80,16 @@ def check_values(values: dict) -> dict:
     return values
 
 
+def check_start(start: dict) -> dict:
+    """The entries of the notebook parameter ``start`` (:func:`check_values`), the error naming
+    the parameter; the declaration's check of its entries, so the runner makes it before any
+    kernel starts."""
+    try:
+        return check_values(start)
+    except ValueError as exc:
+        raise ValueError(f"parameter 'start' has a bad entry: {exc}") from None
+
+
 def random_road(road_class: str, speed: float, seconds: float = RANDOM_ROAD_SECONDS, seed: int = 1):
     """``seconds`` of an ISO 8608 profile of ``road_class`` at ``speed``: one period of a
     profile of that length, wavelengths from the length itself down to 0.1 m, a fade-in over

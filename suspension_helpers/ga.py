@@ -39,6 +39,8 @@ from typing import Callable
 
 import numpy as np
 
+from .parameters import float_array
+
 __all__ = [
     "GAOptions",
     "GAResult",
@@ -280,8 +282,8 @@ def _validate_bounds(lower, upper, log_genes):
     """Check the bounds and the log-gene mask; return ``(lower, upper, log_mask)`` as
     float/bool arrays.  Raises ``ValueError`` naming the parameter and allowed range.
     """
-    lower = np.asarray(lower, dtype=float)
-    upper = np.asarray(upper, dtype=float)
+    lower = float_array("lower", lower)
+    upper = float_array("upper", upper)
     if lower.ndim != 1 or upper.ndim != 1:
         raise ValueError(f"lower and upper must be 1-D arrays, got shapes "
                          f"lower {lower.shape} and upper {upper.shape}")
@@ -331,7 +333,7 @@ def _validate_initial_population(init, lower, upper, population_size):
     if init is None:
         return None
     nvars = lower.size
-    init = np.asarray(init, dtype=float)
+    init = float_array("initial_population", init)
     if init.ndim == 1:
         init = init.reshape(1, -1)
     if init.ndim != 2 or init.shape[1] != nvars or init.shape[0] < 1:
@@ -357,7 +359,11 @@ def _validate_initial_population(init, lower, upper, population_size):
 
 def _evaluate(fitness, x_user: np.ndarray) -> np.ndarray:
     """Call the vectorised fitness once and check its output shape."""
-    out = np.asarray(fitness(x_user.copy()), dtype=float)
+    values = fitness(x_user.copy())
+    try:
+        out = np.asarray(values, dtype=float)
+    except (ValueError, TypeError):
+        raise ValueError(f"fitness must return numbers, one per row; got {repr(values)[:80]}") from None
     if out.shape != (x_user.shape[0],):
         raise ValueError(f"fitness must return a 1-D array of shape "
                          f"({x_user.shape[0]},) (one value per row), got shape "
@@ -531,6 +537,9 @@ def ga(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, *,
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be None or a callable "
                          f"(generation, best, mean), got {progress!r}")
+    if not callable(fitness):
+        raise TypeError(f"fitness must be a callable, fitness(X) -> one value per row; got "
+                        f"{type(fitness).__name__}")
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     nvars = lower.size

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from .declarations import PARAMETERS
 from .declarations import check as check_declared
 from .ga import GAOptions
+from .objectives import QUARTER_CAR_LQR_WEIGHTS, check_lqr_weights, full_car_lqr_weights
 from .parameters import FullCarParameters, QuarterCarParameters
 from .random_roads import MAX_SAMPLES, RandomRoadSettings, check_class, check_speed
 from .roads import RoadInput, RoadSettings, full_car_road, quarter_car_road
@@ -68,6 +69,11 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
     original = dict(values)
     values = check_declared(values)
     vehicle = values.get("vehicle", {})
+    if not all(isinstance(name, str) for name in vehicle):
+        raise ValueError(f"parameter 'vehicle' must map Table 2 names (texts) to values; got {vehicle!r}")
+    if "lqr_weights" in values:
+        check_lqr_weights(values["lqr_weights"], QUARTER_CAR_LQR_WEIGHTS if model == "quarter"
+                          else full_car_lqr_weights())
     if model == "quarter":
         params = QuarterCarParameters.from_table(**vehicle)
     else:

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .parameters import FullCarParameters, QuarterCarParameters, check_values
+from .parameters import FullCarParameters, QuarterCarParameters, check_type, check_values
 
 QUARTER_CAR_CORNERS = ("qc",)
 FULL_CAR_CORNERS = ("fl", "fr", "rl", "rr")
@@ -399,7 +399,8 @@ def quarter_car(params: QuarterCarParameters | None = None, *, ks=None, cs=None,
     the PID gains (scalars or arrays of N). Giving any gain makes the suspension active (with
     the integral state); giving none gives the passive model.
     """
-    p = params if params is not None else QuarterCarParameters.from_table()
+    p = (QuarterCarParameters.from_table() if params is None
+         else check_type("params", params, QuarterCarParameters, "a QuarterCarParameters"))
     active = any(g is not None for g in (kp, ki, kd))
     arrays = {
         "ks": _as_design_array("ks", p.ks if ks is None else ks),
@@ -439,7 +440,8 @@ def full_car(params: FullCarParameters | None = None, *, ksf=None, ksr=None, csf
     arrays of N designs. Gains are per corner (fl, fr, rl, rr): a scalar (same at each corner),
     a length-4 sequence, or an (N, 4) array. Giving any gain makes the suspension active.
     """
-    p = params if params is not None else FullCarParameters.from_table()
+    p = (FullCarParameters.from_table() if params is None
+         else check_type("params", params, FullCarParameters, "a FullCarParameters"))
     active = any(g is not None for g in (kp, ki, kd))
     arrays = {
         "ksf": _as_design_array("ksf", p.ksf if ksf is None else ksf),

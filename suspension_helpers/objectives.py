@@ -78,7 +78,7 @@ from .ga import GAOptions, GAResult, ga
 from .metrics import closed_loop_frequencies, full_car_frequencies, quarter_car_frequencies
 from .models import (FULL_CAR_CORNERS, MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE, full_car,
                      mode_margins, quarter_car, with_weighting)
-from .parameters import RANGES, FullCarParameters, QuarterCarParameters, range_text
+from .parameters import RANGES, FullCarParameters, QuarterCarParameters, check_type, float_array, range_text
 from .roads import RoadInput, full_car_road, quarter_car_road
 from .simulation import lyapunov_tail, simulate_peaks
 
@@ -285,7 +285,7 @@ class _Objective:
 
     def check(self, X) -> np.ndarray:
         """``X`` as an (N, n_variables) float array, every entry within its physical range."""
-        X = np.asarray(X, dtype=float)
+        X = float_array("designs", X)
         if X.ndim == 1:
             X = X[None, :]
         if X.ndim != 2 or X.shape[1] != len(self.variables) or X.shape[0] == 0:
@@ -351,6 +351,9 @@ class _Objective:
 
 
 def check_variables(variables, allowed) -> tuple[str, ...]:
+    """The design variables as a tuple of distinct names from *allowed*, or ValueError."""
+    if isinstance(variables, str) or not hasattr(variables, "__iter__"):
+        raise ValueError(f"variables must be a list of distinct names from {allowed}; got {variables!r}")
     variables = tuple(variables)
     duplicates = sorted({v for v in variables if variables.count(v) > 1})
     unknown = [v for v in variables if v not in allowed]
@@ -358,6 +361,16 @@ def check_variables(variables, allowed) -> tuple[str, ...]:
         raise ValueError(f"variables must be distinct names from {allowed}; got {variables}"
                          + (f" (repeated: {duplicates})" if duplicates else ""))
     return variables
+
+
+def _vehicle_and_road(cls, params, road):
+    """(params, road) of an objective: those given (TypeError naming either if it is no
+    *cls* or no RoadInput), else Table 2's vehicle and the paper's double bump under it."""
+    params = cls.from_table() if params is None else check_type("params", params, cls, f"a {cls.__name__}")
+    if road is None:
+        return params, (quarter_car_road() if cls is QuarterCarParameters
+                        else full_car_road(wheelbase=params.wheelbase))
+    return params, check_type("road", road, RoadInput, "a RoadInput (roads.quarter_car_road, ...)")
 
 
 class QuarterCarDesigns(_Objective):
@@ -468,9 +481,10 @@ class QuarterCarCB(_CB, QuarterCarDesigns):
                  road: RoadInput | None = None, alpha: float = 1e4, wheel_constraint=None,
                  constraints=None, bounds=None, variant="printed", comfort=None,
                  frequencies=None, cost_horizon=None, mode_limits=None):
+        variables = check_variables(variables, self.allowed)
         active = any(kind(v) in ("kp", "ki", "kd") for v in variables)
-        self._init_cb(variables, params or QuarterCarParameters.from_table(),
-                      road or quarter_car_road(), alpha, constraints, bounds,
+        params, road = _vehicle_and_road(QuarterCarParameters, params, road)
+        self._init_cb(variables, params, road, alpha, constraints, bounds,
                       QUARTER_CAR_CONSTRAINTS,
                       list(QUARTER_CAR_CONSTRAINTS) if active else ["g1", "g2", "g3", "g4", "g5"],
                       variant, dict(comfort=comfort, wheel_constraint=wheel_constraint,
@@ -520,9 +534,8 @@ class FullCarCB(_CB, FullCarDesigns):
                  alpha: float = 1e4, wheel_constraint=None, constraints=None, bounds=None,
                  variant="printed", comfort=None, frequencies=None, cost_horizon=None,
                  mode_limits=None):
-        params = params or FullCarParameters.from_table()
-        self._init_cb(self.allowed if variables is None else variables, params,
-                      road or full_car_road(wheelbase=params.wheelbase), alpha, constraints,
+        params, road = _vehicle_and_road(FullCarParameters, params, road)
+        self._init_cb(self.allowed if variables is None else variables, params, road, alpha, constraints,
                       bounds, FULL_CAR_CONSTRAINTS, list(FULL_CAR_CONSTRAINTS), variant,
                       dict(comfort=comfort, wheel_constraint=wheel_constraint,
                            frequencies=frequencies, cost_horizon=cost_horizon,
@@ -612,18 +625,7 @@ class _LQR:
 
     def _init_lqr(self, params, road, weights, defaults, bounds, variant, cost_horizon,
                   mode_limits):
-        weights = {} if weights is None else weights
-        if not isinstance(weights, dict):
-            raise ValueError(f"parameter 'lqr_weights' must be a dict of output name -> "
-                             f"weight; got {weights!r}")
-        unknown = sorted(set(weights) - set(defaults))
-        if unknown:
-            raise ValueError(f"unknown LQR weight(s) {unknown}; allowed: {list(defaults)}")
-        for name, q in weights.items():
-            number = isinstance(q, (int, float, np.floating, np.integer)) and not isinstance(q, bool)
-            if not (number and np.isfinite(q) and 0 <= q <= 1e12):
-                raise ValueError(f"LQR weight for {name!r} must be a number in [0, 1e12]; "
-                                 f"got {q!r}")
+        weights = check_lqr_weights({} if weights is None else weights, defaults)
         self.params = params
         self.road = road
         self.weights = {**defaults, **weights}
@@ -649,6 +651,24 @@ class _LQR:
             parts = np.hstack([parts, np.where(stable[:, None], G, UNSTABLE_COST)])
             columns += list(MODE_CONSTRAINTS)
         return Evaluation(J, f, parts, columns, stable, self.road.settings.horizon)
+
+
+def check_lqr_weights(weights, allowed) -> dict:
+    """The GA-LQR weights by output name (the notebook parameter ``lqr_weights``), each a
+    number in [0, 1e12] and named in *allowed*; ValueError naming the parameter otherwise."""
+    if not isinstance(weights, dict):
+        raise ValueError(f"parameter 'lqr_weights' must be a dict of output name -> "
+                         f"weight; got {weights!r}")
+    unknown = sorted(set(weights) - set(allowed), key=str)
+    if unknown:
+        raise ValueError(f"parameter 'lqr_weights' names unknown LQR weight(s) {unknown}; "
+                         f"allowed: {list(allowed)}")
+    for name, q in weights.items():
+        number = isinstance(q, (int, float, np.floating, np.integer)) and not isinstance(q, bool)
+        if not (number and np.isfinite(q) and 0 <= q <= 1e12):
+            raise ValueError(f"parameter 'lqr_weights' for {name!r} must be a number in "
+                             f"[0, 1e12]; got {q!r}")
+    return weights
 
 
 def lqr_cost(system, road, weights: dict, cost_horizon: str):
@@ -677,8 +697,8 @@ class QuarterCarLQR(_LQR, QuarterCarDesigns):
 
     def __init__(self, params=None, road=None, weights=None, bounds=None, variant="printed",
                  cost_horizon=None, mode_limits=None):
-        self._init_lqr(params or QuarterCarParameters.from_table(), road or quarter_car_road(),
-                       weights, QUARTER_CAR_LQR_WEIGHTS, bounds, variant, cost_horizon,
+        params, road = _vehicle_and_road(QuarterCarParameters, params, road)
+        self._init_lqr(params, road, weights, QUARTER_CAR_LQR_WEIGHTS, bounds, variant, cost_horizon,
                        mode_limits)
 
 
@@ -689,8 +709,8 @@ class FullCarLQR(_LQR, FullCarDesigns):
 
     def __init__(self, params=None, road=None, weights=None, bounds=None, variant="printed",
                  cost_horizon=None, mode_limits=None):
-        params = params or FullCarParameters.from_table()
-        self._init_lqr(params, road or full_car_road(wheelbase=params.wheelbase), weights,
+        params, road = _vehicle_and_road(FullCarParameters, params, road)
+        self._init_lqr(params, road, weights,
                        full_car_lqr_weights(), bounds, variant, cost_horizon, mode_limits)
 
 

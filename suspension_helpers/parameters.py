@@ -94,6 +94,26 @@ def check_values(name: str, values: np.ndarray) -> None:
                          f"{values[bad].ravel()[:3].tolist()}")
 
 
+def check_type(name: str, value, cls, what: str):
+    """*value* if it is a *cls*, else TypeError: ``parameter 'name' must be <what>; got <type>``
+    (instead of an AttributeError from deep inside)."""
+    if not isinstance(value, cls):
+        raise TypeError(f"parameter {name!r} must be {what}; got {type(value).__name__}")
+    return value
+
+
+def float_array(name: str, value) -> np.ndarray:
+    """*value* as a float array, or ValueError naming *name* if it holds no numbers (a text,
+    None, a ragged list): numpy's own message does not say which argument it was."""
+    if value is None or isinstance(value, (str, dict)):
+        raise ValueError(f"parameter {name!r} must be numbers (an array); got {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (ValueError, TypeError):
+        raise ValueError(f"parameter {name!r} must be numbers (an array); got "
+                         f"{repr(value)[:80]}") from None
+
+
 def read_parameter_table(path: Path = PARAMETER_TABLE) -> list[dict]:
     """Rows of the parameter table (model, name, symbol, value, unit, description, source, note)."""
     with open(path, newline="", encoding="utf-8") as handle:
@@ -174,7 +194,7 @@ def rear_spring_choice(value) -> str:
     if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) \
             and float(value) in REAR_SPRING_CHOICES.values():
         value = str(int(value))
-    if value not in REAR_SPRING_CHOICES:
+    if not isinstance(value, str) or value not in REAR_SPRING_CHOICES:
         raise ValueError(f"parameter 'rear_spring' must be one of {list(REAR_SPRING_CHOICES)}"
                          f" (N/m); got {value!r}")
     return value

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .objectives import LIMITS, FullCarCB, QuarterCarCB
+from .parameters import check_type, float_array
 
 OBJECTIVES = ("comfort", "road_holding", "travel")
 # the normalising value (and hypervolume reference) of each objective: the paper's limits
@@ -53,6 +54,9 @@ FULL_CAR_KEPT = ("g2", "g3", "g4", "g5", "g6", "g7", "g8", "g9", "g10", "g17",
 
 
 def _check_objectives(objectives) -> tuple[str, ...]:
+    if isinstance(objectives, str) or not hasattr(objectives, "__iter__"):
+        raise ValueError(f"objectives must be two or three different names of {OBJECTIVES}; "
+                         f"got {objectives!r}")
     objectives = tuple(objectives)
     unknown = [o for o in objectives if o not in OBJECTIVES]
     if unknown or len(objectives) < 2 or len(set(objectives)) != len(objectives):
@@ -178,6 +182,7 @@ def pareto_front(problem: TradeOffProblem, population_size=100, generations=100,
     from pymoo.operators.sampling.rnd import FloatRandomSampling
     from pymoo.optimize import minimize
 
+    check_type("problem", problem, TradeOffProblem, "a TradeOffProblem")
     minimum = MIN_POPULATION_PER_OBJECTIVE * len(problem.objectives)
     if isinstance(population_size, bool) or not isinstance(population_size, int) or \
             not minimum <= population_size <= 10000:
@@ -187,6 +192,9 @@ def pareto_front(problem: TradeOffProblem, population_size=100, generations=100,
         raise ValueError(f"generations must be an integer in [1, 10000]; got {generations!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0; got {seed!r}")
+    if start is not None and not (isinstance(start, (list, tuple))
+                                  and all(isinstance(d, dict) for d in start)):
+        raise ValueError(f"start must be a list of designs (dicts of variables); got {start!r}")
     sampling, archive = FloatRandomSampling(), []
     if start:
         X0 = np.array([problem.cb.design_vector(d) for d in start])
@@ -216,14 +224,24 @@ def pareto_front(problem: TradeOffProblem, population_size=100, generations=100,
 
 def dominates(a, b) -> np.ndarray:
     """Whether each ``a`` (.., n_obj) dominates ``b``: no worse in every objective, better in one."""
-    a, b = np.asarray(a), np.asarray(b)
+    a, b = float_array("a", a), float_array("b", b)
+    try:
+        shape = np.broadcast_shapes(a.shape, b.shape)
+    except ValueError:
+        raise ValueError(f"a and b must broadcast to one shape (.., n_obj); got {a.shape} and "
+                         f"{b.shape}") from None
+    if not shape:
+        raise ValueError("a and b must have an objectives axis (.., n_obj); got scalars")
     return np.all(a <= b, axis=-1) & np.any(a < b, axis=-1)
 
 
 def non_dominated(F, chunk: int = 512) -> np.ndarray:
     """Indices of the rows of ``F`` that no other row dominates (compared ``chunk`` rows at a
     time against all)."""
-    F = np.asarray(F, dtype=float)
+    F = float_array("F", F)
+    if F.ndim != 2 or np.isnan(F).any():
+        raise ValueError(f"F must be an (n, n_obj) array of objective values without NaN; got "
+                         f"shape {F.shape}" + (" with NaN" if F.ndim == 2 else ""))
     dominated = np.zeros(F.shape[0], dtype=bool)
     for start in range(0, F.shape[0], chunk):
         rows = F[start:start + chunk]
@@ -236,6 +254,7 @@ def hypervolume(front: Front) -> float:
     point 1 in each (the limits): the share of the 'within every limit' box it dominates."""
     from pymoo.indicators.hv import HV
 
+    check_type("front", front, Front, "a Front (pareto_front's)")
     scales = front.problem.scales
     F = front.F / scales
     F = F[np.all(F < 1.0, axis=1)]
@@ -250,7 +269,12 @@ def place_designs(front: Front, designs: dict, problem: TradeOffProblem | None =
     A pandas DataFrame, one row per design."""
     import pandas as pd
 
-    problem = problem or front.problem
+    check_type("front", front, Front, "a Front (pareto_front's)")
+    if not isinstance(designs, dict) or not designs or not all(isinstance(d, dict) for d in designs.values()):
+        raise ValueError(f"designs must be a non-empty dict of name -> design (a dict of "
+                         f"variables); got {designs!r}")
+    problem = front.problem if problem is None else check_type("problem", problem, TradeOffProblem,
+                                                                "a TradeOffProblem")
     if problem.objectives != front.problem.objectives or problem.random != front.problem.random:
         raise ValueError("the problem must measure the front's objectives on the same road")
     X = np.array([problem.cb.design_vector(d) for d in designs.values()])

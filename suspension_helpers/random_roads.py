@@ -75,7 +75,7 @@ from .metrics import corner_sprung_masses
 from .models import LinearSystem, full_car_geometry, with_weighting
 from .objectives import (MODE_CONSTRAINTS, Evaluation, check_variables, combine_constraints, FullCarDesigns, QuarterCarDesigns,
                          check_alpha, mode_constraints)
-from .parameters import GRAVITY, FullCarParameters, QuarterCarParameters, check_wheelbase
+from .parameters import GRAVITY, FullCarParameters, QuarterCarParameters, check_type, check_wheelbase
 from .roads import ROAD_RANGES, RoadInput
 from .simulation import simulate
 
@@ -238,15 +238,23 @@ def _random_road(s: RandomRoadSettings, wheels, sides, shifts) -> RoadInput:
                      np.asarray(shifts, dtype=float) / s.speed, float(t[-1]), s, smooth=True)
 
 
+def _settings(settings, changes) -> RandomRoadSettings:
+    """The road's settings (default: class C at 20 m/s) with *changes*; TypeError naming
+    'settings' if they are no RandomRoadSettings."""
+    s = RandomRoadSettings() if settings is None else check_type(
+        "settings", settings, RandomRoadSettings, "a RandomRoadSettings")
+    return s.replace(**changes)
+
+
 def quarter_car_random_road(settings: RandomRoadSettings | None = None, **changes) -> RoadInput:
     """The left track under the quarter car's wheel ``qc``."""
-    return _random_road((settings or RandomRoadSettings()).replace(**changes), ("qc",), [0], [0.0])
+    return _random_road(_settings(settings, changes), ("qc",), [0], [0.0])
 
 
 def full_car_random_road(settings: RandomRoadSettings | None = None, wheelbase: float = 3.1,
                          **changes) -> RoadInput:
     """Left and right tracks under fl, fr (delay 0) and rl, rr (delay ``wheelbase / speed``)."""
-    s = (settings or RandomRoadSettings()).replace(**changes)
+    s = _settings(settings, changes)
     wheelbase = check_wheelbase(wheelbase)
     return _random_road(s, ("fl", "fr", "rl", "rr"), [0, 1, 0, 1], [0.0, 0.0, wheelbase, wheelbase])
 
@@ -664,7 +672,9 @@ class QuarterCarRandomRoad(_RandomRoadObjective, QuarterCarDesigns):
                  road_class: str = "C", speed: float = 20.0, alpha: float = 1e4,
                  tyre_load_limit: float = 1 / 3, travel_rms_limit: float = TRAVEL_LIMIT / 3,
                  bounds=None):
-        self._init_random_road(variables, params or QuarterCarParameters.from_table(), road_class,
+        params = QuarterCarParameters.from_table() if params is None else check_type(
+            "params", params, QuarterCarParameters, "a QuarterCarParameters")
+        self._init_random_road(variables, params, road_class,
                                speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
 
 
@@ -681,7 +691,9 @@ class FullCarRandomRoad(_RandomRoadObjective, FullCarDesigns):
         if not isinstance(coherence, str) or coherence not in COHERENCES:
             raise ValueError(f"parameter 'coherence' must be one of {COHERENCES}; got {coherence!r}")
         self.coherence = coherence
-        self._init_random_road(variables, params or FullCarParameters.from_table(), road_class,
+        params = FullCarParameters.from_table() if params is None else check_type(
+            "params", params, FullCarParameters, "a FullCarParameters")
+        self._init_random_road(variables, params, road_class,
                                speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
 
     def _road_options(self) -> dict:

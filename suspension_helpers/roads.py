@@ -27,7 +27,7 @@ from dataclasses import dataclass, asdict
 
 import numpy as np
 
-from .parameters import check_wheelbase
+from .parameters import check_type, check_wheelbase, float_array
 
 SHAPES = ("cosine", "rectangular")
 
@@ -45,16 +45,31 @@ ROAD_RANGES = {
 MIN_SAMPLES_PER_BUMP = 10
 
 
+def _bump_arguments(x, length, height):
+    """(x, length, height) of a bump profile, each checked: x numbers, length and height within
+    :data:`ROAD_RANGES`; ValueError naming the argument."""
+    x = float_array("x", x)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("parameter 'x' must be finite distances (m)")
+    for name, value in (("length", length), ("height", height)):
+        low, high, unit = ROAD_RANGES[name]
+        number = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+        if not (number and math.isfinite(value) and low <= value <= high):
+            raise ValueError(f"parameter '{name}' must be a number in [{low:g}, {high:g}] {unit}; "
+                             f"got {value!r}")
+    return x, float(length), float(height)
+
+
 def cosine_bump(x, length: float, height: float):
     """Eq. (2.15), shifted to start at x = 0: ``H/2 (1 - cos(2 pi x / L))`` on 0 < x < L."""
-    x = np.asarray(x, dtype=float)
+    x, length, height = _bump_arguments(x, length, height)
     inside = (x > 0) & (x < length)
     return np.where(inside, 0.5 * height * (1 - np.cos(2 * np.pi * x / length)), 0.0)
 
 
 def cosine_bump_slope(x, length: float, height: float):
     """dz/dx of :func:`cosine_bump`."""
-    x = np.asarray(x, dtype=float)
+    x, length, height = _bump_arguments(x, length, height)
     inside = (x > 0) & (x < length)
     return np.where(inside, 0.5 * height * (2 * np.pi / length)
                     * np.sin(2 * np.pi * x / length), 0.0)
@@ -62,7 +77,7 @@ def cosine_bump_slope(x, length: float, height: float):
 
 def rectangular_cleat(x, length: float, height: float):
     """Eq. (2.14), shifted to start at x = 0: H on 0 < x < L, else 0 (defined, not used)."""
-    x = np.asarray(x, dtype=float)
+    x, length, height = _bump_arguments(x, length, height)
     return np.where((x > 0) & (x < length), float(height), 0.0)
 
 
@@ -170,7 +185,7 @@ class RoadInput:
         """A road the simulation can take: ``t`` at least two finite samples, evenly spaced
         and increasing (the simulation steps by ``dt``); ``z``, ``z_dot`` one finite row per
         wheel of ``t``'s length; one delay per wheel. ValueError naming the field otherwise."""
-        t = np.asarray(self.t, dtype=float)
+        t = float_array("t", self.t)
         if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
             raise ValueError(f"road 't' must be at least 2 finite samples (a 1-D array); got "
                              f"shape {t.shape}")
@@ -180,7 +195,7 @@ class RoadInput:
                              f"from {steps.min():g} to {steps.max():g} s")
         n_wheels = len(self.wheels)
         for name in ("z", "z_dot"):
-            a = np.asarray(getattr(self, name), dtype=float)
+            a = float_array(name, getattr(self, name))
             if a.shape != (n_wheels, t.size):
                 raise ValueError(f"road '{name}' must have shape (wheels, samples) = "
                                  f"({n_wheels}, {t.size}); got {a.shape}")
@@ -190,6 +205,10 @@ class RoadInput:
         if np.shape(self.delays) != (n_wheels,) or not np.all(np.isfinite(self.delays)):
             raise ValueError(f"road 'delays' must be one finite delay per wheel ({n_wheels}); "
                              f"got {self.delays!r}")
+        end = self.end_of_input
+        if not (isinstance(end, numbers.Real) and not isinstance(end, (bool, np.bool_))
+                and math.isfinite(end) and end >= 0):
+            raise ValueError(f"road 'end_of_input' must be a time of at least 0 s; got {end!r}")
 
     @property
     def dt(self) -> float:
@@ -219,9 +238,17 @@ def _wheel_road(settings: RoadSettings, delays, wheels) -> RoadInput:
                      smooth=settings.shape == "cosine")
 
 
+def _settings(settings, changes) -> RoadSettings:
+    """The road's settings (default: the paper's double bump) with *changes*; TypeError
+    naming 'settings' if they are no RoadSettings."""
+    s = RoadSettings() if settings is None else check_type("settings", settings, RoadSettings,
+                                                             "a RoadSettings")
+    return s.replace(**changes) if changes else s
+
+
 def quarter_car_road(settings: RoadSettings | None = None, **changes) -> RoadInput:
     """Double bump under the single wheel of the quarter car."""
-    s = (settings or RoadSettings()).replace(**changes) if changes else (settings or RoadSettings())
+    s = _settings(settings, changes)
     return _wheel_road(s, [0.0], ("qc",))
 
 
@@ -231,7 +258,7 @@ def full_car_road(settings: RoadSettings | None = None, wheelbase: float = 3.1,
 
     fl: 0; fr: left_right_delay; rl: wheelbase / speed; rr: both. ``wheelbase`` is a + b.
     """
-    s = (settings or RoadSettings()).replace(**changes) if changes else (settings or RoadSettings())
+    s = _settings(settings, changes)
     wheelbase = check_wheelbase(wheelbase)
     rear = wheelbase / s.speed
     lr = s.left_right_delay

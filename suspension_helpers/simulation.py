@@ -41,6 +41,7 @@ import scipy.linalg
 from threadpoolctl import ThreadpoolController
 
 from .models import MIN_DECAY_RATE, LinearSystem
+from .parameters import check_type, float_array
 from .roads import RoadInput
 
 
@@ -267,7 +268,7 @@ def road_inputs(system: LinearSystem, road: RoadInput, force=None) -> np.ndarray
     else:
         U[:-1, :n_c] = (np.diff(road.z, axis=1) / road.dt).T
     if force is not None:
-        f = np.asarray(force, dtype=float)
+        f = float_array("force", force)
         if f.ndim == 1:
             f = f[None, :]
         if f.shape != (n_c, T):
@@ -310,10 +311,16 @@ def discrete_problem(system: LinearSystem, road: RoadInput, names, force=None):
     return stable, (Ad, Bd, C, D[:, :, used], U[:, used])
 
 
-def _output_names(outputs, system: LinearSystem) -> list:
+def _checked(system, road) -> None:
+    """TypeError naming 'system' or 'road' if either is no model or road of this package."""
+    check_type("system", system, LinearSystem, "a LinearSystem (models.quarter_car or full_car)")
+    check_type("road", road, RoadInput, "a RoadInput (roads.quarter_car_road, full_car_road, ...)")
+
+
+def _output_names(outputs, system: LinearSystem, name: str = "outputs") -> list:
     """``outputs`` as a list of names (a single name is no list: "zs" is not ["z", "s"])."""
     if isinstance(outputs, str) or not hasattr(outputs, "__iter__"):
-        raise ValueError(f"outputs must be a non-empty list of output names from "
+        raise ValueError(f"{name} must be a non-empty list of output names from "
                          f"{list(system.outputs)}; got {outputs!r}")
     return list(outputs)
 
@@ -326,6 +333,7 @@ def simulate(system: LinearSystem, road: RoadInput, outputs=None, force=None) ->
     The car starts at rest in static equilibrium on a road at height 0. Designs that fail the
     stability rule get zero signals and ``stable`` False.
     """
+    _checked(system, road)
     names = list(system.outputs) if outputs is None else _output_names(outputs, system)
     N, p, T = system.n_designs, len(names), road.t.size
     final = np.zeros((N, system.n_states))
@@ -348,8 +356,9 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, rms_outputs=N
     objectives use). ``rms_outputs`` (default: all of ``outputs``) limits the RMS to some of
     them. Designs that fail the stability rule get peak and RMS = +inf.
     """
+    _checked(system, road)
     names = _output_names(outputs, system)
-    rms_names = names if rms_outputs is None else _output_names(rms_outputs, system)
+    rms_names = names if rms_outputs is None else _output_names(rms_outputs, system, "rms_outputs")
     missing = [r for r in rms_names if r not in names]
     if missing:
         raise ValueError(f"rms_outputs {missing} are not among the outputs {names}")

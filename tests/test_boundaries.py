@@ -124,3 +124,90 @@ def test_random_road_values_are_checked_when_random_class_turns_the_road_off(mod
         with pytest.raises(ValueError, match=message):
             check_parameters({"random_class": random_class, **values}, model)
     assert check_parameters({"random_class": None}, model).random_road is None
+
+
+def _front():
+    from suspension_helpers import pareto
+
+    problem = pareto.TradeOffProblem()
+    return pareto.Front(problem, np.array([problem.cb.design_vector({})]), np.ones((1, 2)), 1, 1)
+
+
+def _cases():
+    """What bench/probe_boundaries.py found (make probe): each call used to return silently or
+    raise an AttributeError, a numpy conversion or broadcast error, from inside."""
+    from suspension_helpers import FullCarParameters, RoadSettings, cosine_bump, full_car_road, pareto
+    from suspension_helpers.ga import ga
+    from suspension_helpers.inputs import check_parameters
+    from suspension_helpers.roads import rectangular_cleat
+
+    road, system = quarter_car_road(), quarter_car()
+    sphere = lambda X: np.sum(X ** 2, axis=1)  # noqa: E731
+    return [
+        (lambda: quarter_car("x"), TypeError, r"parameter 'params' must be a QuarterCarParameters; got str"),
+        (lambda: full_car(QuarterCarCB().params), TypeError, r"parameter 'params' must be a FullCarParameters"),
+        (lambda: quarter_car_road({}), TypeError, r"parameter 'settings' must be a RoadSettings; got dict"),
+        (lambda: full_car_road(3.0), TypeError, r"parameter 'settings' must be a RoadSettings"),
+        (lambda: random_roads.quarter_car_random_road(RoadSettings()), TypeError,
+         r"parameter 'settings' must be a RandomRoadSettings"),
+        (lambda: cosine_bump(np.linspace(0, 10, 11), -1.0, 0.1), ValueError, r"parameter 'length' must be a number in \[0.1, 100\] m"),
+        (lambda: cosine_bump(np.linspace(0, 10, 11), 5.0, np.nan), ValueError, r"parameter 'height' must be a number"),
+        (lambda: rectangular_cleat(None, 5.0, 0.1), ValueError, r"parameter 'x' must be numbers"),
+        (lambda: _road_like(road, end_of_input=np.nan), ValueError, r"road 'end_of_input' must be a time of at least 0 s"),
+        (lambda: _road_like(road, t=np.array(["a", "b"])), ValueError, r"parameter 't' must be numbers"),
+        (lambda: simulate("x", road, ["zs"]), TypeError, r"parameter 'system' must be a LinearSystem"),
+        (lambda: simulate_peaks(system, {}, ["zs"]), TypeError, r"parameter 'road' must be a RoadInput"),
+        (lambda: simulate_peaks(system, road, ["zs"], rms_outputs="zs"), ValueError, r"rms_outputs must be a non-empty list"),
+        (lambda: simulate(quarter_car(kp=1.0), road, ["zs"], force="x"), ValueError, r"parameter 'force' must be numbers"),
+        (lambda: QuarterCarCB(params="x"), TypeError, r"parameter 'params' must be a QuarterCarParameters"),
+        (lambda: QuarterCarLQR(road=RoadSettings()), TypeError, r"parameter 'road' must be a RoadInput"),
+        (lambda: FullCarLQR(params=QuarterCarCB().params), TypeError, r"parameter 'params' must be a FullCarParameters"),
+        (lambda: QuarterCarCB([3]), ValueError, r"variables must be distinct names"),
+        (lambda: FullCarCB(3), ValueError, r"variables must be a list of distinct names"),
+        (lambda: QuarterCarCB()([["a"] * 5]), ValueError, r"parameter 'designs' must be numbers"),
+        (lambda: QuarterCarLQR(weights={"zs_acc": -1.0}), ValueError, r"parameter 'lqr_weights' for 'zs_acc' must be"),
+        (lambda: ga("x", [0.0], [1.0], verbose=False), TypeError, r"fitness must be a callable"),
+        (lambda: ga(lambda X: np.full(len(X), "a"), [0.0], [1.0], population_size=6, max_generations=1,
+                    verbose=False), ValueError, r"fitness must return numbers"),
+        (lambda: ga(sphere, ["a"], [1.0], verbose=False), ValueError, r"parameter 'lower' must be numbers"),
+        (lambda: ga(sphere, [0.0], [1.0], initial_population="x", verbose=False), ValueError,
+         r"parameter 'initial_population' must be numbers"),
+        (lambda: pareto.TradeOffProblem(params="x"), TypeError, r"parameter 'params' must be a QuarterCarParameters"),
+        (lambda: pareto.TradeOffProblem(objectives=3), ValueError, r"objectives must be two or three"),
+        (lambda: pareto.pareto_front("x"), TypeError, r"parameter 'problem' must be a TradeOffProblem"),
+        (lambda: pareto.pareto_front(pareto.TradeOffProblem(), population_size=12, generations=1, start=3),
+         ValueError, r"start must be a list of designs"),
+        (lambda: pareto.non_dominated(np.full((2, 2), np.nan)), ValueError, r"F must be an \(n, n_obj\) array"),
+        (lambda: pareto.non_dominated(None), ValueError, r"parameter 'F' must be numbers"),
+        (lambda: pareto.dominates(np.ones(3), np.ones(2)), ValueError, r"a and b must broadcast"),
+        (lambda: pareto.hypervolume(pareto.TradeOffProblem()), TypeError, r"parameter 'front' must be a Front"),
+        (lambda: pareto.place_designs(_front(), "x"), ValueError, r"designs must be a non-empty dict"),
+        (lambda: FullCarParameters.from_table(rear_spring=["3800"]), ValueError, r"parameter 'rear_spring' must be"),
+        (lambda: check_parameters({"vehicle": {1: 2.0}}, "quarter"), ValueError, r"parameter 'vehicle' must map Table 2 names"),
+        (lambda: check_parameters({"lqr_weights": {"no_such": 1.0}}, "full"), ValueError,
+         r"parameter 'lqr_weights' names unknown LQR weight\(s\) \['no_such'\]"),
+    ]
+
+
+@pytest.mark.parametrize("case", range(len(_cases())))
+def test_what_the_probe_harness_found_is_a_clear_error(case):
+    call, error, message = _cases()[case]
+    with pytest.raises(error, match=message):
+        call()
+
+
+@pytest.mark.parametrize("name, value, message", [
+    ("lqr_weights", {"zs_acc": float("nan")}, "parameter 'lqr_weights' for 'zs_acc' must be a number in [0, 1e12]"),
+    ("start", {"kp": -1.0}, "parameter 'start' has a bad entry: kp must be a number in"),
+    ("vehicle", {1: 2.0}, "parameter 'vehicle' must map Table 2 names (texts) to values"),
+])
+def test_mapping_entries_the_notebooks_checked_in_the_kernel_are_refused_before_any_kernel(name, value, message):
+    """lqr_weights and start passed the runner's check and failed only in the notebook's check
+    cell; the runner refuses them now (study.resolve_parameters, no kernel started)."""
+    from suspension_helpers import study
+
+    available = study.discover_notebooks()
+    selected = [nb for nb in available if name in nb.parameters]
+    with pytest.raises(study.StudyError) as caught:
+        study.resolve_parameters(selected, available, {name: value})
+    assert message in str(caught.value), caught.value
