@@ -10,8 +10,9 @@ state equations, any force, at once, for free). This module simulates what a car
   ``|F| <= force_limit``, a rate limit ``|dF/dt| <= rate_limit`` (on the command, per sample)
   and a first-order lag of bandwidth ``bandwidth`` Hz (``F' = (F_cmd - F) 2 pi bandwidth``);
 * a **semi-active damper** (:class:`SemiActiveDamper`): a coefficient ``c`` in ``[c_min,
-  c_max]`` set every sample by skyhook, groundhook or their hybrid (Karnopp et al. 1974; the
-  classic blend of Ahmadian), continuous (clipped) or on/off. It can only dissipate.
+  c_max]`` set every sample by skyhook, groundhook (Karnopp et al. 1974) or their combination
+  (the two desired forces summed, then realised where the damper can: not Ahmadian's hybrid,
+  which gates each part on its own), continuous (clipped) or on/off. It can only dissipate.
 
 The car's linear part is discretised exactly as in :mod:`simulation` (zero-order hold of the
 held force, the smooth road's velocity as slope-driven states); only the controller is stepped
@@ -47,19 +48,17 @@ ACTUATOR_RANGES = {
     "rate_limit": (1.0, 1e9, "N/s"),
     "sample_time": (1e-4, 0.1, "s"),
 }
-DAMPER_RANGE = (0.0, 1e6, "N s/m")        # c_min, c_max, c_sky, c_gnd
+DAMPER_RANGE = (0.0, 1e6, "N s/m")        # c_min, c_max
+GAIN_MAX = 1e7        # PID gains (N/m, N/(m s), N s/m) and c_sky, c_gnd (N s/m), at most
 LAWS = ("skyhook", "groundhook", "hybrid")
 DIVERGED = 1e3        # a car state beyond 1 km (or km/s): the sampled loop has gone unstable
 CHECK_EVERY = 50      # road steps between divergence checks
 
 
-def _check_number(name: str, value, low: float, high: float, unit: str, *, open_low=False):
+def _check_number(name: str, value, low: float, high: float, unit: str):
     number = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-    if not (number and math.isfinite(value) and (low < value if open_low else low <= value)
-            and value <= high):
-        bracket = "(" if open_low else "["
-        raise ValueError(f"'{name}' must be a number in {bracket}{low:g}, {high:g}] {unit}; "
-                         f"got {value!r}")
+    if not (number and math.isfinite(value) and low <= value <= high):
+        raise ValueError(f"'{name}' must be a number in [{low:g}, {high:g}] {unit}; got {value!r}")
     return float(value)
 
 
@@ -124,8 +123,9 @@ def _gains(name: str, value, n_corners: int) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != n_corners or a.shape[0] < 1:
         raise ValueError(f"'{name}' must be a scalar, one value per corner ({n_corners}) or an "
                          f"(N, {n_corners}) array; got shape {np.shape(value)}")
-    if not np.all(np.isfinite(a)) or np.any(a < 0) or np.any(a > 1e7):
-        raise ValueError(f"'{name}' must be finite and in [0, 1e7]; got {value!r}")
+    if not np.all(np.isfinite(a)) or np.any(a < 0) or np.any(a > GAIN_MAX):
+        bad = a[~(np.isfinite(a) & (a >= 0) & (a <= GAIN_MAX))]
+        raise ValueError(f"'{name}' must be finite and in [0, {GAIN_MAX:g}]; got {bad[:3].tolist()}")
     return a
 
 
@@ -152,12 +152,16 @@ class SemiActiveDamper:
     The law asks for the force a skyhook damper (``c_sky``, on the body's absolute velocity)
     and a groundhook damper (``c_gnd``, on the wheel's) would give, as a force on the body:
     ``f = -c_sky zs_dot + c_gnd zu_dot`` (``law="skyhook"``: c_gnd unused; ``"groundhook"``:
-    c_sky unused; ``"hybrid"``: both, the classic blend). The damper can give it only when
+    c_sky unused; ``"hybrid"``: both, summed before the damper realises them; Ahmadian's hybrid
+    gates each part on its own sign condition instead, which is not implemented). The damper can give it only when
     it dissipates (``f ds/dt < 0``): ``continuous`` (clipped optimal) sets ``c = -f / (ds/dt)``
     clipped to the range, ``on_off`` sets ``c_max``; otherwise ``c = c_min``.
 
     The car must be built with its damper at ``c_min`` (``cs=c_min``, or ``csf=csr=c_min``):
-    that part acts continuously, the part above it is held over each sample.
+    that part acts continuously. The coefficient is held between controller samples (a valve
+    setting) and the part of the force above ``c_min``, ``-(c - c_min) ds/dt``, is taken from
+    the travel rate of every simulation step and held over that step, so the damper
+    dissipates at every step whatever its controller's rate.
     """
 
     c_min: float
@@ -203,8 +207,9 @@ class SampledResult:
     """Signals of a sampled-control simulation, shapes (N, ..., T).
 
     ``signals`` (N, p, T) of the outputs ``names``; per corner (N, corners, T): ``force`` (the
-    actuator's, or the whole damper's ``-c ds/dt``), ``command`` (the force the controller
-    holds over the step: after the limits, before the lag; a damper's part above c_min),
+    actuator's, or the whole semi-active damper's ``-c ds/dt``; a passive car's own dampers
+    are not counted), ``command`` (the force held over the step: after the limits, before the
+    lag; a damper's part above c_min),
     ``travel_rate`` and, for a semi-active damper, ``coefficient``. ``stable`` is False for a design whose sampled loop diverged
     (its signals are zero from the start)."""
 
@@ -283,6 +288,12 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
                          f"{type(controller).__name__}")
     law = controller.prepare(n_c)
     every = actuator.samples_per_control(road.dt)
+    limit = actuator.force_limit
+    if limit is not None:
+        if limit.ndim == 2 and limit.shape[1] != n_c:
+            raise ValueError(f"'force_limit' rows must give one limit per corner ({n_c}); got "
+                             f"{limit.shape[1]}")
+        limit = limit[:, None] if limit.ndim == 1 else limit
     if outputs is None:
         acc = "zs_acc" if system.model == "quarter" else "z_acc"
         outputs = ([acc] + [f"travel_{c}" for c in system.corners]
@@ -298,7 +309,8 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
              "the actuator's rows": actuator.rows()}
     N = max(sizes.values())
     if set(sizes.values()) - {1, N}:
-        raise ValueError(f"{sizes}: give as many of each, or one of either")
+        raise ValueError(f"'system' and 'controller' (and 'actuator') must give the same number "
+                         f"of designs, or one: {sizes}")
     A, B = system.A, system.B
     C, D = system.output_matrices(names)
     # measured signals: positions through C, their rates through C A (B adds nothing to them)
@@ -349,12 +361,6 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
     c = np.full((N, n_c), law.c_min) if semi_active else None
     every = np.broadcast_to(every, (N,))
     sample = (road.dt * every)[:, None]
-    limit = actuator.force_limit
-    if limit is not None:
-        if limit.ndim == 2 and limit.shape[1] != n_c:
-            raise ValueError(f"'force_limit' rows must give one limit per corner ({n_c}); got "
-                             f"{limit.shape[1]}")
-        limit = limit[:, None] if limit.ndim == 1 else limit
     most = None if actuator.rate_limit is None else actuator.rate_limit[:, None] * sample
     with single_threaded_blas():
         for k in range(T):
@@ -364,7 +370,7 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
                 c = np.where(due, law.coefficient({"travel_rate": s_dot,
                                                    "body_velocity": meas[:, 2 * n_c:3 * n_c],
                                                    "wheel_velocity": meas[:, 3 * n_c:]}), c)
-                command = np.where(due, -(c - law.c_min) * s_dot, command)   # above c_min
+                command = -(c - law.c_min) * s_dot    # the coefficient is held, not the force
             else:
                 new = law.desired_force({"travel": s, "travel_rate": s_dot}, integral)
                 if limit is not None:
@@ -642,7 +648,7 @@ def stationary_power(system: LinearSystem, road_class: str, speed: float) -> dic
     """Exact stationary power of the ideal actuators of N active linear designs on an ISO 8608
     road (``random_roads.stationary_variances``: the force and the travel rate of each corner
     are jointly Gaussian): per design (N,), summed over the corners, the mean power drawn
-    (``E[max(P_c, 0)]``, no regeneration), the mean net power ``E[P_c]`` (negative: the
+    (``E[max(P_c, 0)]``, no regeneration), the mean net power ``E[P_c]`` (negative where the
     actuators absorb more than they give, as a damper would) and the RMS power of the busiest
     corner (``E[P^2] = s_F^2 s_v^2 (1 + 2 rho^2)``, Isserlis)."""
     from .models import OutputRows
@@ -691,7 +697,7 @@ def check_controller_rates(rates, step: float, name: str = "controller_rates") -
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
             raise ValueError(f"parameter {name!r}: {r:g} Hz gives a sample of {1 / r:g} s, not a "
                              f"whole multiple of the sampled runs' step {step:g} s (control_dt); "
-                             f"allowed: {step:g} s / k, i.e. {1 / step:g} Hz divided by 1, 2, 3 ...")
+                             f"allowed: k x {step:g} s, i.e. {1 / step:g} Hz divided by k = 1, 2, 3 ...")
     return rates
 
 

@@ -122,7 +122,10 @@ def test_lag_is_first_order_with_its_bandwidth():
 @pytest.mark.parametrize("law", ["skyhook", "groundhook", "hybrid"])
 @pytest.mark.parametrize("on_off", [False, True])
 @pytest.mark.parametrize("model", ["quarter", "full"])
-def test_semi_active_damper_never_injects_energy_and_stays_in_bounds(law, on_off, model):
+@pytest.mark.parametrize("every", [1, 5])
+def test_semi_active_damper_never_injects_energy_and_stays_in_bounds(law, on_off, model, every):
+    """Also with a valve set only every 5th step: the coefficient is held, not the force (a
+    held force pushed along the motion when the travel rate changed sign within a sample)."""
     rng = np.random.default_rng(7)
     n = 20
     damper = SemiActiveDamper(300.0, 4000.0, c_sky=rng.uniform(0, 1e4, n),
@@ -131,13 +134,73 @@ def test_semi_active_damper_never_injects_energy_and_stays_in_bounds(law, on_off
         system, road = models.quarter_car(cs=300.0), roads.quarter_car_road()
     else:
         system, road = models.full_car(csf=300.0, csr=300.0), roads.full_car_road()
-    r = simulate_sampled(system, road, damper)
+    r = simulate_sampled(system, road, damper, Actuator(sample_time=every * road.dt))
     assert r.stable.all()
     scale = np.abs(r.force).max() * np.abs(r.travel_rate).max()
     assert r.power.max() <= 1e-12 * scale            # dissipative at every sample
     assert r.coefficient.min() >= 300.0 and r.coefficient.max() <= 4000.0
     assert np.allclose(r.force, -r.coefficient * r.travel_rate, rtol=1e-12, atol=1e-12 * scale ** 0.5)
     assert np.any(r.coefficient > 300.0) and np.any(r.coefficient == 300.0)
+
+
+def test_continuous_skyhook_converges_to_radau_at_first_order():
+    """An independent oracle of the semi-active law: clipped skyhook (c = -f / s' within
+    [c_min, c_max] where f = -c_sky zs' is dissipative, else c_min) typed into the quarter
+    car's equations and integrated by Radau on the continuous road; the sampled damper's
+    travel error halves with the step."""
+    from oracles import QC
+
+    c_min, c_max, c_sky = 400.0, 5500.0, 3000.0
+
+    def f(x, zr, zr_dot):
+        zs, vs, zu, vu = x
+        s, s_dot = zs - zu, vs - vu
+        wanted = -c_sky * vs
+        c = np.clip(-wanted / s_dot, c_min, c_max) if wanted * s_dot < 0 else c_min
+        force = -c * s_dot
+        return np.array([vs, (-QC["ks"] * s + force) / QC["ms"], vu,
+                         (QC["ks"] * s - force - QC["kt"] * (zu - zr[0])
+                          - QC["ct"] * (vu - zr_dot[0])) / QC["mu"]]), None
+
+    X = integrate_nonlinear(f, 4, roads.quarter_car_road(dt=2e-3), rtol=1e-9, atol=1e-12)
+    travel = X[0] - X[2]
+    errors = []
+    for every in (1, 2, 4):
+        road = roads.quarter_car_road(dt=2e-3 / every)
+        r = simulate_sampled(models.quarter_car(cs=c_min), road,
+                             SemiActiveDamper(c_min, c_max, c_sky=c_sky), outputs=["travel_qc"])
+        errors.append(np.abs(r["travel_qc"][0, ::every] - travel).max() / np.abs(travel).max())
+    assert errors[0] < 0.005
+    assert all(1.7 < a / b < 2.3 for a, b in zip(errors[:-1], errors[1:])), errors
+
+
+def test_exact_stationary_power_matches_a_simulated_road():
+    """actuators.stationary_power (Gaussian closed forms) against the sampled simulation of a
+    long ISO 8608 class C road at 20 m/s, 1 ms steps: the mean power drawn, the net mean and
+    the RMS power within four batch-means standard errors (plus the 1 ms hold's bias, 1 %),
+    for a design that draws power (a stiff proportional term) and one that mostly damps."""
+    from suspension_helpers import random_roads
+
+    gains = dict(kp=[2e4, 200.0], ki=[1e3, 1.0], kd=[500.0, 5000.0])
+    exact = actuators_stationary(gains)
+    settings = random_roads.RandomRoadSettings(road_class="C", speed=20.0, length=3000.0, seed=5, dt=1e-3)
+    r = simulate_sampled(models.quarter_car(), random_roads.quarter_car_random_road(settings),
+                         PIDController(**gains), outputs=["travel_qc"])
+    power = r.power[:, 0, 5000:]                      # 5 s of warm-up left out
+    batches = power[:, : power.shape[1] // 20 * 20].reshape(2, 20, -1)
+    for name, stat in (("mean power drawn [W]", lambda p: np.maximum(p, 0).mean(axis=-1)),
+                       ("mean net power [W]", lambda p: p.mean(axis=-1)),
+                       ("RMS power, busiest corner [W]", lambda p: np.sqrt((p ** 2).mean(axis=-1)))):
+        simulated, spread = stat(power), stat(batches).std(axis=1, ddof=1) / np.sqrt(20)
+        assert np.all(np.abs(simulated - exact[name]) < 4 * spread + 0.01 * np.abs(exact[name])), (
+            name, simulated, exact[name], spread)
+    assert exact["mean power drawn [W]"][0] > 1.0          # the first design does draw power
+
+
+def actuators_stationary(gains):
+    from suspension_helpers.actuators import stationary_power
+
+    return stationary_power(models.quarter_car(**gains), "C", 20.0)
 
 
 def test_semi_active_at_a_fixed_coefficient_is_the_passive_car():
@@ -212,7 +275,7 @@ def test_wrong_plant_or_gains_are_refused():
         simulate_sampled(models.quarter_car(), road, SemiActiveDamper(300.0, 4000.0, c_sky=1.0))
     with pytest.raises(ValueError, match="'kd' must be finite"):
         simulate_sampled(models.quarter_car(), road, PIDController(kd=-1.0))
-    with pytest.raises(ValueError, match="disagree|give as many"):
+    with pytest.raises(ValueError, match="must give the same number of designs"):
         simulate_sampled(models.quarter_car(ks=[3e4, 4e4]), road, PIDController(kd=[1.0, 2.0, 3.0]))
     with pytest.raises(ValueError, match="only the actuator's 'sample_time'"):
         simulate_sampled(models.quarter_car(cs=300.0), road, SemiActiveDamper(300.0, 4000.0),
