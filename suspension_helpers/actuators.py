@@ -38,6 +38,7 @@ import numpy as np
 from .ga import GAOptions, ga
 from .models import FULL_CAR_CORNERS, LinearSystem, full_car, quarter_car, with_weighting
 from .objectives import LIMITS, Evaluation, combine_constraints
+from .parameters import float_array
 from .roads import RoadInput
 from .simulation import discretise, road_inputs, road_slope_states, single_threaded_blas
 
@@ -115,7 +116,10 @@ class Actuator:
 
 def _gains(name: str, value, n_corners: int) -> np.ndarray:
     """A gain as an (N, corners) array: a scalar, one per corner, or (N, corners)."""
-    a = np.asarray(value, dtype=float)
+    if isinstance(value, (bool, np.bool_)) or (isinstance(value, (list, tuple, np.ndarray))
+                                                and np.asarray(value).dtype == bool):
+        raise ValueError(f"'{name}' must be numbers, not True/False; got {value!r}")
+    a = float_array(name, value)
     if a.ndim == 0 or (a.ndim == 1 and a.size == n_corners):
         a = np.broadcast_to(a, (1, n_corners))
     elif a.ndim == 1:
