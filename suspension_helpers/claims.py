@@ -871,8 +871,14 @@ def delay_induces(with_delay, without_delay, delay):
                   with_delay["peak_roll"], "lower", BANDS["reduced"])]
     pitch = [check("peak pitch without against with the delay", without_delay["peak_pitch"],
                    with_delay["peak_pitch"], "lower", BANDS["reduced"])]
-    text = lambda c: (f"{delay:g} s delay: {_value(c, float(with_delay[c]))}; no delay: "
-                      f"{_value(c, float(without_delay[c]))}")
+    def shown(c, value):
+        # a roll of rounding noise (1e-14 rad) differs in every digit from one CPU's BLAS to
+        # another's: it is shown as what it is, not as its digits
+        return (f"below {_value(c, 1e-9)} (numerically zero)" if abs(value) < 1e-9
+                else _value(c, value))
+
+    text = lambda c: (f"{delay:g} s delay: {shown(c, float(with_delay[c]))}; no delay: "
+                      f"{shown(c, float(without_delay[c]))}")
     return [
         checked("fc_delay_induces_roll", "5.3; conclusions", "The delay is maintained between "
                 "the bumps on the right and left side of the vehicle to induce rolling movement "

@@ -3,8 +3,8 @@
 The study runs once per session (papermill, population 100, 50 generations: no smoke mode; two
 notebooks at a time) into a temporary folder. Then, per notebook:
 * the optimised values and costs equal ``data/reference/<name>.json`` to ``RTOL`` (a seeded run
-  on the pinned environment should repeat exactly; the tolerance only absorbs last-bit BLAS
-  differences),
+  on the pinned environment should repeat exactly; the tolerance absorbs another CPU's last-bit
+  BLAS differences, see ``RTOL``; notebook 09's NSGA-II results to ``SEARCH_RTOL``),
 * every figure matches ``figures/<name>/<figure>.png`` with
   ``matplotlib.testing.compare.compare_images`` at ``FIGURE_TOL`` (RMS of the pixel difference,
   0-255 scale), with the fixed style of ``suspension_helpers.plotting`` and the Agg/inline
@@ -29,7 +29,14 @@ NOTEBOOKS = ["01_passive_quarter_car", "02_ga_lqr_quarter_car", "03_ga_cb_quarte
              "11_robustness", "12_real_actuators"]
 # the notebooks that test claims of the paper (09 and 10 go beyond it: findings only)
 CLAIM_NOTEBOOKS = NOTEBOOKS[:8]
-RTOL = 1e-9
+# A seeded run on the pinned environment repeats to the last bit on one machine; another CPU's
+# BLAS kernels (OpenBLAS picks them at run time) change the last bits, and an ill-conditioned
+# result carries them further: 5e-9 measured between two machines on notebook 08's near-unstable
+# printed design's a_w. NSGA-II's selection (notebook 09) follows last-bit differences of its
+# objectives into another path: its hypervolumes moved by 5e-5 between the same two machines
+# (its fronts are checked by figure too, and the notebook reports the spread over 5 seeds).
+RTOL = 1e-7
+SEARCH_RTOL = {"09_design_space": 1e-3}
 FIGURE_TOL = 2.0
 REPO = Path(__file__).resolve().parents[1]
 
@@ -54,8 +61,9 @@ def _compare(actual, expected, where):
         for i, (a, e) in enumerate(zip(actual, expected)):
             _compare(a, e, f"{where}[{i}]")
     elif isinstance(expected, float):
-        assert math.isclose(actual, expected, rel_tol=RTOL, abs_tol=1e-12), \
-            f"{where}: {actual!r} != reference {expected!r}"
+        rtol = SEARCH_RTOL.get(where.split(".", 1)[0], RTOL)
+        assert math.isclose(actual, expected, rel_tol=rtol, abs_tol=1e-12), \
+            f"{where}: {actual!r} != reference {expected!r} (rtol {rtol:g})"
     else:
         assert actual == expected, f"{where}: {actual!r} != reference {expected!r}"
 
