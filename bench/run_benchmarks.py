@@ -14,11 +14,14 @@
    designs one at a time as a MATLAB ``ga`` + ``lsim`` user does: build the design's model,
    then ``lsim`` it (the median of a subset, scaled).
 
-3. Sampled control (issue 23): 100 PID designs (Table 1 gains) through an actuator saturated at
+3. Sampled control (issue 23): 100 PID designs (gains within Table 1's bounds, capped at 2e4,
+   2e4 and 5e3: above them the continuous baseline turns stiff and RK45 crawls, which would
+   flatter the ratio) through an actuator saturated at
    the paper's g8 limit with a 2 ms digital controller, 10 s of the bump, quarter and full car
    (``actuators.simulate_sampled``). Baseline: a per-design ``scipy.integrate.solve_ivp`` (RK45,
    rtol 1e-6) of the same saturated PID law in continuous time on the same car matrices and
-   road, run on a subset and scaled to 100. Also printed: the largest difference of the travel
+   road (conservative: the sampled law held sample by sample would cost solve_ivp a restart
+   per sample), run on a subset and scaled to 100. Also printed: the largest difference of the travel
    relative to its peak (the held force against the continuous one: first order in the sample).
 
 Timings are taken in rounds, each round timing the baseline and then ours; a ratio is taken per

@@ -625,8 +625,8 @@ def test_the_report_says_which_results_leave_the_model_in_one_sentence():
 
 
 def test_a_response_scaled_by_a_class_step_is_the_response_on_that_class():
-    """RideResponse.scaled: class C is class A's variance times 16; the scaled response equals
-    the one computed on class C (RMS values, exceedance, lift-off, within_model)."""
+    """RideResponse.scaled: class E is class A's variance times 4**4 = 256; the scaled response
+    equals the one computed on class E (RMS values, exceedance, lift-off, within_model)."""
     from suspension_helpers import models, random_roads
 
     system = models.quarter_car(kp=[1.0, 2e4], ki=[1.0, 1e3], kd=[1.0, 3e3])
