@@ -81,6 +81,14 @@ STOP = [  # does to the runner what Ctrl-C in its terminal does (the kernel has 
 ]
 
 
+def _default_sigint():
+    """In the child before it runs the runner: Ctrl-C as a terminal's new job has it. A process
+    started with SIGINT ignored keeps ignoring it (Python installs its KeyboardInterrupt handler
+    only where SIGINT is not ignored at start), and the pytest process is not a terminal: in one
+    full CI run both Ctrl-C tests saw SIGINT ignored, which no single test file reproduces."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def run_cli(*args, drop_root_powers=False):
     """``python -m suspension_helpers.study ARGS`` in a new process (real signals, real stderr)."""
     command = [sys.executable, "-m", "suspension_helpers.study", *map(str, args)]
@@ -90,7 +98,8 @@ def run_cli(*args, drop_root_powers=False):
         if setpriv is None:
             pytest.skip("running as root and no setpriv to drop the capability to ignore permissions")
         command = [setpriv, "--bounding-set", "-dac_override,-dac_read_search", *command]
-    return subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=REPO)
+    return subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=REPO,
+                          preexec_fn=_default_sigint)
 
 
 def assert_one_error_line(err, *fragments):
@@ -494,7 +503,7 @@ def test_ctrl_c_with_parallel_notebooks_stops_every_running_one(tmp_path, make_n
     start = time.perf_counter()
     # in a process group of its own, as a terminal's foreground job
     runner = subprocess.Popen([sys.executable, "-m", "suspension_helpers.study", "--notebook-dir", str(folder),
-                               "-o", str(out), "-q", "-j", "2"], cwd=REPO, start_new_session=True,
+                               "-o", str(out), "-q", "-j", "2"], cwd=REPO, start_new_session=True, preexec_fn=_default_sigint,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         stdout, stderr = runner.communicate(timeout=120)
@@ -532,7 +541,7 @@ def _start_slow_run(folder: Path, out: Path, temporary: Path | None = None) -> s
     env = {**os.environ, **({"TMPDIR": str(temporary)} if temporary else {})}
     runner = subprocess.Popen([sys.executable, "-m", "suspension_helpers.study", "--notebook-dir", str(folder),
                                "-n", "02_slow", "-o", str(out), "-q", "-j", "1"], cwd=REPO,
-                              start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              start_new_session=True, preexec_fn=_default_sigint, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True, env=env)
     deadline = time.monotonic() + 90
     while not (out / "slow-started").exists():
@@ -590,7 +599,7 @@ def test_a_killed_parallel_run_leaves_nothing_in_the_temporary_folder(tmp_path, 
     temporary.mkdir()
     runner = subprocess.Popen([sys.executable, "-m", "suspension_helpers.study", "--notebook-dir", str(folder),
                                "-n", "02", "-n", "03", "-o", str(out), "-q", "-j", "2"], cwd=REPO,
-                              start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              start_new_session=True, preexec_fn=_default_sigint, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True, env={**os.environ, "TMPDIR": str(temporary)})
     deadline = time.monotonic() + 120
     while len(list(out.glob(".0*.running-*/kernel-*.json"))) < 2:
