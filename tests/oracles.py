@@ -186,24 +186,18 @@ def _bump_profile(road):
     return profile
 
 
-def integrate_nonlinear(f, n_states, road, rtol=1e-10, atol=1e-12):
-    """Radau on ``x' = f(x, z(t), z'(t))`` for any f (a saturated force, say) over the
-    continuous cosine road, every bump edge a step boundary; states at the samples, (n, T)."""
+def _radau_over_bumps(rhs, n_states, road, rtol, atol, max_step, jac=None):
+    """Radau on ``x' = rhs(t, x)`` from rest, every bump edge of every wheel a step boundary
+    (the road's curvature jumps there); the states at the road's samples, (n, T)."""
     s = road.settings
-    profile = _bump_profile(road)
-
-    def rhs(t, x):
-        z, v = profile(t)
-        return f(x, z, v)[0]
-
     edges = (road.delays[:, None] + np.concatenate([s.bump_starts, s.bump_starts + s.length])
              / s.speed).ravel()
     edges = np.unique(np.concatenate([[0.0], edges[edges < road.t[-1]], [road.t[-1]]]))
     X = np.zeros((n_states, road.t.size))
     x = np.zeros(n_states)
     for t0, t1 in zip(edges[:-1], edges[1:]):
-        sol = solve_ivp(rhs, (t0, t1), x, method="Radau", rtol=rtol, atol=atol,
-                        max_step=0.002, dense_output=True)
+        sol = solve_ivp(rhs, (t0, t1), x, method="Radau", rtol=rtol, atol=atol, jac=jac,
+                        max_step=max_step, dense_output=True)
         assert sol.success, sol.message
         inside = (road.t >= t0) & (road.t <= t1)
         X[:, inside] = sol.sol(road.t[inside])
@@ -211,21 +205,24 @@ def integrate_nonlinear(f, n_states, road, rtol=1e-10, atol=1e-12):
     return X
 
 
+def integrate_nonlinear(f, n_states, road, rtol=1e-10, atol=1e-12):
+    """Radau on ``x' = f(x, z(t), z'(t))`` for any f (a saturated force, say) over the
+    continuous cosine road, every bump edge a step boundary; states at the samples, (n, T)."""
+    profile = _bump_profile(road)
+
+    def rhs(t, x):
+        z, v = profile(t)
+        return f(x, z, v)[0]
+
+    return _radau_over_bumps(rhs, n_states, road, rtol, atol, max_step=0.002)
+
+
 def integrate_continuous(f, n_states, road):
     """Radau (rtol 1e-10, atol 1e-13) over the continuous cosine road itself (eq. 2.15 and its
     slope evaluated at every step, not interpolated between samples), every bump edge of every
     wheel a step boundary. Returns the states at the samples, (n, T), and the road's height
     and velocity there, (wheels, T) each."""
-    s = road.settings
-    k = 2 * np.pi / s.length
-
-    def profile(t):
-        x = s.speed * (np.asarray(t)[..., None, None] - road.delays[:, None]) - s.bump_starts
-        inside = (x > 0) & (x < s.length)
-        z = np.where(inside, 0.5 * s.height * (1 - np.cos(k * x)), 0.0).sum(axis=-1)
-        v = np.where(inside, 0.5 * s.height * k * s.speed * np.sin(k * x), 0.0).sum(axis=-1)
-        return z, v
-
+    profile = _bump_profile(road)
     zero_w, zero_x = np.zeros(len(road.delays)), np.zeros(n_states)
     J = np.column_stack([f(e, zero_w, zero_w)[0] for e in np.eye(n_states)])
 
@@ -233,17 +230,6 @@ def integrate_continuous(f, n_states, road):
         z, v = profile(t)
         return J @ x + f(zero_x, z, v)[0]
 
-    edges = (road.delays[:, None] + np.concatenate([s.bump_starts, s.bump_starts + s.length])
-             / s.speed).ravel()
-    edges = np.unique(np.concatenate([[0.0], edges[edges < road.t[-1]], [road.t[-1]]]))
-    X = np.zeros((n_states, road.t.size))
-    x = zero_x.copy()
-    for t0, t1 in zip(edges[:-1], edges[1:]):
-        sol = solve_ivp(rhs, (t0, t1), x, method="Radau", rtol=1e-10, atol=1e-13, jac=J,
-                        max_step=0.01, dense_output=True)
-        assert sol.success, sol.message
-        inside = (road.t >= t0) & (road.t <= t1)
-        X[:, inside] = sol.sol(road.t[inside])
-        x = sol.sol(t1)
+    X = _radau_over_bumps(rhs, n_states, road, 1e-10, 1e-13, max_step=0.01, jac=J)
     z, v = profile(road.t)
     return X, z.T, v.T
