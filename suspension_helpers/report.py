@@ -205,20 +205,22 @@ def parameters_table(inputs):
     rows = {}
     for name, value in inputs.values.items():
         declared = PARAMETERS[name]
-        rows[name] = {"value": _text(value), "default": _text(declared.default),
+        rows[name] = {"value": _text(value, declared.none), "default": _text(declared.default, declared.none),
                       "unit": declared.unit, "changed": "yes" if value != declared.default else "no",
                       "meaning": declared.meaning}
     return titled(pd.DataFrame(rows).T, "This run's parameters against the study's defaults",
                   "parameter")
 
 
-def _text(value) -> str:
+def _text(value, none: str = "") -> str:
+    """A parameter's value in words; None says what the declaration gives it to mean
+    (``Parameter.none``, up to its first colon)."""
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
         return f"{value:g}"
     if value is None:
-        return "each variant's own"
+        return none.split(":")[0] or "none"
     if isinstance(value, dict) and not value:
         return "none"
     return str(value)
