@@ -152,6 +152,98 @@ def simulation_benchmark(model, rng, rounds=9, per_round=3):
     return ratios
 
 
+def fresh_round(model: str, seed: int) -> dict:
+    """One round of the fair measurement (issue 24), meant to run in a fresh process: a new
+    random population of 100 Table 1 designs, its lsim loop (a subset of 10 designs, scaled
+    to 100) and ``simulate_peaks`` called as a user calls it (the default: the RMS of every
+    output), the first call of the process included; then the cost of that default against
+    the RMS of one output, alternated over three calls each."""
+    rng = np.random.default_rng(seed)
+    road = sh.quarter_car_road() if model == "quarter" else sh.full_car_road()
+    system = random_population(model, 100, rng)
+    outputs = cb_outputs(model)
+    shared = lsim_inputs(system, dataclasses.replace(road, smooth=False), outputs)
+    t0 = time.perf_counter()
+    for i in range(10):
+        lsim_design(system, i, road, shared)
+    lsim = (time.perf_counter() - t0) * 10
+    t0 = time.perf_counter()
+    sh.simulate_peaks(system, road, outputs)             # the first call of this process
+    first = time.perf_counter() - t0
+    every, one = [], []
+    for _ in range(3):
+        every.append(median_time(lambda: sh.simulate_peaks(system, road, outputs), 1))
+        one.append(median_time(lambda: sh.simulate_peaks(system, road, outputs,
+                                                         rms_outputs=outputs[:1]), 1))
+    return {"lsim": lsim, "first": first, "every": statistics.median(every),
+            "one": statistics.median(one), "stable": int(system.stable().sum())}
+
+
+def fresh_process_benchmark(model, rounds=5):
+    """:func:`fresh_round` in a new Python process per round (seeds 0, 1, ...): the speed-up
+    of the default call over the lsim loop, first call and later calls, and the cost of the
+    RMS of every output against one."""
+    import json
+    import subprocess
+    import sys
+
+    results = []
+    for seed in range(rounds):
+        out = subprocess.run([sys.executable, __file__, "--fresh-round", model, str(seed)],
+                             check=True, capture_output=True, text=True).stdout
+        results.append(json.loads(out.strip().splitlines()[-1]))
+    first = paired([r["first"] for r in results], [r["lsim"] for r in results])
+    later = paired([r["every"] for r in results], [r["lsim"] for r in results])
+    rms = sorted(r["every"] / r["one"] for r in results)
+    print(f"simulation, {model} car, fair measurement: a new process and a new random population "
+          f"of 100 Table 1 designs each round ({rounds} rounds; stable designs "
+          f"{min(r['stable'] for r in results)}-{max(r['stable'] for r in results)}), "
+          "simulate_peaks(system, road, outputs) with its default RMS of every output")
+    print(f"  lsim loop: median {statistics.median(r['lsim'] for r in results):.3f} s per population")
+    print(f"  the process's first call: {first[0]:5.1f} x faster ({first[1]:.0f}-{first[2]:.0f})")
+    print(f"  later calls:              {later[0]:5.1f} x faster ({later[1]:.0f}-{later[2]:.0f})")
+    print(f"  RMS of every output / RMS of one: {statistics.median(rms):.3f} "
+          f"({rms[0]:.3f}-{rms[-1]:.3f})")
+    return {"first call": first[0], "later calls": later[0], "rms every/one": statistics.median(rms)}
+
+
+def study_time_breakdown(output_dir=None) -> None:
+    """Where the last ``make study``'s time went (issue 24), from its output folder: per
+    notebook its run time (``study_runs.json``) and the seconds its optimisers spent in
+    objective calls, in its kernel and in the sweep points it ran on workers (``run`` of its
+    results.json, :data:`suspension_helpers.ga.OPTIMISER_TIME`); everything else is the
+    kernel's start, the simulations and tables outside the optimisers, the figures and the
+    report. Nothing is run here: run ``make study`` first."""
+    import json
+    from pathlib import Path
+
+    output = Path(output_dir) if output_dir else Path(__file__).resolve().parents[1] / "output"
+    runs_file = output / "study_runs.json"
+    if not runs_file.is_file():
+        print(f"study time breakdown: no {runs_file} (run `make study` first)")
+        return
+    runs = json.loads(runs_file.read_text(encoding="utf-8"))
+    print(f"study time breakdown ({runs_file}): seconds per notebook")
+    print(f"  {'notebook':26s} {'run':>7s} {'optimiser':>10s} {'on workers':>11s} {'other':>7s}")
+    totals = [0.0, 0.0, 0.0]
+    for name, run in runs.items():
+        seconds = run.get("seconds")
+        results = output / name / "results.json"
+        meta = json.loads(results.read_text(encoding="utf-8")).get("run", {}) if results.is_file() else {}
+        kernel = meta.get("optimiser_seconds")
+        workers = meta.get("optimiser_seconds_on_workers", 0.0)
+        if not isinstance(seconds, (int, float)) or kernel is None:
+            print(f"  {name:26s} (not recorded: {run.get('status', 'unfinished')})")
+            continue
+        totals = [totals[0] + seconds, totals[1] + kernel, totals[2] + workers]
+        print(f"  {name:26s} {seconds:7.1f} {kernel:10.1f} {workers:11.1f} {seconds - kernel:7.1f}")
+    print(f"  {'all notebooks':26s} {totals[0]:7.1f} {totals[1]:10.1f} {totals[2]:11.1f} "
+          f"{totals[0] - totals[1]:7.1f}")
+    print("  (run: the notebook's wall time; optimiser: objective calls of its GA, polish and "
+          "NSGA-II runs in its kernel; on workers: those of its sweep points, CPU seconds on "
+          "other cores, in parallel; other: run - optimiser)")
+
+
 def ga_benchmark(model, rng, rounds=5, per_round=5):
     objective = objectives.QuarterCarCB() if model == "quarter" else objectives.FullCarCB()
     lower, upper = objective.bounds()
@@ -301,6 +393,9 @@ def main():
         ratios[f"simulation {model}"] = simulation_benchmark(model, rng)
     print()
     for model in ("quarter", "full"):
+        ratios[f"fresh process {model}"] = fresh_process_benchmark(model)
+    print()
+    for model in ("quarter", "full"):
         ratios[f"ga {model}"] = ga_benchmark(model, rng)
     print()
     for model in ("quarter", "full"):
@@ -317,6 +412,8 @@ def main():
     explorer_benchmark(rng)
     print()
     random_road_benchmark(rng)
+    print()
+    study_time_breakdown()
 
 
 def explorer_benchmark(rng, moves: int = 20):
@@ -350,4 +447,10 @@ def explorer_benchmark(rng, moves: int = 20):
 
 
 if __name__ == "__main__":
-    main()
+    import json
+    import sys
+
+    if sys.argv[1:2] == ["--fresh-round"]:      # one round of fresh_process_benchmark
+        print(json.dumps(fresh_round(sys.argv[2], int(sys.argv[3]))))
+    else:
+        main()

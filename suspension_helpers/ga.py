@@ -357,9 +357,26 @@ def _validate_initial_population(init, lower, upper, population_size):
 # Driver
 # --------------------------------------------------------------------------
 
+# Where a study's time goes (make bench, issue 24): the seconds and designs this process has
+# spent in the optimisers' objective calls (the GA, its polish, the Pareto fronts' NSGA-II),
+# and the seconds of sweep points computed for it on workers (``sweep``). Each notebook's
+# results.json records them under "run" (``notebook_tools.run_metadata``).
+OPTIMISER_TIME = {"seconds": 0.0, "designs": 0, "seconds_on_workers": 0.0}
+
+
+def timed_objective(fitness, X):
+    """``fitness(X)``, its time and design count added to :data:`OPTIMISER_TIME`."""
+    start = time.perf_counter()
+    try:
+        return fitness(X)
+    finally:
+        OPTIMISER_TIME["seconds"] += time.perf_counter() - start
+        OPTIMISER_TIME["designs"] += len(X)
+
+
 def _evaluate(fitness, x_user: np.ndarray) -> np.ndarray:
     """Call the vectorised fitness once and check its output shape."""
-    values = fitness(x_user.copy())
+    values = timed_objective(fitness, x_user.copy())
     try:
         out = np.asarray(values, dtype=float)
     except (ValueError, TypeError):

@@ -160,6 +160,11 @@ def run_metadata() -> dict[str, Any]:
     for module in ("scipy", "pandas", "matplotlib"):
         if module in sys.modules:
             meta[module] = getattr(sys.modules[module], "__version__", None)
+    if "suspension_helpers.ga" in sys.modules:         # where this run's time went (make bench)
+        spent = sys.modules["suspension_helpers.ga"].OPTIMISER_TIME
+        meta["optimiser_seconds"] = round(spent["seconds"], 3)
+        meta["optimiser_designs"] = spent["designs"]
+        meta["optimiser_seconds_on_workers"] = round(spent["seconds_on_workers"], 3)
     return meta
 
 

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .ga import timed_objective
 from .objectives import LIMITS, FullCarCB, QuarterCarCB
 from .parameters import check_type, float_array
 
@@ -137,7 +138,7 @@ def _pymoo_problem(problem: TradeOffProblem, archive: list):
                              n_ieq_constr=len(problem.cb.constraints), xl=lower, xu=upper)
 
         def _evaluate(self, X, out, *args, **kwargs):
-            out["F"], out["G"] = problem.evaluate(X)
+            out["F"], out["G"] = timed_objective(problem.evaluate, X)
             archive.append((np.array(X), out["F"], out["G"]))
 
     return _Problem()

@@ -370,9 +370,11 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, rms_outputs=N
     if missing:
         raise ValueError(f"rms_outputs {missing} are not among the outputs {names}")
     rms_rows = [names.index(r) for r in rms_names]
+    if rms_rows == list(range(len(rms_rows))):   # the leading outputs (all of them by default):
+        rms_rows = slice(len(rms_rows))          # a view of Y below, not two copies of it
     N = system.n_designs
     peak = np.full((N, len(names)), np.inf)
-    sum_sq = np.full((N, len(rms_rows)), np.inf)
+    sum_sq = np.full((N, len(rms_names)), np.inf)
     final = np.zeros((N, system.n_states))
     with single_threaded_blas():
         stable, arrays = discrete_problem(system, road, names)
@@ -380,7 +382,8 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, rms_outputs=N
         for d, _, Y, x_end in block_outputs(*arrays):
             Y = Y.reshape(len(names), -1)            # sample order does not matter here
             peak[rows[d]] = np.maximum(Y.max(axis=1, initial=0.0), -Y.min(axis=1, initial=0.0))
-            sum_sq[rows[d]] = np.vecdot(Y[rms_rows], Y[rms_rows])
+            rms_part = Y[rms_rows]
+            sum_sq[rows[d]] = np.vecdot(rms_part, rms_part)
             final[rows[d]] = x_end[:system.n_states]
     return PeakSummary(names, peak, np.sqrt(sum_sq / road.t.size), stable, rms_names, final)
 

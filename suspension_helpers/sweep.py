@@ -92,6 +92,7 @@ import yaml
 from suspension_helpers import study, study_pages
 from suspension_helpers.engine import (CONNECT_TIMEOUT, INTERRUPTED, STOP, ClusterError, Lost, check_workers,
                                        default_workers, local_client, one_line, remote_client, run_calls)
+from suspension_helpers.ga import OPTIMISER_TIME
 from suspension_helpers.study import StudyError
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -699,7 +700,7 @@ def _compute_point(target: Target, values: dict[str, Any], key: str, out_dir: Pa
     record: dict[str, Any] = {"key": key, "target": target.identity(), "parameters": values,
                               "code_version": code, "git": git, "host": socket.gethostname(),
                               "pid": os.getpid()}
-    start = time.perf_counter()
+    start, spent = time.perf_counter(), OPTIMISER_TIME["seconds"]
     try:
         mine = _worker_code_version()
         if mine != code:
@@ -712,6 +713,7 @@ def _compute_point(target: Target, values: dict[str, Any], key: str, out_dir: Pa
     except Exception as exc:  # noqa: BLE001 - a failed point is reported, the others go on
         record.update(status="failed", error=f"{type(exc).__name__}: {one_line(exc)}", result={})
     record["seconds"] = time.perf_counter() - start
+    record["optimiser_seconds"] = OPTIMISER_TIME["seconds"] - spent
     record["finished"] = _utc_now()
     if record["status"] in ("ok", "failed") and path.parent.is_dir():
         with contextlib.suppress(OSError):
@@ -874,6 +876,7 @@ def _compute(sweep: Sweep, todo: list[Point], records: dict, out_dir: Path, code
         if stored is None or stored.get("finished") != record.get("finished"):
             write_point(path, record)
         records[point.key] = record
+        OPTIMISER_TIME["seconds_on_workers"] += record.get("optimiser_seconds", 0.0)
         done += 1
         label = f"[{done}/{len(todo)}] {_describe(point.given, sweep.swept)}"
         if record["status"] == "ok":

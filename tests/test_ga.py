@@ -618,3 +618,14 @@ def test_objective_optimise_and_notebook_parameters_pass_the_polish_on():
     assert inputs.ga.polish is True and inputs.ga.polish_evaluations == 500
     with pytest.raises(ValueError, match="parameter 'polish' must be True, False or None"):
         check_parameters({"seed": 0, "polish": "yes"}, "quarter")
+
+
+def test_optimiser_time_counts_every_design_the_ga_and_its_polish_evaluate():
+    """OPTIMISER_TIME (the study's time breakdown, make bench) grows by exactly the designs
+    of the run, polish included, and by a positive time."""
+    before = dict(ga_mod.OPTIMISER_TIME)
+    res = ga(rastrigin, -5.12 * np.ones(4), 5.12 * np.ones(4), seed=3, polish=True, **SHORT)
+    after = ga_mod.OPTIMISER_TIME
+    assert after["designs"] - before["designs"] == res.n_evaluations + res.polish_evaluations
+    assert after["seconds"] > before["seconds"]
+    assert after["seconds_on_workers"] == before["seconds_on_workers"]

@@ -437,6 +437,13 @@ def test_simulate_peaks_equals_peaks_and_rms_of_simulate(model):
         np.testing.assert_allclose(metrics.peak(full, name)[ok], peak[ok], rtol=1e-15)
         np.testing.assert_allclose(metrics.rms(full, name)[ok], rms[ok], rtol=1e-15)
         assert np.all(np.isinf(metrics.peak(full, name)[~ok]))
+    # the RMS of some outputs, leading (a view of the signals) or not (a copy), equals the
+    # default's (every output) bit for bit
+    for chosen in (names[:2], names[3::2][::-1]):
+        part = simulate_peaks(system, road, names, rms_outputs=chosen)
+        assert part.rms_names == chosen
+        assert np.array_equal(part.rms, summary.rms[:, [names.index(c) for c in chosen]])
+        assert np.array_equal(part.peak, summary.peak)
 
 
 # ---------------------------------------------------------------------------------------------
