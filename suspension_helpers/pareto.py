@@ -236,18 +236,26 @@ def dominates(a, b) -> np.ndarray:
     return np.all(a <= b, axis=-1) & np.any(a < b, axis=-1)
 
 
-def non_dominated(F, chunk: int = 512) -> np.ndarray:
-    """Indices of the rows of ``F`` that no other row dominates (compared ``chunk`` rows at a
-    time against all)."""
+def non_dominated(F) -> np.ndarray:
+    """Indices (ascending) of the rows of ``F`` that no other row dominates.
+
+    The rows are visited in lexicographic order of their objectives: a row that dominates
+    another is no worse in every objective and differs, so it comes first. A row is kept
+    when no row kept before it dominates it; a dominated row needs no check against, since
+    whatever dominates it dominates the later row too. So each row is compared with the
+    front found so far (at most a few hundred rows), not with all rows (this took a
+    quarter of notebook 09's time as an all-against-all comparison of its 4000 designs a run).
+    """
     F = float_array("F", F)
     if F.ndim != 2 or np.isnan(F).any():
         raise ValueError(f"F must be an (n, n_obj) array of objective values without NaN; got "
                          f"shape {F.shape}" + (" with NaN" if F.ndim == 2 else ""))
-    dominated = np.zeros(F.shape[0], dtype=bool)
-    for start in range(0, F.shape[0], chunk):
-        rows = F[start:start + chunk]
-        dominated[start:start + chunk] = dominates(F[None, :, :], rows[:, None, :]).any(axis=1)
-    return np.flatnonzero(~dominated)
+    kept: list[int] = []
+    for i in np.lexsort(F.T[::-1]):
+        front = F[kept]
+        if not np.any(np.all(front <= F[i], axis=1) & np.any(front < F[i], axis=1)):
+            kept.append(i)
+    return np.sort(np.array(kept, dtype=int))
 
 
 def hypervolume(front: Front) -> float:

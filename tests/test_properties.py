@@ -271,6 +271,22 @@ def test_non_dominated_keeps_exactly_the_points_no_other_dominates(F):
         assert (i in kept) is not dominated
 
 
+@FEW
+@given(F=st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3), st.integers(0, 3)),
+                  min_size=1, max_size=40))
+def test_non_dominated_with_ties_and_duplicates(F):
+    """Objectives on a coarse grid, so that ties and repeated rows are common: a repeated
+    row dominates neither copy, so both stay (the definition, point by point)."""
+    from suspension_helpers.pareto import non_dominated
+
+    F = np.array(F, dtype=float)
+    kept = non_dominated(F)
+    assert np.all(np.diff(kept) > 0)
+    for i, f in enumerate(F):
+        dominated = any(np.all(g <= f) and np.any(g < f) for g in F)
+        assert (i in set(kept.tolist())) is not dominated
+
+
 @pytest.mark.parametrize("model, variables", [("quarter", ("ks", "cs")),
                                               ("quarter", ("ks", "cs", "kp", "ki", "kd")),
                                               ("full", ("ksf", "ksr", "csf", "csr"))])
