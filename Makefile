@@ -11,6 +11,10 @@ STAMP  := $(VENV)/.installed
 # executed notebooks and the HTML reports.)
 HEADLESS := MPLBACKEND=Agg
 
+# 64 MB kept free at the top of glibc's heap, so that the simulations' large arrays do not
+# page-fault each time (engine.MALLOC_ENVIRONMENT says why; results are unchanged).
+export MALLOC_TOP_PAD_ ?= 67108864
+
 .DEFAULT_GOAL := help
 .PHONY: help venv test study lab bench quality probe references strip clean distclean sweep sweep-bench
 

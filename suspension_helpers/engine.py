@@ -207,6 +207,16 @@ def _restore_environment(environment: Mapping[str, str]) -> None:
     os.environ.update(environment)
 
 
+# glibc's malloc hands memory freed at the top of its heap back to the system as soon as
+# 128 kB are free there, and takes it back a page at a time (a page fault each) for the next
+# large array. A simulation allocates and frees a few MB per population, so a GA run spent a
+# fifth of its time in those faults: a quarter-car GA-CB run took 1.10 s, 0.85 s with
+# MALLOC_TOP_PAD_ (system time of six runs 1.4 s -> 0.1 s), a full-car one 8 % less. It keeps
+# 64 MB free at the top instead; no result changes. glibc reads it when a process starts, so
+# it is set in the environment of the processes this project starts: dask workers (below),
+# the runner's kernels (study) and everything `make` runs (Makefile).
+MALLOC_ENVIRONMENT = {"MALLOC_TOP_PAD_": str(64 * 2**20)}
+
 # What a LocalCluster of ours changes in dask's configuration, and why.
 CLUSTER_CONFIG = {
     # one task per single-thread worker at a time: the next goes to the first worker free
@@ -216,6 +226,9 @@ CLUSTER_CONFIG = {
     # no MALLOC_TRIM_THRESHOLD_ in the workers: set, it fixes glibc's mmap threshold, and
     # every large numpy array of a simulation is then a fresh mmap (page faults each time)
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    # instead, 64 MB kept at the top of the heap (MALLOC_ENVIRONMENT; a value set in this
+    # process's environment wins, as for every pre-spawn variable)
+    "distributed.nanny.pre-spawn-environ.MALLOC_TOP_PAD_": MALLOC_ENVIRONMENT["MALLOC_TOP_PAD_"],
     # fewer wake-ups of the bookkeeping threads, which on a machine with as many workers as
     # cores take their time from the workers: the event-loop health check (a blocked loop is
     # still reported after 3 s), the dashboard's CPU/memory samples (no dashboard here) and

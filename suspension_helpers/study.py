@@ -643,8 +643,12 @@ def _set_environment(values: Mapping[str, str | None]) -> None:
 
 
 def _kernel_environment():
-    """The kernels' matplotlib backend, for the block that starts them."""
-    return environment_variables({"MPLBACKEND": KERNEL_MPLBACKEND})
+    """The kernels' matplotlib backend and malloc setting (``engine.MALLOC_ENVIRONMENT``,
+    unless this process has its own), for the block that starts them."""
+    from suspension_helpers.engine import MALLOC_ENVIRONMENT
+
+    malloc = {name: os.environ.get(name, value) for name, value in MALLOC_ENVIRONMENT.items()}
+    return environment_variables({"MPLBACKEND": KERNEL_MPLBACKEND, **malloc})
 
 
 def _kernel_python_warning() -> str | None:

@@ -437,6 +437,7 @@ def test_parallel_run_gives_the_serial_runs_outputs(notebook_dir, study_run, tmp
 
 
 KERNEL_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "PYTHONHASHSEED")
+SEEN_VARIABLES = (*KERNEL_VARIABLES, "MALLOC_TOP_PAD_")
 TIMED = (  # records when it ran, in which process (the kernel's parent: the runner or a worker), its environment
     "import json, os, pathlib, time\n"
     "start = time.time()\n"
@@ -445,7 +446,7 @@ TIMED = (  # records when it ran, in which process (the kernel's parent: the run
     "from suspension_helpers.notebook_tools import write_results\n"
     "write_results(output_dir, pathlib.Path(output_dir).name, {'headline': {'x': 1},\n"
     "    'start': start, 'end': time.time(), 'parent': os.getppid(), 'found': found,\n"
-    f"    'environment': {{name: os.environ.get(name) for name in {KERNEL_VARIABLES!r}}}}})"
+    f"    'environment': {{name: os.environ.get(name) for name in {SEEN_VARIABLES!r}}}}})"
 )
 
 
@@ -467,8 +468,11 @@ def test_parallel_notebooks_run_at_once_and_a_study_reader_runs_last(tmp_path, m
     assert reader["start"] >= max(a["end"], b["end"]), "the notebook reading the study's results ran last"
     assert reader["found"] == ["01_a", "02_b"]
     assert runs[2].parameters == {"designs_from": "study"}
-    # the kernels see this process's environment, not the one dask gives its workers
-    assert a["environment"] == {name: os.environ.get(name) for name in KERNEL_VARIABLES}
+    # the kernels see this process's environment, not the one dask gives its workers, with
+    # 64 MB at the top of malloc's heap unless this process sets its own (engine.MALLOC_ENVIRONMENT)
+    expected = {name: os.environ.get(name) for name in KERNEL_VARIABLES}
+    expected["MALLOC_TOP_PAD_"] = os.environ.get("MALLOC_TOP_PAD_", str(64 * 2**20))
+    assert a["environment"] == expected
 
 
 STOP_PARALLEL = [  # Ctrl-C in the terminal: SIGINT to the runner's process group (kernels have their own)

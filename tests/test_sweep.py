@@ -130,6 +130,14 @@ def client():
     assert not left, [psutil.Process(pid).cmdline() for pid in left]
 
 
+def test_workers_keep_64_mb_at_the_top_of_the_heap_and_no_trim_threshold(client):
+    """engine.CLUSTER_CONFIG: MALLOC_TOP_PAD_ set (this process's own value wins), dask's
+    MALLOC_TRIM_THRESHOLD_ not (it would fix glibc's mmap threshold)."""
+    seen = client.run(lambda: (os.environ.get("MALLOC_TOP_PAD_"), os.environ.get("MALLOC_TRIM_THRESHOLD_")))
+    pad = os.environ.get("MALLOC_TOP_PAD_", str(64 * 2**20))
+    assert set(seen.values()) == {(pad, os.environ.get("MALLOC_TRIM_THRESHOLD_"))}
+
+
 # --------------------------------------------------------------------------
 # specs rejected before anything runs
 # --------------------------------------------------------------------------
