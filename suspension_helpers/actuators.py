@@ -371,11 +371,12 @@ def simulate_sampled(system: LinearSystem, road: RoadInput, controller,
             s, s_dot = meas[:, :n_c], meas[:, n_c:2 * n_c]
             due = (k % every == 0)[:, None]      # a controller sample: a new command
             if semi_active:
-                c = np.where(due, law.coefficient({"travel_rate": s_dot,
-                                                   "body_velocity": meas[:, 2 * n_c:3 * n_c],
-                                                   "wheel_velocity": meas[:, 3 * n_c:]}), c)
+                if due.any():                         # between samples nothing changes c
+                    c = np.where(due, law.coefficient({"travel_rate": s_dot,
+                                                       "body_velocity": meas[:, 2 * n_c:3 * n_c],
+                                                       "wheel_velocity": meas[:, 3 * n_c:]}), c)
                 command = -(c - law.c_min) * s_dot    # the coefficient is held, not the force
-            else:
+            elif due.any():                           # between samples the command is held
                 new = law.desired_force({"travel": s, "travel_rate": s_dot}, integral)
                 if limit is not None:
                     new = np.clip(new, -limit, limit)

@@ -25,7 +25,6 @@ ISO 2631-1 clause 6 (r.m.s., crest factor, running r.m.s./MTVV, VDV) and Annex C
 """
 import numpy as np
 from scipy.linalg import expm
-from scipy.signal import lfilter
 
 __all__ = ["weighting_filter", "weighting_magnitude", "filter_signal", "rms", "running_rms",
            "mtvv", "vdv", "crest_factor", "comfort_band"]
@@ -129,6 +128,10 @@ def filter_signal(kind, signal, dt):
     coordinates (distinct poles), one first-order `lfilter` per mode along the last axis.
     A sine of frequency f comes out scaled by |W(f)| sinc^2(f dt) (the hold's gain).
     """
+    # imported here: scipy.signal takes half a second to import, a third of the time every
+    # notebook kernel takes to import this package, and only this function needs it
+    from scipy.signal import lfilter
+
     a, dt = _signal(signal), _positive("dt", dt)
     A, B, C, D = weighting_filter(kind)
     n = A.shape[0]
