@@ -456,7 +456,7 @@ class _CB:
         f = s.rms[:, 0]
         if self.cost_horizon == "infinite":
             tail = lyapunov_tail(system, outputs[:1], np.ones(1), s.final_state, self.road.dt,
-                                 s.stable)
+                                 s.stable, s.transition)
             f = np.sqrt(f ** 2 + tail / self.road.t.size)
         return dict(zip(outputs, s.peak.T)), f, s.stable
 
@@ -684,7 +684,8 @@ def lqr_cost(system, road, weights: dict, cost_horizon: str):
     parts = 0.5 * dt * T * rms ** 2 * q
     J = parts.sum(axis=1)
     if cost_horizon == "infinite":
-        J = J + 0.5 * dt * lyapunov_tail(system, names, q, s.final_state, dt, s.stable)
+        J = J + 0.5 * dt * lyapunov_tail(system, names, q, s.final_state, dt, s.stable,
+                                         s.transition)
     J = _finite(np.where(s.stable, J, UNSTABLE_COST))
     parts = np.where(s.stable[:, None], parts, UNSTABLE_COST)
     return J, parts, s.stable

@@ -94,8 +94,10 @@ class SimulationResult:
 
 @dataclass
 class PeakSummary:
-    """Per design: peak |y| of each output (N, p), RMS of the outputs ``rms_names``, and the
-    state one sample after the run (``final_state``, (N, n); 0 for designs not simulated)."""
+    """Per design: peak |y| of each output (N, p), RMS of the outputs ``rms_names``, the
+    state one sample after the run (``final_state``, (N, n)) and the one-sample transition
+    ``expm(A dt)`` of the system's states (``transition``, (N, n, n), for
+    :func:`lyapunov_tail`); both 0 for designs not simulated."""
 
     names: list[str]
     peak: np.ndarray
@@ -103,6 +105,7 @@ class PeakSummary:
     stable: np.ndarray
     rms_names: list[str]
     final_state: np.ndarray | None = None
+    transition: np.ndarray | None = None
 
     def __getitem__(self, name):
         """(peak, rms) of output ``name``; rms is None when it was not asked for."""
@@ -375,17 +378,21 @@ def simulate_peaks(system: LinearSystem, road: RoadInput, outputs, rms_outputs=N
     N = system.n_designs
     peak = np.full((N, len(names)), np.inf)
     sum_sq = np.full((N, len(rms_names)), np.inf)
-    final = np.zeros((N, system.n_states))
+    n = system.n_states
+    final, transition = np.zeros((N, n)), np.zeros((N, n, n))
     with single_threaded_blas():
         stable, arrays = discrete_problem(system, road, names)
         rows = np.flatnonzero(stable)
+        # the road's slope states feed the system's and not back: their block of Ad is expm(A dt)
+        transition[rows] = arrays[0][:, :n, :n]
         for d, _, Y, x_end in block_outputs(*arrays):
             Y = Y.reshape(len(names), -1)            # sample order does not matter here
             peak[rows[d]] = np.maximum(Y.max(axis=1, initial=0.0), -Y.min(axis=1, initial=0.0))
             rms_part = Y[rms_rows]
             sum_sq[rows[d]] = np.vecdot(rms_part, rms_part)
-            final[rows[d]] = x_end[:system.n_states]
-    return PeakSummary(names, peak, np.sqrt(sum_sq / road.t.size), stable, rms_names, final)
+            final[rows[d]] = x_end[:n]
+    return PeakSummary(names, peak, np.sqrt(sum_sq / road.t.size), stable, rms_names, final,
+                       transition)
 
 
 def simulate_frame(system: LinearSystem, road: RoadInput, force=None):
@@ -406,13 +413,15 @@ def simulate_frame(system: LinearSystem, road: RoadInput, force=None):
     return simulate(system, road, force=force).frame(0)
 
 
-def lyapunov_tail(system, names, weights, x_T, dt, stable) -> np.ndarray:
+def lyapunov_tail(system, names, weights, x_T, dt, stable, transition=None) -> np.ndarray:
     """``x_T' P x_T`` per design, ``P = sum_(j >= 0) (Ad^j)' Q Ad^j`` with ``Q = C' diag(q) C``:
     the sum of ``sum_i q_i y_i[k]^2`` over every sample from T on, the road having ended (no
     input). Over every state but the road heights (back at 0 at T): the car's, the PID
     integrals' and any comfort filter's; the sum by doubling, ``P <- P + M' P M``,
     ``M <- M^2``, enough times to cover e^-40 of the slowest decay the stability rule allows
-    (``MIN_DECAY_RATE``). Zero for the designs not simulated."""
+    (``MIN_DECAY_RATE``). ``transition``: ``Ad = expm(A dt)`` of the system's states as
+    ``simulate_peaks`` gives it (``PeakSummary.transition``), else computed here. Zero for
+    the designs not simulated."""
     out = np.zeros(system.n_designs)
     if not stable.any():
         return out
@@ -421,8 +430,13 @@ def lyapunov_tail(system, names, weights, x_T, dt, stable) -> np.ndarray:
     C = system.output_matrices(names)[0][stable][:, :, kept]
     P = np.einsum("npi,p,npj->nij", C, weights, C)
     with single_threaded_blas():
-        M, _ = discretise(A, np.zeros((A.shape[0], A.shape[1], 0)), dt)
+        if transition is None:
+            M, _ = discretise(A, np.zeros((A.shape[0], A.shape[1], 0)), dt)
+        else:       # the road heights feed the other states and not back: Ad's block is theirs
+            M = transition[stable][:, kept[:, None], kept[None, :]]
         for _ in range(int(np.ceil(np.log2(40.0 / (MIN_DECAY_RATE * dt))))):
+            if not M.any():        # every M^(2^k) has decayed to exactly 0: so has every term left
+                break
             P = P + M.transpose(0, 2, 1) @ P @ M
             M = M @ M
     x = x_T[stable][:, kept]

@@ -708,3 +708,37 @@ def test_importing_the_package_starts_no_process_thread_or_file(tmp_path):
     out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
                          timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "clean", out.stderr
+
+
+@pytest.mark.parametrize("model", ["quarter", "full"])
+def test_peak_summary_transition_is_the_systems_matrix_exponential(model):
+    """PeakSummary.transition, the system's block of the discretisation with the road's slope
+    states, equals expm(A dt) of the system alone (scipy, design by design), 0 for an unstable
+    design; lyapunov_tail from it equals the tail from its own exponential."""
+    import scipy.linalg
+
+    from suspension_helpers.models import with_weighting
+
+    rng = np.random.default_rng(11)
+    if model == "quarter":
+        X = random_designs(rng, 6)
+        X[0] = [15000, 400, 1, 150000, 1]                    # unstable
+        system = quarter_car(ks=X[:, 0], cs=X[:, 1], kp=X[:, 2], ki=X[:, 3], kd=X[:, 4])
+        system, road, name = with_weighting(system, "zs_acc", "Wk"), quarter_car_road(), "zs_acc_Wk"
+    else:
+        X, (kp, ki, kd) = random_designs(rng, 6, per_corner=True)
+        system = full_car(ksf=X[:, 0], csf=X[:, 1], kp=kp, ki=ki, kd=kd)
+        road, name = full_car_road(), "z_acc"
+    s = simulate_peaks(system, road, [name])
+    for i in range(system.n_designs):
+        if s.stable[i]:
+            np.testing.assert_allclose(s.transition[i], scipy.linalg.expm(system.A[i] * road.dt),
+                                       rtol=1e-12, atol=1e-14)
+        else:
+            assert not s.transition[i].any()
+    assert not s.stable.all() or model == "full"
+    own = simulation.lyapunov_tail(system, [name], np.ones(1), s.final_state, road.dt, s.stable)
+    given = simulation.lyapunov_tail(system, [name], np.ones(1), s.final_state, road.dt, s.stable,
+                                     s.transition)
+    np.testing.assert_allclose(given, own, rtol=1e-10)
+    assert np.all(given[s.stable] > 0) and not given[~s.stable].any()
