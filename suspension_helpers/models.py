@@ -244,7 +244,10 @@ def mode_margins(system: "LinearSystem") -> dict:
     frequency = np.where(oscillating[rows, least], np.abs(lam[rows, least].imag) / (2 * np.pi),
                          np.nan)
     slowest = decay.min(axis=1)
-    near = (~system.stable()) | (slowest < MIN_MODE_DECAY_RATE) | (damping < MIN_DAMPING_RATIO)
+    # a design that fails the stability rule has a mode decaying at most at MIN_DECAY_RATE,
+    # far below MIN_MODE_DECAY_RATE, so it is near the boundary by its decay rate already
+    # (no second eigenvalue solve for system.stable())
+    near = (slowest < MIN_MODE_DECAY_RATE) | (damping < MIN_DAMPING_RATIO)
     return {"decay_rate": slowest, "damping_ratio": damping, "near_boundary": near,
             "frequency": frequency}
 

@@ -1116,6 +1116,32 @@ def test_mode_margins_against_the_characteristic_polynomial():
         assert decay == pytest.approx(ki / (ks + kp), rel=0.02)
 
 
+@pytest.mark.parametrize("model", ["quarter", "full"])
+def test_every_design_failing_the_stability_rule_is_near_the_boundary(model):
+    """mode_margins flags near_boundary from the decay rates alone: every design that fails
+    the stability rule (system.stable(), its own eigenvalue solve) is among them, over random
+    designs within Table 1's bounds and some made unstable on purpose (soft, lightly damped
+    and Ki far above Kp and Kd)."""
+    from suspension_helpers.models import MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE, mode_margins
+
+    rng = np.random.default_rng(3)
+    n = 60
+    ki = rng.uniform(1, 150000, (n, 4))
+    kp, kd = rng.uniform(1, 150000, (n, 4)), rng.uniform(1, 150000, (n, 4))
+    ks, cs = rng.uniform(15000, 80000, n), rng.uniform(400, 5500, n)
+    ks[:10], cs[:10], kp[:10], ki[:10], kd[:10] = 15000, 400, 1, 150000, 1   # these lose stability
+    if model == "quarter":
+        system = quarter_car(ks=ks, cs=cs, kp=kp[:, 0], ki=ki[:, 0], kd=kd[:, 0])
+    else:
+        system = full_car(ksf=ks, ksr=ks, csf=cs, csr=cs, kp=kp, ki=ki, kd=kd)
+    m = mode_margins(system)
+    stable = system.stable()
+    assert (~stable).sum() >= 3
+    assert np.all(m["near_boundary"][~stable])
+    expected = ~stable | (m["decay_rate"] < MIN_MODE_DECAY_RATE) | (m["damping_ratio"] < MIN_DAMPING_RATIO)
+    assert np.array_equal(m["near_boundary"], expected)
+
+
 def test_mode_constraints_in_the_physical_variant_only():
     """g_damping and g_decay (MODE_CONSTRAINTS) join the physical variant's constraints, at
     their thresholds (damping ratio 0.1, decay rate 0.01 /s), and the printed variant's list is
