@@ -237,25 +237,19 @@ def dominates(a, b) -> np.ndarray:
 
 
 def non_dominated(F) -> np.ndarray:
-    """Indices (ascending) of the rows of ``F`` that no other row dominates.
+    """Indices (ascending) of the rows of ``F`` that no other row dominates (no worse in every
+    objective, better in one; a repeated row dominates neither copy): pymoo's compiled
+    non-dominated sorting, its first front. (An all-against-all comparison of the 4000 designs
+    of a run took a quarter of notebook 09's time.)"""
+    from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-    The rows are visited in lexicographic order of their objectives: a row that dominates
-    another is no worse in every objective and differs, so it comes first. A row is kept
-    when no row kept before it dominates it; a dominated row needs no check against, since
-    whatever dominates it dominates the later row too. So each row is compared with the
-    front found so far (at most a few hundred rows), not with all rows (this took a
-    quarter of notebook 09's time as an all-against-all comparison of its 4000 designs a run).
-    """
     F = float_array("F", F)
     if F.ndim != 2 or np.isnan(F).any():
         raise ValueError(f"F must be an (n, n_obj) array of objective values without NaN; got "
                          f"shape {F.shape}" + (" with NaN" if F.ndim == 2 else ""))
-    kept: list[int] = []
-    for i in np.lexsort(F.T[::-1]):
-        front = F[kept]
-        if not np.any(np.all(front <= F[i], axis=1) & np.any(front < F[i], axis=1)):
-            kept.append(i)
-    return np.sort(np.array(kept, dtype=int))
+    if len(F) == 0:
+        return np.zeros(0, dtype=int)
+    return np.sort(NonDominatedSorting().do(F, only_non_dominated_front=True)).astype(int)
 
 
 def hypervolume(front: Front) -> float:
