@@ -236,12 +236,13 @@ def study_time_breakdown(output_dir=None) -> None:
             print(f"  {name:26s} (not recorded: {run.get('status', 'unfinished')})")
             continue
         totals = [totals[0] + seconds, totals[1] + kernel, totals[2] + workers]
-        print(f"  {name:26s} {seconds:7.1f} {kernel:10.1f} {workers:11.1f} {seconds - kernel:7.1f}")
-    print(f"  {'all notebooks':26s} {totals[0]:7.1f} {totals[1]:10.1f} {totals[2]:11.1f} "
-          f"{totals[0] - totals[1]:7.1f}")
+        other = "-" if workers else f"{seconds - kernel:7.1f}"   # a sweep's kernel waits on them
+        print(f"  {name:26s} {seconds:7.1f} {kernel:10.1f} {workers:11.1f} {other:>7s}")
+    print(f"  {'all notebooks':26s} {totals[0]:7.1f} {totals[1]:10.1f} {totals[2]:11.1f}")
     print("  (run: the notebook's wall time; optimiser: objective calls of its GA, polish and "
-          "NSGA-II runs in its kernel; on workers: those of its sweep points, CPU seconds on "
-          "other cores, in parallel; other: run - optimiser)")
+          "NSGA-II runs in its kernel; on workers: those of its sweep points, seconds on the "
+          "sweep's workers, in parallel, while its kernel waits; other: run - optimiser, the "
+          "kernel's start, simulations and tables outside the optimisers, figures)")
 
 
 def ga_benchmark(model, rng, rounds=5, per_round=5):
