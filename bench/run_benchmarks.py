@@ -405,7 +405,8 @@ def main():
           "or solve_ivp loop for the sampled control):")
     for name, value in ratios.items():
         if isinstance(value, dict):
-            text = ", ".join(f"{k} {v:.1f} x" for k, v in value.items())
+            text = ", ".join(f"{k} {v:.3f}" if k.startswith("rms") else f"{k} {v:.1f} x"
+                             for k, v in value.items())
         else:
             text = f"{value:.1f} x"
         print(f"  {name:20s} {text}")
