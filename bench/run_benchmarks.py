@@ -42,8 +42,12 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy is imported;
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import dataclasses  # noqa: E402
+import json  # noqa: E402
 import statistics  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 import scipy.signal  # noqa: E402
@@ -183,10 +187,6 @@ def fresh_process_benchmark(model, rounds=5):
     """:func:`fresh_round` in a new Python process per round (seeds 0, 1, ...): the speed-up
     of the default call over the lsim loop, first call and later calls, and the cost of the
     RMS of every output against one."""
-    import json
-    import subprocess
-    import sys
-
     results = []
     for seed in range(rounds):
         out = subprocess.run([sys.executable, __file__, "--fresh-round", model, str(seed)],
@@ -214,9 +214,6 @@ def study_time_breakdown(output_dir=None) -> None:
     results.json, :data:`suspension_helpers.ga.OPTIMISER_TIME`); everything else is the
     kernel's start, the simulations and tables outside the optimisers, the figures and the
     report. Nothing is run here: run ``make study`` first."""
-    import json
-    from pathlib import Path
-
     output = Path(output_dir) if output_dir else Path(__file__).resolve().parents[1] / "output"
     runs_file = output / "study_runs.json"
     if not runs_file.is_file():
@@ -449,9 +446,6 @@ def explorer_benchmark(rng, moves: int = 20):
 
 
 if __name__ == "__main__":
-    import json
-    import sys
-
     if sys.argv[1:2] == ["--fresh-round"]:      # one round of fresh_process_benchmark
         print(json.dumps(fresh_round(sys.argv[2], int(sys.argv[3]))))
     else:

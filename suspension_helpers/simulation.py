@@ -426,11 +426,11 @@ def lyapunov_tail(system, names, weights, x_T, dt, stable, transition=None) -> n
     if not stable.any():
         return out
     kept = np.flatnonzero(~system.road_states)
-    A = system.A[stable][:, kept[:, None], kept[None, :]]
     C = system.output_matrices(names)[0][stable][:, :, kept]
     P = np.einsum("npi,p,npj->nij", C, weights, C)
     with single_threaded_blas():
         if transition is None:
+            A = system.A[stable][:, kept[:, None], kept[None, :]]
             M, _ = discretise(A, np.zeros((A.shape[0], A.shape[1], 0)), dt)
         else:       # the road heights feed the other states and not back: Ad's block is theirs
             M = transition[stable][:, kept[:, None], kept[None, :]]

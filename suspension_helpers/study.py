@@ -98,7 +98,7 @@ from typing import Any
 import yaml
 
 from suspension_helpers.declarations import PARAMETERS
-from suspension_helpers.engine import INTERRUPTED, STOP, default_jobs, one_line
+from suspension_helpers.engine import INTERRUPTED, MALLOC_ENVIRONMENT, STOP, default_jobs, one_line
 from suspension_helpers.inputs import check_parameters
 from suspension_helpers.notebook_tools import RESULTS_FILE, assignments, parameters_cells
 from suspension_helpers.study_pages import (mark_unfinished, read_manifest, render_html, utc_now,
@@ -645,8 +645,6 @@ def _set_environment(values: Mapping[str, str | None]) -> None:
 def _kernel_environment():
     """The kernels' matplotlib backend and malloc setting (``engine.MALLOC_ENVIRONMENT``,
     unless this process has its own), for the block that starts them."""
-    from suspension_helpers.engine import MALLOC_ENVIRONMENT
-
     malloc = {name: os.environ.get(name, value) for name, value in MALLOC_ENVIRONMENT.items()}
     return environment_variables({"MPLBACKEND": KERNEL_MPLBACKEND, **malloc})
 
