@@ -277,18 +277,19 @@ def ga_benchmark(model, rng, rounds=5, per_round=5):
 
 def random_road_benchmark(rng, rounds=3, speed=20.0, target=0.01, warm_up=10.0):
     """100 quarter-car PID designs (random within Table 1) on an ISO 8608 class C road at
-    20 m/s: the exact stationary RMS (``random_roads.stationary_response``, one Lyapunov solve
-    a design) against a time simulation (``random_roads.simulated_response``, the road's
+    20 m/s: the exact stationary RMS (``ride_response.stationary_response``, one Lyapunov solve
+    a design) against a time simulation (``ride_response.simulated_response``, the road's
     generation included) long enough for a 1 % standard error (batch means) on every design's
     a_w, the most that a simulation can claim without the exact answer (the exact one is good
     to 1e-9). A 300 s pilot (30 batches) gives each design's error; the record needed grows as
     its square; the longest need (the worst design's) is timed."""
     from suspension_helpers import random_roads as rr
+    from suspension_helpers import ride_response
 
     system = random_population("quarter", 100, rng)
-    exact = rr.stationary_response(system, "C", speed)            # also the lazy imports
+    exact = ride_response.stationary_response(system, "C", speed)            # also the lazy imports
     pilot = rr.quarter_car_random_road(speed=speed, length=speed * (300.0 + warm_up), seed=1)
-    estimate, error = rr.simulated_response(system, pilot, warm_up=warm_up, batches=30)
+    estimate, error = ride_response.simulated_response(system, pilot, warm_up=warm_up, batches=30)
     stable = exact.stable
     need = (pilot.t[-1] - warm_up) * (error.a_w / estimate.a_w / target) ** 2
     seconds = float(np.ceil(need[stable].max() / 100.0) * 100.0)
@@ -298,11 +299,11 @@ def random_road_benchmark(rng, rounds=3, speed=20.0, target=0.01, warm_up=10.0):
     def simulation():
         roads = [rr.quarter_car_random_road(speed=speed, length=length, seed=10 + i)
                  for i in range(pieces)]
-        return rr.simulated_response(system, roads, warm_up=warm_up)
+        return ride_response.simulated_response(system, roads, warm_up=warm_up)
 
     ours, baseline = [], []
     for _ in range(rounds):                                 # interleaved, so drifts cancel
-        ours.append(median_time(lambda: rr.stationary_response(system, "C", speed), 5))
+        ours.append(median_time(lambda: ride_response.stationary_response(system, "C", speed), 5))
         t0 = time.perf_counter()
         estimate, error = simulation()
         baseline.append(time.perf_counter() - t0)

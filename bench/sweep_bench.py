@@ -36,7 +36,7 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from suspension_helpers import engine, sweep  # noqa: E402
+from suspension_helpers import engine, problems, sweep, sweep_points, sweep_spec  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 SPEC = {"problem": "qc_cb", "fixed": {"population_size": 100, "generations": 50},
@@ -52,16 +52,16 @@ def _warm(target, values, stop=None):
 
 def _solve_all(points: list[dict]) -> None:
     """Solve the points (values) one after the other (in a pool process: warm it first)."""
-    target = sweep.PROBLEMS["qc_cb"]
+    target = problems.PROBLEMS["qc_cb"]
     for values in points:
         target.solve(values, None, "raw", None)
 
 
 def sweep_round(tmp: Path) -> dict[str, float]:
-    parsed = sweep.parse_spec(SPEC)
+    parsed = sweep_spec.parse_spec(SPEC)
     target = parsed.target
-    code = sweep.code_version()
-    warm = sweep.parse_spec(WARM_UP).points
+    code = sweep_points.code_version()
+    warm = sweep_spec.parse_spec(WARM_UP).points
 
     _warm(target, warm[0].values)                      # this process's first call
     start = time.perf_counter()
@@ -82,9 +82,9 @@ def sweep_round(tmp: Path) -> dict[str, float]:
         started = time.perf_counter() - start
 
         out = tmp / "calls"
-        (out / sweep.POINTS_DIR).mkdir(parents=True)
+        (out / sweep_points.POINTS_DIR).mkdir(parents=True)
         results = []
-        calls = [(p, sweep._compute_point, (target, p.values, sweep.point_key(target, p.values, code), out, code))
+        calls = [(p, sweep_points.compute_point, (target, p.values, sweep_points.point_key(target, p.values, code), out, code))
                  for p in parsed.points]
         start = time.perf_counter()
         engine.run_calls(client, calls, lambda name, record: results.append(record))

@@ -34,11 +34,13 @@ import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
+import pandas as pd
 
 from .ga import GAOptions, ga
-from .models import FULL_CAR_CORNERS, LinearSystem, full_car, quarter_car, with_weighting
+from .models import FULL_CAR_CORNERS, LinearSystem, OutputRows, full_car, quarter_car, with_weighting
 from .objectives import LIMITS, Evaluation, combine_constraints
 from .parameters import float_array
+from .ride_response import stationary_variances
 from .roads import RoadInput
 from .simulation import discretise, road_inputs, road_slope_states, single_threaded_blas
 
@@ -459,8 +461,6 @@ def ride_measures(result: SampledResult, model: str) -> "pandas.DataFrame":
     (``mean(max(P_c, 0))`` summed over corners: no regeneration) and the mean the car's
     actuators or dampers dissipate (``-mean(P)``). Diverged designs get NaN and
     ``stable`` False."""
-    import pandas as pd
-
     acc = f"{_body(model)}_acc"
     corners = result.corners
     dt = float(result.t[1] - result.t[0])
@@ -507,8 +507,6 @@ def actuator_sweep(designs: dict, model: str, params, road: RoadInput, setting: 
     """Every named design under every value of one actuator setting (``force_limit`` N,
     ``bandwidth`` Hz, or ``controller_rate`` Hz: a sample time of 1/rate), as one vectorised
     population; the other settings ideal. Rows: design, the setting, :func:`ride_measures`."""
-    import pandas as pd
-
     if setting not in SWEEPS:
         raise ValueError(f"'setting' must be one of {tuple(SWEEPS)}; got {setting!r}")
     values = [float(v) for v in values]
@@ -651,14 +649,11 @@ def _mean_positive_product(sx, sy, cov):
 
 def stationary_power(system: LinearSystem, road_class: str, speed: float) -> dict:
     """Exact stationary power of the ideal actuators of N active linear designs on an ISO 8608
-    road (``random_roads.stationary_variances``: the force and the travel rate of each corner
+    road (``ride_response.stationary_variances``: the force and the travel rate of each corner
     are jointly Gaussian): per design (N,), summed over the corners, the mean power drawn
     (``E[max(P_c, 0)]``, no regeneration), the mean net power ``E[P_c]`` (negative where the
     actuators absorb more than they give, as a damper would) and the RMS power of the busiest
     corner (``E[P^2] = s_F^2 s_v^2 (1 + 2 rho^2)``, Isserlis)."""
-    from .models import OutputRows
-    from .random_roads import stationary_variances
-
     if not system.active:
         raise ValueError("'system' must be an active design (with PID gains): a passive car has "
                          "no actuator")

@@ -61,6 +61,9 @@ The rules (docs/decisions.md §7), the same for every kind of claim:
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
+
+from .report import metric_label, titled
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")
 
@@ -224,8 +227,6 @@ def _change(value, reference) -> str:
 
 def _value(column, value) -> str:
     """``value`` of a metrics column in the reports' unit, the corner named."""
-    from .report import metric_label
-
     _, unit, factor = metric_label(column)
     corner = column.rsplit("_", 1)[-1]
     prefix = f"{corner} " if corner in CORNERS else ""
@@ -234,8 +235,6 @@ def _value(column, value) -> str:
 
 def metric_name(column) -> str:
     """The readable name of a metrics column, corners spelled out (``report.metric_label``)."""
-    from .report import metric_label
-
     return metric_label(column)[0]
 
 
@@ -514,10 +513,6 @@ def not_testable(id, section, claim, reason) -> dict:
 def ledger(claims):
     """The claims as a table for a notebook's report, one row each in the paper's words (the
     claims' ids stay in results.json)."""
-    import pandas as pd
-
-    from .report import titled
-
     rows = []
     for c in claims:
         ours = "; ".join(f"{k}: {v}" for k, v in c["ours"].items())

@@ -27,6 +27,8 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import dask
+from distributed import Client, KilledWorker, LocalCluster, as_completed
 from distributed.diagnostics.plugin import WorkerPlugin
 
 INTERRUPTED = "interrupted"  # the error of a run a Ctrl-C (or request_stop) stopped
@@ -178,9 +180,6 @@ def local_client(workers: int | None = None, scratch: Path | str | None = None):
     ``temporary-directory``) instead of dask's ``/tmp/dask-scratch-space``, which a killed
     run leaves behind; removed when the cluster closes.
     """
-    import dask
-    from distributed import Client, LocalCluster
-
     n = check_workers(workers)
     config = dict(CLUSTER_CONFIG)
     if scratch is not None:
@@ -243,8 +242,6 @@ def remote_client(address: str, timeout: float = CONNECT_TIMEOUT):
     """A ``distributed.Client`` connected to the running scheduler at *address* (close it,
     or use it in a ``with``); ClusterError naming the address if it cannot be reached within
     *timeout* seconds."""
-    from distributed import Client
-
     try:
         return Client(address, timeout=timeout, set_as_default=False)
     except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError for a bad address ...
@@ -275,8 +272,6 @@ def _call(fn: Callable, args: tuple, token: str):
 
 def _outcome(future) -> Any:
     """A finished future's result; None for a call that never started; :class:`Lost`."""
-    from distributed import KilledWorker
-
     try:
         result = future.result()
     except KilledWorker:
@@ -302,8 +297,6 @@ def run_calls(client, calls: Sequence[tuple[Any, Callable, tuple]],
     stop, the others do not start. Their results (for at most *stop_wait* s) still go to
     ``on_result``, then KeyboardInterrupt is raised.
     """
-    from distributed import as_completed
-
     token = secrets.token_hex(8)
     futures = {client.submit(_call, fn, args, token, key=f"call-{i}-{token}", pure=False): name
                for i, (name, fn, args) in enumerate(calls)}
@@ -325,8 +318,6 @@ def run_calls(client, calls: Sequence[tuple[Any, Callable, tuple]],
 def _stop_calls(client, token: str, remaining: dict, on_result, stop_wait: float) -> None:
     """Ask every worker to stop run *token* and hand the results of the calls that still
     come back (within *stop_wait* s) to *on_result*."""
-    from distributed import as_completed
-
     with contextlib.suppress(Exception):
         client.run(request_stop, token)
     if not remaining:

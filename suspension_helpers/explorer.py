@@ -2,7 +2,7 @@
 
 The road is the paper's double bump (its height, length and speed on sliders) or an ISO 8608
 class (``road``, at the same speed): then 20 s of a profile of that class (seed 1), and the
-car's exact stationary a_w on it (``random_roads.stationary_response``) beside the record's.
+car's exact stationary a_w on it (``ride_response.stationary_response``) beside the record's.
 
 * :class:`QuarterCarExplorer`: one figure (Wk-weighted body acceleration, travel, tyre
   deflection, actuator force) and a metrics table, recomputed and rendered to a PNG by
@@ -18,15 +18,22 @@ axes (drawing the axes' text is what takes the time); ``make bench`` measures an
 """
 from __future__ import annotations
 
+import io
 import time
 
+import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from .comfort import comfort_band
 from .models import quarter_car, with_weighting
 from .objectives import LIMITS
-from .parameters import QuarterCarParameters
-from .random_roads import ISO_CLASSES, RandomRoadSettings, quarter_car_random_road, stationary_response
+from .parameters import QuarterCarParameters, published_designs
+from .random_roads import ISO_CLASSES, RandomRoadSettings, quarter_car_random_road
+from .ride_response import stationary_response
 from .roads import RoadSettings, quarter_car_road
 from .simulation import simulate
 
@@ -52,8 +59,6 @@ SIGNALS = (("zs_acc_Wk", "body acceleration, Wk-weighted [m/s²]"),
 
 def start_values(params: QuarterCarParameters | None = None) -> dict:
     """Table 2's springs and damper, Table 3's GA-LQR gains, the paper's bump (notebook 01)."""
-    from .objectives import published_designs
-
     params = params or QuarterCarParameters.from_table()
     gains = published_designs()["quarter_car"]["ga_lqr"]
     road = RoadSettings()
@@ -155,10 +160,6 @@ class QuarterCarExplorer:
     or shrinks below 40 % of it, or when the duration of the run changes."""
 
     def __init__(self, params=None, values=None, dpi=72):
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-        from matplotlib.ticker import MaxNLocator
-
         self.params = params or QuarterCarParameters.from_table()
         self.values = {**start_values(self.params), **(values or {})}
         # not pyplot's (never shown inline), no layout engine: the study's style turns on
@@ -213,8 +214,6 @@ class QuarterCarExplorer:
     def _render(self, redraw: bool) -> bytes:
         """The figure as PNG bytes: the axes from :attr:`background` (drawn again if
         ``redraw``), the animated lines and title drawn on it."""
-        import io
-
         from PIL import Image
 
         if redraw:
@@ -236,8 +235,6 @@ def explorer_widget(explorer: QuarterCarExplorer | None = None):
     beside the explorer's figure and metrics, each move redrawing both (ipywidgets; shown
     live in JupyterLab)."""
     import ipywidgets as widgets
-    import pandas as pd
-
     explorer = explorer or QuarterCarExplorer()
     image = widgets.Image(value=explorer.png, format="png")
     table = widgets.HTML()
@@ -281,8 +278,6 @@ def _panel(params, values, points):
 def variable_sweep(params=None, values=None, points=3):
     """The metrics of :func:`response` for each variable across its slider (``points`` values,
     the others at ``values``, default :func:`start_values`), one row each."""
-    import pandas as pd
-
     params = params or QuarterCarParameters.from_table()
     values = check_values(values or start_values(params))
     rows = {}
@@ -294,8 +289,6 @@ def variable_sweep(params=None, values=None, points=3):
 def small_multiples(params=None, values=None, signal="zs_acc_Wk", points=3):
     """The static panel: one row per design variable, its response at ``points`` values across
     its slider, the others at ``values`` (default :func:`start_values`)."""
-    import matplotlib.pyplot as plt
-
     params = params or QuarterCarParameters.from_table()
     values = check_values(values or start_values(params))
     label = dict(SIGNALS)[signal]

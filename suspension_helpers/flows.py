@@ -12,7 +12,7 @@ from IPython.display import display
 
 from . import claims, metrics, report
 from .models import quarter_car
-from .notebook_tools import write_results
+from .notebook_outputs import write_results
 
 CORNERS = ("fl", "fr", "rl", "rr")
 

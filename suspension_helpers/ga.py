@@ -360,7 +360,7 @@ def _validate_initial_population(init, lower, upper, population_size):
 # Where a study's time goes (make bench, issue 24): the seconds and designs this process has
 # spent in the optimisers' objective calls (the GA, its polish, the Pareto fronts' NSGA-II),
 # and the seconds of sweep points computed for it on workers (``sweep``). Each notebook's
-# results.json records them under "run" (``notebook_tools.run_metadata``).
+# results.json records them under "run" (``notebook_outputs.run_metadata``).
 OPTIMISER_TIME = {"seconds": 0.0, "designs": 0, "seconds_on_workers": 0.0}
 
 

@@ -9,7 +9,7 @@ notebook needs are built, and each checks what only it can (a bump of at least 1
 horizon that outlasts the road, the Table 2 overrides, the ISO 8608 road's length at its
 speed, built and checked even when ``random_class`` None turns it off); their messages name a
 value by the notebook's name, through the declarations' ``owner`` names. The study runner
-calls :func:`check_parameters` too, before any kernel starts (``study.check_inputs``).
+calls :func:`check_parameters` too, before any kernel starts (``notebook_parameters.check_inputs``).
 """
 from __future__ import annotations
 

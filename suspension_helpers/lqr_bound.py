@@ -73,6 +73,7 @@ import scipy.integrate
 import scipy.linalg
 
 from .models import LinearSystem
+from .simulation import discrete_problem, simulate
 
 
 @dataclass
@@ -219,8 +220,6 @@ class SampledProblem:
 def sampled_problem(passive: LinearSystem, road, weights: dict) -> SampledProblem:
     """The engine's own discretisation of ``passive`` (one passive design) on ``road``, with
     the force columns kept (a force of ones is passed so that none is dropped as unused)."""
-    from .simulation import discrete_problem
-
     if passive.n_designs != 1 or passive.active:
         raise ValueError("the preview optimum takes one passive design (the plant)")
     names = list(weights)
@@ -369,8 +368,6 @@ def cost_with_force(design: LQRDesign, passive: LinearSystem, road, force,
     rule on the samples, and for ``cost_horizon="infinite"`` the tail after the run under the
     best force after it, ``1/2 dt x_T' P x_T`` (:func:`terminal_cost`): the least cost of any
     force history that is ``force`` over the run."""
-    from .simulation import simulate
-
     _check_horizon(cost_horizon)
     _check_design(design, passive)
     names, weights = design.names, design.weights

@@ -18,8 +18,10 @@ ratios use ``c_theta = 2 (Csf a^2 + Csr b^2)`` and ``c_phi = 2 (w/2)^2 (Csf + Cs
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
-from .models import FULL_CAR_CORNERS, mode_margins, quarter_car
+from . import comfort
+from .models import FULL_CAR_CORNERS, mode_margins, quarter_car, with_weighting
 from .parameters import GRAVITY, FullCarParameters, QuarterCarParameters
 from .simulation import lyapunov_tail, simulate
 
@@ -288,10 +290,6 @@ def response_metrics(result) -> "pandas.DataFrame":
     With the Wk-weighted body acceleration among the outputs (``models.with_weighting``) the
     table adds its RMS ``a_w``, MTVV and VDV (ISO 2631-1, ``comfort``).
     """
-    import pandas as pd
-
-    from . import comfort
-
     corners = result.system.corners
     body = "zs" if result.system.model == "quarter" else "z"
     cols = {
@@ -355,8 +353,6 @@ def compare_designs(objective, designs: dict) -> "pandas.DataFrame":
     design does not name take the vehicle's value (springs, dampers) or 0 (gains), so ``{}``
     is the passive car of Table 2.
     """
-    from .models import with_weighting
-
     X = np.array([objective.design_vector(d) for d in designs.values()])
     system = objective.system(X)
     body = "zs_acc" if system.model == "quarter" else "z_acc"

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .comfort import weighting_filter
 from .parameters import FullCarParameters, QuarterCarParameters, check_type, check_values
 
 QUARTER_CAR_CORNERS = ("qc",)
@@ -141,8 +142,6 @@ def with_weighting(system: LinearSystem, output: str, kind: str = "Wk") -> Linea
     appended to one of its acceleration outputs: the filter's states ``xf' = Af xf + Bf a``,
     driven by ``a = C x + D u``, and the weighted output ``f"{output}_{kind}"`` =
     ``Cf xf + Df a``. The weighted signal is then simulated as exactly as the car itself."""
-    from .comfort import weighting_filter
-
     if output not in system.outputs:
         raise ValueError(f"unknown output {output!r}; available: {list(system.outputs)}")
     Af, Bf, Cf, Df = weighting_filter(kind)

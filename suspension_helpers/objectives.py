@@ -70,15 +70,19 @@ no NaN or inf cost reaches the GA.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 from .ga import GAOptions, GAResult, ga
 from .metrics import closed_loop_frequencies, full_car_frequencies, quarter_car_frequencies
-from .models import (FULL_CAR_CORNERS, MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE, full_car,
-                     mode_margins, quarter_car, with_weighting)
+from .models import (FULL_CAR_CORNERS, MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE, full_car, mode_margins,
+                     quarter_car, with_weighting)
 from .parameters import RANGES, FullCarParameters, QuarterCarParameters, check_type, float_array, range_text
+from .random_roads import COHERENCES, TRAVEL_LIMIT, check_class, check_real, check_speed
+from .ride_response import stationary_response
 from .roads import RoadInput, full_car_road, quarter_car_road
 from .simulation import lyapunov_tail, simulate_peaks
 
@@ -205,8 +209,6 @@ class Evaluation:
 
     def constraints_frame(self, i: int = 0, descriptions: dict | None = None):
         """Table of every constraint for design ``i``: value, violation and whether it binds."""
-        import pandas as pd
-
         rows = []
         for k, name in enumerate(self.constraint_names):
             g = float(self.g[i, k])
@@ -716,22 +718,86 @@ class FullCarLQR(_LQR, FullCarDesigns):
 
 
 # ---------------------------------------------------------------------------------------------
-# the paper's published designs (Tables 3-5), data/paper/published_designs.json
+# the random-road objectives (issue 12): exact stationary responses, no simulation
+RANDOM_ROAD_CONSTRAINTS = {
+    "g1": "RMS dynamic tyre load / static wheel load - 1/3 (3 sigma keeps the tyre loaded)",
+    "g2": "RMS suspension travel - 0.127/3 m (3 sigma stays within the 0.127 m travel)",
+    **MODE_CONSTRAINTS,     # every mode damped and decaying, as in the physical variant's GA
+}
 
-def published_designs() -> dict:
-    """The paper's Tables 3-5 and its claims, as printed."""
-    import json
-    from .parameters import DATA_DIR
 
-    with open(DATA_DIR / "paper" / "published_designs.json", encoding="utf-8") as handle:
-        return json.load(handle)
+class _RandomRoadObjective:
+    """Shared by the two random-road GA objectives (objectives.py's conventions): ``J = a_w +
+    alpha (max(0, g1) + max(0, g2) + ...)``, ``a_w`` the exact stationary Wk-weighted RMS body
+    (heave, on the full car) acceleration (ISO 2631-1, :func:`stationary_response`), g1 and g2
+    of :data:`RANDOM_ROAD_CONSTRAINTS` with the limits ``tyre_load_limit`` and
+    ``travel_rms_limit`` (the worst corner on the full car), and the physical variant's limits on
+    every closed-loop mode (``objectives.MODE_CONSTRAINTS``); unstable designs cost
+    ``objectives.UNSTABLE_COST``. Table 1's bounds, overridable; ``Evaluation.horizon`` is inf."""
+
+    def _init_random_road(self, variables, params, road_class, speed, alpha, tyre_load_limit,
+                          travel_rms_limit, bounds):
+        self.variables = check_variables(variables, self.allowed)
+        self.params = params
+        self.road_class, self.speed = check_class(road_class), check_speed(speed)
+        self.alpha = check_alpha(alpha)
+        self.tyre_load_limit = check_real("tyre_load_limit", tyre_load_limit, 0.01, 10.0, "",
+                                     "parameter")
+        self.travel_rms_limit = check_real("travel_rms_limit", travel_rms_limit, 1e-4, 1.0, "m",
+                                      "parameter")
+        self.constraints = list(RANDOM_ROAD_CONSTRAINTS)
+        self._set_bounds(bounds)
+
+    def evaluate(self, X) -> Evaluation:
+        system = self.system(X)
+        r = stationary_response(system, self.road_class, self.speed, **self.road_options())
+        g = {"g1": r.tyre_load.max(axis=1) - self.tyre_load_limit,
+             "g2": r.travel.max(axis=1) - self.travel_rms_limit, **mode_constraints(system)}
+        return combine_constraints(r.a_w, g, self.constraints, self.alpha, r.stable, math.inf)
+
+    def road_options(self) -> dict:
+        return {}
+
+
+class QuarterCarRandomRoad(_RandomRoadObjective, QuarterCarDesigns):
+    """The random-road GA objective of the quarter car (:class:`_RandomRoadObjective`);
+    variables among (ks, cs, kp, ki, kd)."""
+
+    def __init__(self, variables=("ks", "cs", "kp", "ki", "kd"), params=None,
+                 road_class: str = "C", speed: float = 20.0, alpha: float = 1e4,
+                 tyre_load_limit: float = 1 / 3, travel_rms_limit: float = TRAVEL_LIMIT / 3,
+                 bounds=None):
+        params = QuarterCarParameters.from_table() if params is None else check_type(
+            "params", params, QuarterCarParameters, "a QuarterCarParameters")
+        self._init_random_road(variables, params, road_class,
+                               speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
+
+
+class FullCarRandomRoad(_RandomRoadObjective, FullCarDesigns):
+    """The random-road GA objective of the full car (:class:`_RandomRoadObjective`): heave
+    a_w, the worst corner's tyre load and travel; the rear delay by Pade sections, left and
+    right tracks of ``coherence`` (:data:`COHERENCES`). Variables among (ksf, ksr, csf, csr)
+    and the twelve gains."""
+
+    def __init__(self, variables=("ksf", "ksr", "csf", "csr"), params=None,
+                 road_class: str = "C", speed: float = 20.0, alpha: float = 1e4,
+                 tyre_load_limit: float = 1 / 3, travel_rms_limit: float = TRAVEL_LIMIT / 3,
+                 coherence: str = "independent", bounds=None):
+        if not isinstance(coherence, str) or coherence not in COHERENCES:
+            raise ValueError(f"parameter 'coherence' must be one of {COHERENCES}; got {coherence!r}")
+        self.coherence = coherence
+        params = FullCarParameters.from_table() if params is None else check_type(
+            "params", params, FullCarParameters, "a FullCarParameters")
+        self._init_random_road(variables, params, road_class,
+                               speed, alpha, tyre_load_limit, travel_rms_limit, bounds)
+
+    def road_options(self) -> dict:
+        return {"coherence": self.coherence}
 
 
 def cross_costs(objectives: dict, designs: dict):
     """The cost J of every named design (rows) under every named objective (columns), as a
     pandas DataFrame; a design is a dict of variables (see ``design_vector``)."""
-    import pandas as pd
-
     return pd.DataFrame({label: {name: float(objective(objective.design_vector(d))[0])
                                  for name, d in designs.items()}
                          for label, objective in objectives.items()})

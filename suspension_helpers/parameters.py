@@ -15,12 +15,14 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import json
 import math
 import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 GRAVITY = 9.80665              # m/s^2, standard gravity (static loads, static tyre deflection)
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
@@ -149,8 +151,6 @@ class _Parameters:
     @classmethod
     def table(cls):
         """The rows of ``data/vehicle_parameters.csv`` for this model, as a pandas DataFrame."""
-        import pandas as pd
-
         rows = [r for r in read_parameter_table() if r["model"] == cls.model]
         return pd.DataFrame(rows).drop(columns="model").set_index("name")
 
@@ -234,3 +234,10 @@ class FullCarParameters(_Parameters):
     @property
     def wheelbase(self) -> float:
         return self.a + self.b
+
+
+def published_designs() -> dict:
+    """The paper's published designs, Tables 3-5, and its claims, as printed
+    (``data/paper/published_designs.json``)."""
+    with open(DATA_DIR / "paper" / "published_designs.json", encoding="utf-8") as handle:
+        return json.load(handle)

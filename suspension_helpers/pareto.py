@@ -18,9 +18,9 @@ loop's frequencies), so a front point and a GA optimum are judged by one set of 
 Designs that fail the stability rule are infeasible.
 
 On an ISO 8608 random road (``road_class``, ``speed``) the same three are the exact
-stationary RMS values of ``random_roads.stationary_response``: a_w, the dynamic tyre load over
+stationary RMS values of ``ride_response.stationary_response``: a_w, the dynamic tyre load over
 the static wheel load, the travel (the worst corner on the full car, the rear delay by Pade
-sections, independent tracks); the constraints are those of ``random_roads.QuarterCarRandomRoad``
+sections, independent tracks); the constraints are those of ``objectives.QuarterCarRandomRoad``
 and ``FullCarRandomRoad`` (tyre load RMS <= 1/3, travel RMS <= 0.127/3 m).
 
 :func:`pareto_front` is seeded and repeatable bit for bit; :func:`hypervolume` measures a
@@ -33,9 +33,10 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 from .ga import timed_objective
-from .objectives import LIMITS, FullCarCB, QuarterCarCB
+from .objectives import LIMITS, FullCarCB, FullCarRandomRoad, QuarterCarCB, QuarterCarRandomRoad
 from .parameters import check_type, float_array
 
 OBJECTIVES = ("comfort", "road_holding", "travel")
@@ -83,8 +84,6 @@ class TradeOffProblem:
         self.objectives = _check_objectives(objectives)
         self.random = road_class is not None
         if self.random:
-            from .random_roads import FullCarRandomRoad, QuarterCarRandomRoad
-
             cls = QuarterCarRandomRoad if model == "quarter" else FullCarRandomRoad
             self.cb = cls(variables, params=params, road_class=road_class, speed=speed,
                           bounds=bounds)
@@ -157,8 +156,6 @@ class Front:
 
     def frame(self):
         """The front as a table: variables and objectives with units."""
-        import pandas as pd
-
         problem = self.problem
         table = pd.DataFrame(self.X, columns=list(problem.variables))
         for k, name in enumerate(problem.objectives):
@@ -270,8 +267,6 @@ def place_designs(front: Front, designs: dict, problem: TradeOffProblem | None =
     normalised objectives (0 on the front). ``problem``: another problem with the same
     objectives whose variables the designs use (e.g. active designs against a passive front).
     A pandas DataFrame, one row per design."""
-    import pandas as pd
-
     check_type("front", front, Front, "a Front (pareto_front's)")
     if not isinstance(designs, dict) or not designs or not all(isinstance(d, dict) for d in designs.values()):
         raise ValueError(f"designs must be a non-empty dict of name -> design (a dict of "

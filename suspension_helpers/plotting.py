@@ -6,10 +6,17 @@ regression tests (``matplotlib.testing.compare.compare_images``).
 """
 from __future__ import annotations
 
-import matplotlib
+import textwrap
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
+from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.lines import Line2D
+
+from . import report
+from .report import UNITS
 
 STYLE = {
     "font.family": "DejaVu Sans",
@@ -93,10 +100,6 @@ CORNER_LABELS = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr
 def use_style() -> None:
     """Apply the study's fixed matplotlib style, and show every table by the study's one
     formatter (``report.table_html``), whole (no truncated cells)."""
-    import pandas as pd
-
-    from . import report
-
     matplotlib.rcParams.update(STYLE)
     report.use_tables()
     pd.set_option("display.precision", 4)
@@ -122,8 +125,6 @@ def _pair(ax, t, passive, active, labels):
 def _caption(fig, text: str, width: int = 150) -> None:
     """``text`` under the figure's axes, wrapped to ``width`` characters; the constrained
     layout keeps the room it needs (the figure grows by the caption's height)."""
-    import textwrap
-
     lines = textwrap.wrap(text, width)
     height = 0.16 * len(lines) + 0.1                              # inches at 7 pt
     w, h = fig.get_size_inches()
@@ -328,8 +329,6 @@ def comfort_heatmaps(table, designs, classes, speeds, title=""):
     (columns), coloured by the ISO 2631-1 comfort band it falls in (bands taken at their
     lower edges 0.315, 0.63, 1, 1.6, 2.5 m/s², where the standard's overlapping bands begin).
     ``table``: rows with columns design, road class, speed [m/s], a_w [m/s²]."""
-    from matplotlib.colors import BoundaryNorm, ListedColormap
-
     cmap = ListedColormap(plt.get_cmap("RdYlGn_r")(np.linspace(0.05, 0.95, len(COMFORT_NAMES))))
     norm = BoundaryNorm(COMFORT_EDGES, cmap.N)
     columns = min(3, len(designs))
@@ -397,10 +396,6 @@ def robustness_figure(runs, variables, title=""):
     height (colour) and objective variant (solid printed, dashed physical), the median over
     the seeds with a bar from their min to their max. ``runs``: one row per GA run with the
     columns variant, road_speed, road_height, J and the variables (a sweep's table)."""
-    from matplotlib.lines import Line2D
-
-    from .report import UNITS
-
     quantities = ["J"] + list(variables)
     columns = 3
     rows = -(-len(quantities) // columns)

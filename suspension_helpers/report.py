@@ -11,9 +11,20 @@ its own numbers).
 """
 from __future__ import annotations
 
+import json
 import math
+from html import escape
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
+from IPython import get_ipython
+from IPython.display import HTML, Markdown, display
+
+from .declarations import PARAMETERS
+from .models import MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE
+from .parameters import DATA_DIR, published_designs
+from .random_roads import OUTSIDE_MODEL_SHARE, TRAVEL_LIMIT
 
 # metric column -> (label, unit, factor from SI); angles shown in degrees everywhere
 _DEG = 180.0 / math.pi
@@ -71,8 +82,6 @@ def metric_label(column: str) -> tuple[str, str, float | None]:
 def readable(table):
     """A metrics table (designs as rows) as designs in columns and readable metric rows
     with their units, angles in degrees."""
-    import pandas as pd
-
     rows = {}
     for column in table.columns:
         label, unit, factor = metric_label(column)
@@ -137,10 +146,6 @@ def table_html(frame) -> str:
     right-aligned. (pandas' own ``Styler`` could format the cells, but writes a CSS block keyed
     by a random id for every table and keeps the index rows: a plain table keeps the reports
     stable and readable.)"""
-    from html import escape
-
-    import pandas as pd
-
     flat = frame.copy()
     if flat.columns.nlevels > 1:
         flat.columns = [" · ".join(str(part) for part in column) for column in flat.columns]
@@ -181,27 +186,16 @@ table.study-table td.text { text-align: left; }
 def use_tables() -> None:
     """Show every pandas DataFrame of this IPython session with :func:`table_html` (IPython's
     own display-formatter registry; no-op outside IPython)."""
-    import pandas as pd
-
-    try:
-        from IPython import get_ipython
-    except ImportError:
-        return
     shell = get_ipython()
     if shell is None:
         return
     shell.display_formatter.formatters["text/html"].for_type(pd.DataFrame, table_html)
-    from IPython.display import HTML, display
     display(HTML(TABLE_STYLE))
 
 
 def parameters_table(inputs):
     """The run's parameters (``NotebookInputs.values``) beside the study's defaults; the
     column ``changed`` marks those this run set otherwise."""
-    import pandas as pd
-
-    from .declarations import PARAMETERS
-
     rows = {}
     for name, value in inputs.values.items():
         declared = PARAMETERS[name]
@@ -289,8 +283,6 @@ def on_bounds(objective, x, label: str) -> list[str]:
 
 def markdown(sentences):
     """Sentences as a Markdown display object (one paragraph, or a bulleted list)."""
-    from IPython.display import Markdown
-
     sentences = [s for s in sentences if s]
     if len(sentences) == 1:
         return Markdown(sentences[0])
@@ -305,11 +297,6 @@ def study_designs(designs_from: str, output_dir) -> dict:
     """The optimised designs of notebooks 02, 03, 05 and 06 (``results.json``'s
     ``"optimised"``, by notebook): from the committed references (``"references"``) or from
     the latest study run, the notebooks' folders beside ``output_dir`` (``"study"``)."""
-    import json
-    from pathlib import Path
-
-    from .parameters import DATA_DIR
-
     if designs_from not in ("references", "study"):
         raise ValueError(f"parameter 'designs_from' must be one of ('references', 'study'); "
                          f"got {designs_from!r}")
@@ -327,8 +314,6 @@ def study_designs(designs_from: str, output_dir) -> dict:
 def named_designs(optimised: dict, model: str) -> dict:
     """Every design of the study for one model, by label: the passive car of Table 2, the
     paper's (Tables 3-5) and this study's optima (``study_designs``) under each variant."""
-    from .objectives import published_designs
-
     paper = published_designs()["quarter_car" if model == "quarter" else "full_car"]
     lqr, cb = (("02_ga_lqr_quarter_car", "03_ga_cb_quarter_car") if model == "quarter"
                else ("05_ga_lqr_full_car", "06_ga_cb_full_car"))
@@ -352,8 +337,6 @@ def mode_table(table):
     the slowest decay rate of a mode, the smallest damping ratio, the share of the a_w energy
     that comes after the horizon, and whether the design is near the stability boundary by the
     study's thresholds (``models.mode_margins``)."""
-    import pandas as pd
-
     return pd.DataFrame({
         "slowest decay rate [1/s]": table["slowest_decay_rate"].astype(float),
         "smallest damping ratio": table["smallest_damping_ratio"].astype(float),
@@ -366,8 +349,6 @@ def near_boundary(table, where: str = "") -> list[str]:
     """One sentence per design of a metrics table that is near the stability boundary (its
     numbers shown with the caveat), or one saying that none is; ``where`` (e.g. "On the full
     car,") opens each sentence."""
-    from .models import MIN_DAMPING_RATIO, MIN_MODE_DECAY_RATE
-
     opening = f"{where} " if where else ""
     flagged = [label for label in table.index if bool(table.loc[label, "near_boundary"])]
     if not flagged:
@@ -415,9 +396,7 @@ def outside_model_on_the_bump(table, where: str = "") -> list[str]:
 def outside_model(table, where: str) -> list[str]:
     """One sentence on the rows of a random-road table (notebook 08: one row per design, class
     and speed) whose design leaves the linear model's range there
-    (``random_roads.RideResponse.within_model``), or none if every row stays within it."""
-    from .random_roads import OUTSIDE_MODEL_SHARE, TRAVEL_LIMIT
-
+    (``ride_response.RideResponse.within_model``), or none if every row stays within it."""
     stable = table[np.isfinite(table["RMS travel [m]"].astype(float))]   # unstable: no numbers
     outside = stable[~stable["within the linear model"].astype(bool)]
     if outside.empty:
@@ -447,8 +426,6 @@ def ga_runs_table(runs: dict, designs: dict | None = None):
     "variant: stage"): the optimum's variables (``designs``: label -> {variable: value}, if
     given), the GA's cost J, the cost after the local polish (MATLAB's HybridFcn; the physical
     variant's runs), the polish's gain and why the GA stopped."""
-    import pandas as pd
-
     def name(label):
         return ": ".join(label) if isinstance(label, tuple) else str(label)
 

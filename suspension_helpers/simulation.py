@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
+import pandas as pd
 import scipy.linalg
 from threadpoolctl import ThreadpoolController
 
@@ -85,8 +86,6 @@ class SimulationResult:
 
     def frame(self, i: int = 0):
         """Design ``i`` as a pandas DataFrame: a column ``t`` then one column per output."""
-        import pandas as pd
-
         data = {"t": self.t}
         data.update({name: self.signals[i, k] for k, name in enumerate(self.names)})
         return pd.DataFrame(data)

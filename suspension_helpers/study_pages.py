@@ -23,7 +23,13 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import quote
 
-from suspension_helpers.notebook_tools import RESULTS_FILE
+import jinja2
+import nbformat
+from nbconvert import HTMLExporter
+
+from suspension_helpers.claims import CAUSES
+from suspension_helpers.notebook_outputs import RESULTS_FILE
+from suspension_helpers.report import cell_text
 
 MANIFEST_FILE = "study_runs.json"
 
@@ -35,10 +41,8 @@ def utc_now() -> str:
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
 
-def _templates():
+def templates():
     """The study's jinja2 templates (``suspension_helpers/templates``), HTML-escaping."""
-    import jinja2
-
     return jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True,
                               keep_trailing_newline=True)
 
@@ -65,9 +69,6 @@ def render_html(
     *status* and its *finished* time, and the notebook's findings box: its key findings, its
     tally of the paper's claims and the *parameters* this run changed (:func:`report_top`).
     """
-    import nbformat
-    from nbconvert import HTMLExporter
-
     nb = nbformat.read(executed, as_version=4)
     results = _read_results(out_dir / RESULTS_FILE)
     full_path = out_dir / f"{name}.html"
@@ -109,7 +110,7 @@ def report_top(name: str, finished: str | None, status: str | None,
     the tally of the paper's claims from its *results*, and the *parameters* that differ from
     the study's defaults (``templates/report_top.html.j2``)."""
     results = results or {}
-    return _templates().get_template("report_top.html.j2").render(
+    return templates().get_template("report_top.html.j2").render(
         name=name, status=status, finished=finished,
         other={"href": quote(other[0].name), "label": other[1]} if other else None,
         findings=key_findings(results), tally=claims_sentence(results.get("claims")),
@@ -140,8 +141,6 @@ def claims_sentence(claims: Any) -> str:
 
 def _changed_text(parameters: Mapping[str, Any] | None) -> str:
     """The parameters a run set, as ``name = value`` ("" when none)."""
-    from suspension_helpers.report import cell_text
-
     return ", ".join(f"{k} = {cell_text(v) if not isinstance(v, (dict, list)) else json.dumps(v)}"
                      for k, v in (parameters or {}).items())
 
@@ -206,8 +205,6 @@ def write_index(output_root: Path, runs: Sequence[Any],
     index. The page opens with the study's conclusion (:func:`study_summary`), generated
     from the notebooks' results, then one row per notebook (``templates/index.html.j2``).
     """
-    from suspension_helpers.report import cell_text
-
     records = read_manifest(output_root)
     current = {run.name for run in runs}
     for run in runs:
@@ -254,7 +251,7 @@ def write_index(output_root: Path, runs: Sequence[Any],
                     "was killed); this row and the folder are the last run that did",
                     row["note"]]))
         rows.append(row)
-    page = _templates().get_template("index.html.j2").render(
+    page = templates().get_template("index.html.j2").render(
         generated=utc_now(), rows=rows,
         **study_summary(records, results, {name for name in records if name in current}, wall_seconds))
     index = output_root / "index.html"
@@ -279,8 +276,6 @@ def study_summary(records: Mapping[str, Mapping[str, Any]], results: Mapping[str
     of the paper's claims over every notebook with the causes that account for most of those
     not reproduced (claims.CAUSES), the key findings of :data:`SUMMARY_NOTEBOOKS` linked to
     their reports, and a line on this run (notebooks, time, parameters changed)."""
-    from suspension_helpers.claims import CAUSES
-
     every = [c for data in results.values() for c in (data.get("claims") or []) if isinstance(c, dict)]
     paper_claims = [c for c in every if not c.get("extension")]
     counts = claims_count(paper_claims)

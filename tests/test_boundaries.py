@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from suspension_helpers import full_car, quarter_car, quarter_car_road, simulate, simulate_peaks
-from suspension_helpers import random_roads
+from suspension_helpers import random_roads, ride_response
 from suspension_helpers.objectives import FullCarCB, FullCarLQR, QuarterCarCB, QuarterCarLQR
 from suspension_helpers.roads import RoadInput
 
@@ -85,7 +85,7 @@ def test_every_objective_refuses_an_empty_population_alike(make):
 def test_the_stationary_response_names_a_system_that_is_no_model(system):
     """It used to raise an AttributeError from inside."""
     with pytest.raises(TypeError, match=r"parameter 'system' must be a LinearSystem"):
-        random_roads.stationary_response(system, "C", 20.0)
+        ride_response.stationary_response(system, "C", 20.0)
 
 
 def test_real_vehicles_are_accepted_where_the_models_take_them():
@@ -203,11 +203,11 @@ def test_what_the_probe_harness_found_is_a_clear_error(case):
 ])
 def test_mapping_entries_the_notebooks_checked_in_the_kernel_are_refused_before_any_kernel(name, value, message):
     """lqr_weights and start passed the runner's check and failed only in the notebook's check
-    cell; the runner refuses them now (study.resolve_parameters, no kernel started)."""
-    from suspension_helpers import study
+    cell; the runner refuses them now (notebook_parameters.resolve_parameters, no kernel started)."""
+    from suspension_helpers import notebook_parameters
 
-    available = study.discover_notebooks()
+    available = notebook_parameters.discover_notebooks()
     selected = [nb for nb in available if name in nb.parameters]
-    with pytest.raises(study.StudyError) as caught:
-        study.resolve_parameters(selected, available, {name: value})
+    with pytest.raises(notebook_parameters.StudyError) as caught:
+        notebook_parameters.resolve_parameters(selected, available, {name: value})
     assert message in str(caught.value), caught.value

@@ -42,13 +42,13 @@ def test_the_explorer_uses_the_studys_horizon():
 def test_on_a_random_road_a_w_is_the_exact_stationary_value():
     """road = an ISO 8608 class: a_w is the Lyapunov value of random_roads for this design,
     and the 20 s record (one period of its profile) comes close to it."""
-    from suspension_helpers import random_roads
+    from suspension_helpers import ride_response
     from suspension_helpers.models import quarter_car
 
     values = {**explorer.start_values(), "road": "C", "road_speed": 20.0, "kp": 10000.0}
     t, signals, metrics = explorer.response(values)
     design = {v: values[v] for v in ("ks", "cs", "kp", "ki", "kd")}
-    exact = random_roads.stationary_response(quarter_car(**design), "C", 20.0)
+    exact = ride_response.stationary_response(quarter_car(**design), "C", 20.0)
     assert metrics["a_w [m/s²]"] == pytest.approx(exact.a_w[0], rel=1e-12)
     assert metrics["a_w of this record [m/s²]"] == pytest.approx(exact.a_w[0], rel=0.25)
     assert t[-1] == pytest.approx(explorer.RANDOM_ROAD_SECONDS, abs=0.01)

@@ -597,7 +597,7 @@ def test_polish_rejects_a_start_outside_the_bounds():
 
 def test_objective_optimise_and_notebook_parameters_pass_the_polish_on():
     from suspension_helpers.inputs import check_parameters
-    from suspension_helpers.notebook_tools import ga_summary
+    from suspension_helpers.notebook_outputs import ga_summary
     from suspension_helpers.objectives import QuarterCarCB
 
     objective = QuarterCarCB(variant="physical")

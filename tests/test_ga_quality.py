@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from suspension_helpers import objectives
+from suspension_helpers import objectives, parameters
 from suspension_helpers.ga import ga
 
 pytestmark = pytest.mark.slow
@@ -27,7 +27,7 @@ _spec.loader.exec_module(ga_quality)
 @pytest.mark.parametrize("model,wheel", [("quarter", "printed"), ("quarter", "road"),
                                          ("full", "printed")])
 def test_ga_within_two_percent_of_de_and_beats_the_paper(model, wheel):
-    pub = objectives.published_designs()
+    pub = parameters.published_designs()
     if model == "quarter":
         objective = objectives.QuarterCarCB(wheel_constraint=wheel)
         paper = objective.design_vector(pub["quarter_car"]["ga_cb"])

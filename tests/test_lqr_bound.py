@@ -20,11 +20,11 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 import suspension_helpers as sh
-from suspension_helpers import lqr_bound, objectives, report
+from suspension_helpers import lqr_bound, objectives, parameters, report
 from suspension_helpers.roads import RoadInput
 from suspension_helpers.simulation import discrete_problem, simulate
 
-TABLE_5 = {k: objectives.published_designs()["quarter_car"]["ga_cb"][k] for k in ("ks", "cs")}
+TABLE_5 = {k: parameters.published_designs()["quarter_car"]["ga_cb"][k] for k in ("ks", "cs")}
 
 
 def lqr_objective(car, variant="physical", springs=None, road=None):
@@ -64,7 +64,7 @@ def pid_designs(objective, n, seed):
     rng = np.random.default_rng(seed)
     lower, upper = objective.bounds()
     X = np.exp(rng.uniform(np.log(lower), np.log(upper), size=(n, lower.size)))
-    paper = objectives.published_designs()[
+    paper = parameters.published_designs()[
         "quarter_car" if objective.params.__class__.__name__.startswith("Quarter") else "full_car"]["ga_lqr"]
     return np.vstack([X, objective.design_vector(paper)])
 
@@ -243,7 +243,7 @@ def test_no_pid_nor_the_lqr_gain_beats_the_quarter_car_bound(springs, variant):
     in Table 1's box and the LQR gain alone, on Table 2's springs and on Table 5's."""
     chosen = {} if springs == "Table 2" else TABLE_5
     objective = lqr_objective("quarter", variant, chosen)
-    paper = objectives.published_designs()["quarter_car"]
+    paper = parameters.published_designs()["quarter_car"]
     named = [objective.design_vector({k: d[k] for k in ("kp", "ki", "kd")})
              for d in (paper["ga_lqr"], paper["ga_cb"])]
     passive_car = objective.design_vector({"kp": 0.0, "ki": 0.0, "kd": 0.0})
@@ -299,7 +299,7 @@ def test_no_design_of_the_study_beats_the_bound_of_its_springs(car, variant):
 def test_bound_and_pid_costs_converge_to_the_continuous_limit():
     """Table 2's quarter car: the bound rises to the continuous-time optimum (2.2857) at O(dt),
     from below, while the paper's GA-LQR design's cost barely moves."""
-    paper = objectives.published_designs()["quarter_car"]["ga_lqr"]
+    paper = parameters.published_designs()["quarter_car"]["ga_lqr"]
     steps = (0.004, 0.002, 0.001)
     bounds, limits, pid = [], [], []
     for dt in steps:

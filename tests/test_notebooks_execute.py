@@ -187,7 +187,7 @@ def test_declared_bad_values_are_refused_before_any_kernel(tmp_path, notebook, o
 @pytest.mark.parametrize("notebook, overrides, message", NOTEBOOK_BAD)
 def test_values_the_check_cell_judges_together_are_refused_before_any_kernel_too(tmp_path, notebook,
                                                                                  overrides, message):
-    """The runner makes the notebook's check cell's own checks too (study.check_inputs, with the
+    """The runner makes the notebook's check cell's own checks too (notebook_parameters.check_inputs, with the
     car the cell names) before any kernel starts: a horizon shorter than the road used to fail
     only in the kernel, after its start-up."""
     from suspension_helpers.study import StudyError, run_study

@@ -45,8 +45,8 @@ from suspension_helpers.objectives import (
     FullCarLQR,
     QuarterCarCB,
     QuarterCarLQR,
-    published_designs,
 )
+from suspension_helpers.parameters import published_designs
 
 EPS = 1e-6                       # relative offset of a threshold from the measured value
 ALPHA = 1e4                      # paper Table 1

@@ -109,14 +109,14 @@ def test_a_front_started_from_another_keeps_its_ground(passive_front):
 def test_full_car_front_on_a_random_road():
     """The full car's passive front on a class C road: non-dominated, feasible, and its
     objectives are the exact stationary response's heave a_w and worst corners."""
-    from suspension_helpers import random_roads
+    from suspension_helpers import ride_response
 
     problem = pareto.TradeOffProblem("full", ("ksf", "ksr", "csf", "csr"), road_class="C", speed=20.0)
     front = pareto.pareto_front(problem, population_size=16, generations=4, seed=2)
     assert len(front.F) >= 3
     for i in range(len(front.F)):
         assert not pareto.dominates(front.F, front.F[i]).any(), f"front point {i} is dominated"
-    r = random_roads.stationary_response(problem.cb.system(front.X), "C", 20.0)
+    r = ride_response.stationary_response(problem.cb.system(front.X), "C", 20.0)
     np.testing.assert_allclose(front.F, np.column_stack(
         [r.a_w, r.tyre_load.max(axis=1), r.travel.max(axis=1)]), rtol=1e-12)
     assert np.all(problem.evaluate(front.X)[1] <= 0)

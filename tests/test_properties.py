@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from suspension_helpers import (FullCarParameters, QuarterCarParameters, full_car, full_car_road,
                                 quarter_car, quarter_car_road, simulate_peaks)
-from suspension_helpers import random_roads
+from suspension_helpers import random_roads, ride_response
 from suspension_helpers.ga import ga
 from suspension_helpers.objectives import (UNSTABLE_COST, FullCarCB, FullCarLQR, QuarterCarCB,
                                            QuarterCarLQR)
@@ -232,7 +232,7 @@ def test_ga_refuses_bad_arguments_naming_them(bad):
        speed=road_value("speed"))
 def test_the_stationary_response_is_finite_for_every_stable_car_in_range(vehicle, road_class, speed):
     system = quarter_car(QuarterCarParameters.from_table(**vehicle))
-    r = random_roads.stationary_response(system, road_class, speed)
+    r = ride_response.stationary_response(system, road_class, speed)
     values = np.concatenate([r.a_w, r.travel.ravel(), r.tyre_deflection.ravel(), r.tyre_load.ravel()])
     if r.stable[0]:
         assert np.all(np.isfinite(values)) and np.all(values >= 0)
@@ -248,10 +248,10 @@ def test_the_stationary_response_refuses_a_bad_road_naming_it(road_class, speed)
     system = quarter_car()
     if road_class in random_roads.ISO_CLASSES:
         with pytest.raises(ValueError, match="speed"):
-            random_roads.stationary_response(system, road_class, speed)
+            ride_response.stationary_response(system, road_class, speed)
     else:
         with pytest.raises(ValueError, match="road_class|class"):
-            random_roads.stationary_response(system, road_class, 20.0)
+            ride_response.stationary_response(system, road_class, 20.0)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ from suspension_helpers.ga import GAOptions
 from suspension_helpers.models import full_car, mode_margins, quarter_car
 from suspension_helpers.parameters import FullCarParameters, QuarterCarParameters
 from suspension_helpers import random_roads as rr
+from suspension_helpers import ride_response
 
 OCTAVES = 0.05 * 2.0 ** np.arange(8)          # band edges 0.05, 0.1, ..., 6.4 cycles/m
 PAPER_CB = dict(ks=73462.0, cs=2578.0, kp=12225.0, ki=22241.0, kd=841.7)   # Tables 5 and 3
@@ -123,7 +124,7 @@ def test_exact_variances_against_closed_form(gains):
     p = QuarterCarParameters.from_table(ct=0.0)
     system = quarter_car(p, ks=[20000.0, 35000.0, 80000.0], cs=[500.0, 1000.0, 4000.0],
                          **(gains or {}))
-    r = rr.stationary_response(system, "C", 20.0)
+    r = ride_response.stationary_response(system, "C", 20.0)
     g = gains or {}
     acc, travel, tyre = closed_form_variances(p, system.designs["ks"] + g.get("kp", 0.0),
                                               system.designs["cs"] + g.get("kd", 0.0),
@@ -139,7 +140,7 @@ def test_exact_variances_against_closed_form(gains):
 
 def test_small_integral_gain_tends_to_the_read_out_integrator_case():
     ki = np.array([0.0, 1.0, 10.0])
-    r = rr.stationary_response(quarter_car(kp=5000.0, ki=ki, kd=500.0), "C", 20.0)
+    r = ride_response.stationary_response(quarter_car(kp=5000.0, ki=ki, kd=500.0), "C", 20.0)
     np.testing.assert_allclose(r.a_w[1:], r.a_w[0], rtol=1e-5)
     np.testing.assert_allclose(r.travel[1:, 0], r.travel[0, 0], rtol=1e-4)
 
@@ -148,12 +149,12 @@ def test_scaling_with_class_and_speed():
     """RMS ~ sqrt(Gd(n0)) (class B = 2 x class A) and ~ sqrt(v) (W = G_v / 2 is ~ v and the car
     does not depend on v): exact for w = 2, every output, to 1e-9."""
     system = quarter_car(**PAPER_CB)
-    a, b = rr.stationary_response(system, "A", 10.0), rr.stationary_response(system, "B", 10.0)
-    fast = rr.stationary_response(system, "A", 40.0)
+    a, b = ride_response.stationary_response(system, "A", 10.0), ride_response.stationary_response(system, "B", 10.0)
+    fast = ride_response.stationary_response(system, "A", 40.0)
     for field in FIELDS:
         np.testing.assert_allclose(getattr(b, field), 2 * getattr(a, field), rtol=1e-9)
         np.testing.assert_allclose(getattr(fast, field), 2 * getattr(a, field), rtol=1e-9)
-    h = rr.stationary_response(system, "H", 10.0)
+    h = ride_response.stationary_response(system, "H", 10.0)
     np.testing.assert_allclose(h.travel, 128 * a.travel, rtol=1e-9)
 
 
@@ -174,10 +175,10 @@ def test_exact_response_against_long_simulations(long_roads, design):
     (0.134) 1.0-1.6 % against 3.4-4.6 %."""
     speed, roads = long_roads
     system = quarter_car(**design)
-    exact = rr.stationary_response(system, "C", speed)
+    exact = ride_response.stationary_response(system, "C", speed)
     limit = 1.5 * exact.travel[0, 0]
-    exact = rr.stationary_response(system, "C", speed, travel_limit=limit)
-    estimate, error = rr.simulated_response(system, roads, travel_limit=limit)
+    exact = ride_response.stationary_response(system, "C", speed, travel_limit=limit)
+    estimate, error = ride_response.simulated_response(system, roads, travel_limit=limit)
     for field in FIELDS + ("travel_exceedance",):
         e, s, u = (np.ravel(getattr(r, field)) for r in (exact, estimate, error))
         assert np.all(u < (0.08 if field == "travel_exceedance" else 0.02) * e), (field, u / e)
@@ -191,9 +192,9 @@ def test_full_car_by_simulation_with_identical_tracks():
     p = FullCarParameters.from_table(rear_spring="38000")
     system = full_car(p)
     s = rr.RandomRoadSettings(length=3000.0)
-    same, same_error = rr.simulated_response(
+    same, same_error = ride_response.simulated_response(
         system, rr.full_car_random_road(s.replace(coherence="identical"), wheelbase=p.wheelbase))
-    apart, _ = rr.simulated_response(system, rr.full_car_random_road(s, wheelbase=p.wheelbase))
+    apart, _ = ride_response.simulated_response(system, rr.full_car_random_road(s, wheelbase=p.wheelbase))
     np.testing.assert_allclose(same.travel[:, 0], same.travel[:, 1], rtol=1e-9)
     np.testing.assert_allclose(same.tyre_load[:, 2], same.tyre_load[:, 3], rtol=1e-9)
     assert not np.allclose(apart.travel[:, 0], apart.travel[:, 1], rtol=1e-3)
@@ -203,13 +204,13 @@ def test_full_car_by_simulation_with_identical_tracks():
 
 def test_unstable_designs_and_broken_translation_invariance():
     system = quarter_car(ks=[15000.0, 35000.0], cs=400.0, kp=1.0, ki=[150000.0, 1.0], kd=1.0)
-    r = rr.stationary_response(system, "C", 20.0)
+    r = ride_response.stationary_response(system, "C", 20.0)
     assert list(r.stable) == [False, True]
     assert np.isinf(r.a_w[0]) and np.isinf(r.tyre_load[0, 0]) and np.isfinite(r.a_w[1])
     grounded = quarter_car()
     grounded.A[:, 1, 0] -= 10.0                    # a spring from the body to the ground
     with pytest.raises(ValueError, match="not invariant to a rigid translation"):
-        rr.stationary_response(grounded, "C", 20.0)
+        ride_response.stationary_response(grounded, "C", 20.0)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -237,10 +238,10 @@ def test_pade_cascade_against_the_delay(speed):
     error m (x - 2 atan(6x / (12 - x^2))): 1.31e-3 m at 15 Hz, 5.7e-6 m at 5 Hz, with the
     default m = ceil(2 pi 15 Hz tau)."""
     tau = 3.1 / speed
-    m = rr.default_delay_sections(tau)
+    m = ride_response.default_delay_sections(tau)
     assert m == math.ceil(2 * math.pi * 15.0 * tau) and m == {5.0: 59, 10.0: 30, 40.0: 8,
                                                               70.0: 5}[speed]
-    A, B, C, D = rr.delay_filter(tau, m)
+    A, B, C, D = ride_response.delay_filter(tau, m)
     assert A.shape == (2 * m, 2 * m)
     def x(f):
         return 2 * np.pi * f * tau / m
@@ -309,11 +310,11 @@ def test_full_car_exact_against_the_true_delay(speed, coherence):
     3e-4, 4 times as many within 2e-6 (the error falls as m^-4). Measured, largest error of a
     design at 5-70 m/s: default 4e-6-1.7e-4, 4x 1e-7-1.5e-6 (the quadrature's own at 5 m/s)."""
     for name, system in full_car_designs().items():
-        weighted, names = rr._body(system)
+        weighted, names = ride_response._body(system)
         oracle = np.sqrt(true_delay_variances(weighted, names, speed, coherence))
-        m = rr.default_delay_sections(3.1 / speed)
+        m = ride_response.default_delay_sections(3.1 / speed)
         for sections, tolerance in ((None, 3e-4), (4 * m, 2e-6)):
-            variance, stable = rr.stationary_variances(weighted, "C", speed, names, coherence,
+            variance, stable = ride_response.stationary_variances(weighted, "C", speed, names, coherence,
                                                        delay_sections=sections)
             assert np.all(stable)
             error = np.abs(np.sqrt(variance) / oracle - 1)
@@ -343,8 +344,8 @@ def test_full_car_exact_against_long_simulations(long_full_car_roads, design):
     the simulation the true delay."""
     speed, coherence, roads = long_full_car_roads
     system = full_car(FULL, **design)
-    exact = rr.stationary_response(system, "C", speed, coherence=coherence)
-    estimate, error = rr.simulated_response(system, roads)
+    exact = ride_response.stationary_response(system, "C", speed, coherence=coherence)
+    estimate, error = ride_response.simulated_response(system, roads)
     for field in FIELDS:
         e, s, u = (np.ravel(getattr(r, field)) for r in (exact, estimate, error))
         assert np.all(u < 0.02 * e), (field, u / e)
@@ -356,14 +357,14 @@ def test_block_solve_and_the_rigid_directions():
     The reduced A has exactly two null vectors, heave and roll of road and car; a rigid pitch
     is not one (the rear heights follow the filter), and the same holds for a Ki = 0 PID."""
     for system in (full_car(FULL), full_car(FULL, **FULL_PD), full_car(FULL, **FULL_CB)):
-        weighted, names = rr._body(system)
+        weighted, names = ride_response._body(system)
         C = weighted.output_matrices(names)[0]
         for coherence in rr.COHERENCES:
             keep = ~(np.all(weighted.A[0] == 0, axis=0) & weighted.mechanical)
-            A, B, states, fold = rr._delayed(weighted, keep, np.array([0]), 3.1 / 20.0, 15,
+            A, B, states, fold = ride_response._delayed(weighted, keep, np.array([0]), 3.1 / 20.0, 15,
                                              coherence)
-            V = rr._rigid(weighted, states, [(1, 0, 0), (0, 0, 1)])
-            pitch = rr._rigid(weighted, states, [(0, 1, 0)])
+            V = ride_response._rigid(weighted, states, [(1, 0, 0), (0, 0, 1)])
+            pitch = ride_response._rigid(weighted, states, [(0, 1, 0)])
             singular = np.linalg.svd(A[0], compute_uv=False)
             assert singular[-2] < 1e-15 * singular[0] and singular[-3] > 1e-8 * singular[0]
             assert np.abs(A[0] @ V).max() < 1e-12 * singular[0]
@@ -375,7 +376,7 @@ def test_block_solve_and_the_rigid_directions():
             Ck = fold(np.concatenate([C[0][:, keep], np.zeros((len(names), len(states) + 2
                                                                 - keep.sum()))], axis=1)) @ Q
             dense = np.einsum("pi,ij,pj->p", Ck, P, Ck)
-            block = rr.stationary_variances(weighted, "C", 20.0, names, coherence,
+            block = ride_response.stationary_variances(weighted, "C", 20.0, names, coherence,
                                             delay_sections=15)[0][0]
             np.testing.assert_allclose(block, dense, rtol=1e-9)
 
@@ -388,31 +389,31 @@ def test_full_car_left_right_symmetry_and_roll(design):
     their variances are exactly 2x. An asymmetric PID (GA-CB) rolls on identical tracks."""
     outputs = ["z_acc", "theta_acc", "phi_acc", "phi_dot"]
     system = full_car(FULL, **design)
-    same = rr.stationary_response(system, "C", 20.0, coherence="identical")
-    apart = rr.stationary_response(system, "C", 20.0, coherence="independent")
+    same = ride_response.stationary_response(system, "C", 20.0, coherence="identical")
+    apart = ride_response.stationary_response(system, "C", 20.0, coherence="independent")
     for r in (same, apart):
         for field in ("travel", "tyre_deflection", "tyre_load", "travel_exceedance"):
             value = getattr(r, field)
             np.testing.assert_allclose(value[:, [0, 2]], value[:, [1, 3]], rtol=1e-9)
     np.testing.assert_allclose(same.a_w ** 2, 2 * apart.a_w ** 2, rtol=1e-9)
     np.testing.assert_allclose(same.acceleration ** 2, 2 * apart.acceleration ** 2, rtol=1e-9)
-    v_same = rr.stationary_variances(system, "C", 20.0, outputs, "identical")[0]
-    v_apart = rr.stationary_variances(system, "C", 20.0, outputs, "independent")[0]
+    v_same = ride_response.stationary_variances(system, "C", 20.0, outputs, "identical")[0]
+    v_apart = ride_response.stationary_variances(system, "C", 20.0, outputs, "independent")[0]
     np.testing.assert_allclose(v_same[:, :2], 2 * v_apart[:, :2], rtol=1e-9)
     assert np.all(v_apart[:, 2:] > 0)
     assert np.all(np.abs(v_same[:, 2:]) < 1e-12 * v_apart[:, 2:])     # 0 to rounding
     assert np.all(apart.travel > same.travel / np.sqrt(2))   # plus roll and warp
     asymmetric = full_car(FULL, **FULL_CB)
-    r = rr.stationary_response(asymmetric, "C", 20.0, coherence="identical")
+    r = ride_response.stationary_response(asymmetric, "C", 20.0, coherence="identical")
     assert not np.allclose(r.travel[:, 0], r.travel[:, 1], rtol=1e-2)
-    assert rr.stationary_variances(asymmetric, "C", 20.0, ["phi_acc"], "identical")[0][0, 0] > 0
+    assert ride_response.stationary_variances(asymmetric, "C", 20.0, ["phi_acc"], "identical")[0][0, 0] > 0
 
 
 @pytest.mark.parametrize("coherence", rr.COHERENCES)
 def test_full_car_scaling_with_class(coherence):
     """RMS ~ sqrt(Gd(n0)): class B = 2 x class A, H = 128 x A, every RMS, every corner (1e-9)."""
     for system in (full_car(FULL), full_car(FULL, **FULL_CB)):
-        a, b, h = (rr.stationary_response(system, c, 15.0, coherence=coherence)
+        a, b, h = (ride_response.stationary_response(system, c, 15.0, coherence=coherence)
                    for c in "ABH")
         for field in FIELDS:
             np.testing.assert_allclose(getattr(b, field), 2 * getattr(a, field), rtol=1e-9)
@@ -428,13 +429,13 @@ def test_full_car_wheelbase_and_unstable_designs():
     """``wheelbase`` defaults to a + b (3.1 m); another changes the answer; an unstable design
     holds inf beside the stable one."""
     system = full_car(FULL)
-    r = rr.stationary_response(system, "C", 20.0)
-    same = rr.stationary_response(system, "C", 20.0, wheelbase=3.1, delay_sections=15)
+    r = ride_response.stationary_response(system, "C", 20.0)
+    same = ride_response.stationary_response(system, "C", 20.0, wheelbase=3.1, delay_sections=15)
     np.testing.assert_allclose(same.a_w, r.a_w, rtol=1e-9)
-    short = rr.stationary_response(system, "C", 20.0, wheelbase=2.5)
+    short = ride_response.stationary_response(system, "C", 20.0, wheelbase=2.5)
     assert abs(short.a_w[0] / r.a_w[0] - 1) > 1e-3
     mixed = full_car(FULL, kp=1.0, ki=[[150000.0] * 4, [1.0] * 4], kd=1.0)
-    r = rr.stationary_response(mixed, "C", 20.0)
+    r = ride_response.stationary_response(mixed, "C", 20.0)
     assert list(r.stable) == [False, True]
     assert np.isinf(r.a_w[0]) and np.isinf(r.tyre_load[0]).all() and np.isfinite(r.a_w[1])
 
@@ -443,14 +444,14 @@ def test_full_car_wheelbase_and_unstable_designs():
 # the GA objective
 
 def test_objective_cost_penalties_bounds_and_ga():
-    objective = rr.QuarterCarRandomRoad(road_class="C", speed=20.0)
+    objective = objectives.QuarterCarRandomRoad(road_class="C", speed=20.0)
     lower, upper = objective.bounds()
     np.testing.assert_array_equal(lower, objectives.QuarterCarCB().bounds()[0])
     np.testing.assert_array_equal(upper, objectives.QuarterCarCB().bounds()[1])
     X = np.array([[35000.0, 1000.0, 1.0, 1.0, 1.0], [15000.0, 400.0, 1.0, 150000.0, 1.0],
                   [80000.0, 400.0, 1.0, 1.0, 1.0]])
     e = objective.evaluate(X)
-    r = rr.stationary_response(objective.system(X), "C", 20.0)
+    r = ride_response.stationary_response(objective.system(X), "C", 20.0)
     assert list(e.stable) == [True, False, True] and e.J[1] == objectives.UNSTABLE_COST
     np.testing.assert_allclose(e.f[[0, 2]], r.a_w[[0, 2]], rtol=1e-12)
     modes = mode_margins(objective.system(X))          # every mode damped and decaying too
@@ -468,12 +469,12 @@ def test_objective_cost_penalties_bounds_and_ga():
 
 
 def test_full_car_objective_is_the_worst_corner_of_the_exact_response():
-    objective = rr.FullCarRandomRoad(road_class="C", speed=15.0, coherence="identical")
+    objective = objectives.FullCarRandomRoad(road_class="C", speed=15.0, coherence="identical")
     lower, upper = objective.bounds()
     np.testing.assert_array_equal(lower, objectives.FullCarCB(["ksf", "ksr", "csf", "csr"]).bounds()[0])
     X = np.array([[20000.0, 22000.0, 1500.0, 1500.0], [80000.0, 80000.0, 400.0, 400.0]])
     e = objective.evaluate(X)
-    r = rr.stationary_response(objective.system(X), "C", 15.0, coherence="identical")
+    r = ride_response.stationary_response(objective.system(X), "C", 15.0, coherence="identical")
     np.testing.assert_allclose(e.f, r.a_w, rtol=1e-12)
     modes = mode_margins(objective.system(X))
     g = np.stack([r.tyre_load.max(axis=1) - 1 / 3, r.travel.max(axis=1) - 0.127 / 3,
@@ -484,9 +485,9 @@ def test_full_car_objective_is_the_worst_corner_of_the_exact_response():
     # identical tracks: no roll, so the worst corner is a front or a rear corner pair
     np.testing.assert_allclose(r.travel[:, 0], r.travel[:, 1], rtol=1e-9)
     with pytest.raises(ValueError, match=r"'coherence' must be one of \('independent', 'identical'\); got 'same'"):
-        rr.FullCarRandomRoad(coherence="same")
+        objectives.FullCarRandomRoad(coherence="same")
     with pytest.raises(ValueError, match=r"'road_class' must be one of the ISO 8608 classes"):
-        rr.FullCarRandomRoad(road_class="Z")
+        objectives.FullCarRandomRoad(road_class="Z")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -525,27 +526,27 @@ def test_bad_road_settings(changes, message):
 def test_bad_arguments_of_the_responses_and_the_objective():
     system = quarter_car()
     with pytest.raises(ValueError, match=r"'road_class' .* got 'Z'"):
-        rr.stationary_response(system, "Z", 20.0)
+        ride_response.stationary_response(system, "Z", 20.0)
     with pytest.raises(ValueError, match=r"'speed' must be a number in \[0.1, 70\] m/s; got 0"):
-        rr.stationary_response(system, "C", 0)
+        ride_response.stationary_response(system, "C", 0)
     with pytest.raises(ValueError, match=r"'travel_limit' must be a number in \[0.0001, 1\] m"):
-        rr.stationary_response(system, "C", 20.0, travel_limit=-1.0)
+        ride_response.stationary_response(system, "C", 20.0, travel_limit=-1.0)
     road = rr.quarter_car_random_road(length=100.0)
     with pytest.raises(ValueError, match=r"'batches' must be an integer >= 2; got 1"):
-        rr.simulated_response(system, road, batches=1)
+        ride_response.simulated_response(system, road, batches=1)
     with pytest.raises(ValueError, match=r"'warm_up' \(10 s\) leaves fewer than"):
-        rr.simulated_response(system, road, warm_up=10.0, batches=10 ** 6)
+        ride_response.simulated_response(system, road, warm_up=10.0, batches=10 ** 6)
     for bad in (0, 1e6):     # 1e6 m used to be accepted (issue 22)
         with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in "
                                              r"\(0, 20\] m \(a \+ b within the vehicle "
                                              rf"table's ranges\); got {bad!r}"):
             rr.full_car_random_road(wheelbase=bad)
     with pytest.raises(ValueError, match=r"'road_class' .* got 'X'"):
-        rr.QuarterCarRandomRoad(road_class="X")
+        objectives.QuarterCarRandomRoad(road_class="X")
     with pytest.raises(ValueError, match=r"'tyre_load_limit' must be a number in \[0.01, 10\];"):
-        rr.QuarterCarRandomRoad(tyre_load_limit=0)
+        objectives.QuarterCarRandomRoad(tyre_load_limit=0)
     with pytest.raises(ValueError, match=r"variables must be distinct names"):
-        rr.QuarterCarRandomRoad(variables=("ks", "ct"))
+        objectives.QuarterCarRandomRoad(variables=("ks", "ct"))
 
 
 def test_bad_arguments_of_the_full_car_response():
@@ -553,35 +554,35 @@ def test_bad_arguments_of_the_full_car_response():
     for bad in ("correlated", None, 2):
         with pytest.raises(ValueError, match=r"parameter 'coherence' must be one of "
                                              r"\('independent', 'identical'\); got " + repr(bad)):
-            rr.stationary_response(system, "C", 20.0, coherence=bad)
+            ride_response.stationary_response(system, "C", 20.0, coherence=bad)
     with pytest.raises(ValueError, match=r"parameter 'coherence' .* got 'same'"):
-        rr.stationary_response(quarter_car(), "C", 20.0, coherence="same")
+        ride_response.stationary_response(quarter_car(), "C", 20.0, coherence="same")
     for bad in (0, -3, 1.5, True, "4", 1001, np.float64(4.0)):
         with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer in "
                                              r"\[1, 1000\] \(None: the default rule\); got "):
-            rr.stationary_response(system, "C", 20.0, delay_sections=bad)
+            ride_response.stationary_response(system, "C", 20.0, delay_sections=bad)
     for bad in (0, -1.0, float("nan"), math.inf, True, "3.1", 1e6):
         with pytest.raises(ValueError, match=r"parameter 'wheelbase' must be a number in \(0, 20\] "
                                              r"m \(a \+ b within .*; got "):
-            rr.stationary_response(system, "C", 20.0, wheelbase=bad)
+            ride_response.stationary_response(system, "C", 20.0, wheelbase=bad)
     for extra in (dict(wheelbase=3.1), dict(delay_sections=10)):
         with pytest.raises(ValueError, match=r"'wheelbase' and 'delay_sections' are for the full "
                                              r"car"):
-            rr.stationary_response(quarter_car(), "C", 20.0, **extra)
+            ride_response.stationary_response(quarter_car(), "C", 20.0, **extra)
     with pytest.raises(ValueError, match=r"needs 2922 Pade sections by the default rule, more "
                                          r"than 1000: .* give parameter 'delay_sections'"):
-        rr.stationary_response(system, "C", 0.1)
+        ride_response.stationary_response(system, "C", 0.1)
     with pytest.raises(ValueError, match=r"output\(s\) \['phi', 'z'\] change with a rigid heave "
                                          r"or roll of road and car"):
-        rr.stationary_variances(system, "C", 20.0, ["z_acc", "phi", "z"])
+        ride_response.stationary_variances(system, "C", 20.0, ["z_acc", "phi", "z"])
     with pytest.raises(ValueError, match=r"must not read the road velocity directly"):
-        rr.stationary_variances(system, "C", 20.0, ["zu_fl_acc"])
+        ride_response.stationary_variances(system, "C", 20.0, ["zu_fl_acc"])
     with pytest.raises(ValueError, match=r"'road_class' .* got 'Z'"):
-        rr.stationary_response(system, "Z", 20.0)
+        ride_response.stationary_response(system, "Z", 20.0)
     with pytest.raises(ValueError, match=r"parameter 'delay' must be a number"):
-        rr.delay_filter(0.0, 4)
+        ride_response.delay_filter(0.0, 4)
     with pytest.raises(ValueError, match=r"parameter 'delay_sections' must be an integer"):
-        rr.delay_filter(0.1, 0)
+        ride_response.delay_filter(0.1, 0)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -591,7 +592,7 @@ def test_bad_arguments_of_the_full_car_response():
 def test_lift_off_is_the_gaussian_share_of_time_the_dynamic_load_exceeds_the_static():
     from scipy.stats import norm
 
-    response = rr.stationary_response(quarter_car(), "E", 40.0)
+    response = ride_response.stationary_response(quarter_car(), "E", 40.0)
     sigma = response.tyre_load[0, 0]
     assert response.lift_off[0, 0] == pytest.approx(norm.sf(1.0 / sigma), rel=1e-12)
 
@@ -602,7 +603,7 @@ def test_results_outside_the_linear_model_are_flagged(road_class, speed, within)
     """Table 2's car: within the model on smooth roads; on class E at 40 m/s its tyre leaves the
     ground a quarter of the time, on class H at 70 m/s its RMS travel is 0.89 m (nearly 7 times the
     travel limit): flagged, with the reason in the shares."""
-    r = rr.stationary_response(quarter_car(), road_class, speed)
+    r = ride_response.stationary_response(quarter_car(), road_class, speed)
     assert bool(r.within_model[0]) is within
     reasons = max(r.travel_exceedance[0, 0], r.lift_off[0, 0]) > rr.OUTSIDE_MODEL_SHARE
     assert bool(reasons) is not within
@@ -630,8 +631,8 @@ def test_a_response_scaled_by_a_class_step_is_the_response_on_that_class():
     from suspension_helpers import models, random_roads
 
     system = models.quarter_car(kp=[1.0, 2e4], ki=[1.0, 1e3], kd=[1.0, 3e3])
-    a = random_roads.stationary_response(system, "A", 30.0)
-    e = random_roads.stationary_response(system, "E", 30.0)
+    a = ride_response.stationary_response(system, "A", 30.0)
+    e = ride_response.stationary_response(system, "E", 30.0)
     s = a.scaled(random_roads.ISO_CLASSES["E"] / random_roads.ISO_CLASSES["A"])
     for name in ("a_w", "travel", "tyre_load", "travel_exceedance", "lift_off"):
         assert np.allclose(getattr(s, name), getattr(e, name), rtol=1e-9, atol=1e-300), name

@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from suspension_helpers import study, study_pages
-from suspension_helpers.notebook_tools import FIGURE_DPI, parameter_names, save_figure, write_results
+from suspension_helpers import notebook_parameters, notebook_run, references, study, study_pages
+from suspension_helpers.notebook_outputs import FIGURE_DPI, save_figure, write_results
+from suspension_helpers.notebook_parameters import parameter_names
 
 CODE_TOKEN = "code_only_token_4711"
 FINDING = "The line rises twice as fast as x."
@@ -31,7 +32,7 @@ GOOD = [
         "code",
         "import os, sys\n"
         "import matplotlib.pyplot as plt\n"
-        "from suspension_helpers.notebook_tools import save_figure, write_results\n"
+        "from suspension_helpers.notebook_outputs import save_figure, write_results\n"
         f"{CODE_TOKEN} = 2 * x\n"
         "fig, ax = plt.subplots(figsize=(3, 2))\n"
         "ax.plot([0, 1], [0, x])\n"
@@ -66,7 +67,7 @@ PARTIAL = [  # draws a figure, then fails
     (
         "code",
         "import matplotlib.pyplot as plt\n"
-        "from suspension_helpers.notebook_tools import save_figure\n"
+        "from suspension_helpers.notebook_outputs import save_figure\n"
         "fig, ax = plt.subplots(figsize=(2, 2))\n"
         'save_figure(fig, output_dir, "new")',
     ),
@@ -132,7 +133,7 @@ def study_run(notebook_dir, tmp_path_factory):
 # --------------------------------------------------------------------------
 @pytest.mark.notebooks
 def test_discovers_numbered_notebooks_only(notebook_dir):
-    found = study.discover_notebooks(notebook_dir)
+    found = notebook_parameters.discover_notebooks(notebook_dir)
     assert [nb.name for nb in found] == ["01_good", "02_bad"]
     assert found[0].parameters == ["output_dir", "x"]
 
@@ -265,8 +266,8 @@ def test_index(study_run):
 
 def test_index_records_each_notebooks_own_finish_time(tmp_path):
     runs = [
-        study.NotebookRun("01_a", "ok", 1.0, finished="2024-05-01T10:00:00+00:00"),
-        study.NotebookRun("02_b", "failed", 2.0, error="ValueError: no", finished="2024-05-01T10:07:30+00:00"),
+        notebook_run.NotebookRun("01_a", "ok", 1.0, finished="2024-05-01T10:00:00+00:00"),
+        notebook_run.NotebookRun("02_b", "failed", 2.0, error="ValueError: no", finished="2024-05-01T10:07:30+00:00"),
     ]
     index = study_pages.write_index(tmp_path, runs).read_text()
     manifest = json.loads((tmp_path / study_pages.MANIFEST_FILE).read_text())
@@ -288,7 +289,7 @@ def test_index_shows_claims_and_the_first_finding(tmp_path):
     for name, data in results.items():
         (tmp_path / name).mkdir()
         (tmp_path / name / "results.json").write_text(json.dumps(data))
-        runs.append(study.NotebookRun(name, "ok", 1.0, finished="2024-05-01T10:00:00+00:00",
+        runs.append(notebook_run.NotebookRun(name, "ok", 1.0, finished="2024-05-01T10:00:00+00:00",
                                       paths={"results": tmp_path / name / "results.json"}))
     index = study_pages.write_index(tmp_path, runs).read_text()
     rows = {name: next(line for line in index.splitlines() if f"<td>{name}</td>" in line) for name in results}
@@ -443,7 +444,7 @@ TIMED = (  # records when it ran, in which process (the kernel's parent: the run
     "start = time.time()\n"
     "time.sleep(2)\n"
     "found = sorted(p.parent.name for p in pathlib.Path(output_dir).parent.glob('*/results.json'))\n"
-    "from suspension_helpers.notebook_tools import write_results\n"
+    "from suspension_helpers.notebook_outputs import write_results\n"
     "write_results(output_dir, pathlib.Path(output_dir).name, {'headline': {'x': 1},\n"
     "    'start': start, 'end': time.time(), 'parent': os.getppid(), 'found': found,\n"
     f"    'environment': {{name: os.environ.get(name) for name in {SEEN_VARIABLES!r}}}}})"
@@ -657,7 +658,7 @@ def test_bad_jobs_is_rejected(notebook_dir, tmp_path, capsys, value):
     assert exit_.value.code == 2
     assert f"argument -j/--jobs: must be a whole number of notebooks at a time, at least 1; got {value!r}" \
         in capsys.readouterr().err
-    with pytest.raises(study.StudyError, match="jobs"):
+    with pytest.raises(notebook_parameters.StudyError, match="jobs"):
         study.run_study(notebook_dir=notebook_dir, output_dir=tmp_path / "out", jobs=0)
     assert not (tmp_path / "out").exists()
 
@@ -710,8 +711,8 @@ def test_bad_parameter_file_is_one_line_error(notebook_dir, tmp_path, capsys, co
 def test_malformed_yaml_says_where(tmp_path):
     params = tmp_path / "params.yaml"
     params.write_text("seed: 3\nalpha: [1, 2\n")
-    with pytest.raises(study.StudyError, match=r"line 3, column 1"):
-        study.load_parameter_file(params)
+    with pytest.raises(notebook_parameters.StudyError, match=r"line 3, column 1"):
+        notebook_parameters.load_parameter_file(params)
 
 
 def test_cli_value_that_is_not_yaml_is_one_line_error(notebook_dir, tmp_path, capsys):
@@ -748,14 +749,14 @@ def test_unreadable_notebook_is_one_line_error_before_running(tmp_path, make_not
 
 def test_unknown_parameter_is_rejected_before_running(notebook_dir, tmp_path):
     out = tmp_path / "out"
-    with pytest.raises(study.StudyError, match="no_such_parameter"):
+    with pytest.raises(notebook_parameters.StudyError, match="no_such_parameter"):
         study.run_study(overrides={"no_such_parameter": 1}, output_dir=out, quiet=True, notebook_dir=notebook_dir)
     assert not out.exists(), "nothing may run or be written"
 
 
 def test_parameter_of_unselected_notebook_is_rejected(notebook_dir, tmp_path):
     # x belongs to 01_good only
-    with pytest.raises(study.StudyError, match="'x'"):
+    with pytest.raises(notebook_parameters.StudyError, match="'x'"):
         study.run_study(notebooks=["02"], overrides={"x": 3}, output_dir=tmp_path, notebook_dir=notebook_dir)
 
 
@@ -767,14 +768,14 @@ def test_cli_rejects_unknown_parameter(notebook_dir, tmp_path, capsys):
 
 
 def test_unknown_notebook_lists_available(notebook_dir):
-    with pytest.raises(study.StudyError) as info:
+    with pytest.raises(notebook_parameters.StudyError) as info:
         study.run_study(notebooks=["07_missing"], notebook_dir=notebook_dir)
     assert "07_missing" in str(info.value)
     assert "01_good" in str(info.value) and "02_bad" in str(info.value)
 
 
 def test_output_dir_cannot_be_overridden(notebook_dir):
-    with pytest.raises(study.StudyError, match="output_dir"):
+    with pytest.raises(notebook_parameters.StudyError, match="output_dir"):
         study.run_study(overrides={"output_dir": "/tmp/x"}, notebook_dir=notebook_dir)
 
 
@@ -896,10 +897,10 @@ def test_wrong_type_in_a_parameter_file_section_is_rejected_before_running(typed
 
 
 def test_accepted_types(typed_dir):
-    available = study.discover_notebooks(typed_dir)
+    available = notebook_parameters.discover_notebooks(typed_dir)
     typed = [nb for nb in available if nb.name == "01_typed"]
     assert typed[0].defaults["seed"] == 2024 and typed[0].defaults["wheel_constraint"] is None
-    resolved = study.resolve_parameters(typed, available, [
+    resolved = notebook_parameters.resolve_parameters(typed, available, [
         {"seed": "not an int", "alpha": True},   # a later layer wins: only the final value is checked
         {"seed": 7, "alpha": 3, "road_speed": 1, "log_genes": True, "comfort": "unweighted",
          "wheel_constraint": None, "rear_spring": 38000, "vehicle": {"ms": 300}, "weights": [],
@@ -909,9 +910,9 @@ def test_accepted_types(typed_dir):
                         "wheel_constraint": None, "rear_spring": "38000", "vehicle": {"ms": 300}, "weights": [],
                         "label": "other", "anything": {"x": [1]}}
     assert type(resolved["alpha"]) is int, "an int is passed as it is where a float is expected"
-    assert study.resolve_parameters(typed, available, {"wheel_constraint": "road"})["01_typed"] == {
+    assert notebook_parameters.resolve_parameters(typed, available, {"wheel_constraint": "road"})["01_typed"] == {
         "wheel_constraint": "road"}
-    assert study.resolve_parameters(typed, available, {"random_class": None})["01_typed"] == {
+    assert notebook_parameters.resolve_parameters(typed, available, {"random_class": None})["01_typed"] == {
         "random_class": None}, "None: the bump alone"
 
 
@@ -988,7 +989,7 @@ def test_make_lab_allows_root_only_as_root():
      ("[1, 2]", [1, 2]), ("'7'", "7")],
 )
 def test_parse_value(text, value):
-    parsed = study.parse_value(text)
+    parsed = notebook_parameters.parse_value(text)
     assert parsed == value and type(parsed) is type(value)
 
 
@@ -998,25 +999,25 @@ def test_parameter_file_sections_and_precedence(tmp_path, make_notebook):
     make_notebook(folder / "02_b.ipynb", [("code", 'output_dir = "."\nseed = 1', ["parameters"])])
     params = tmp_path / "params.yaml"
     params.write_text("seed: 3\nalpha: 1e4\n02_b:\n  seed: 4\n")
-    available = study.discover_notebooks(folder)
-    file_layer = study.load_parameter_file(params)
-    assert study.resolve_parameters(available, available, file_layer) == {
+    available = notebook_parameters.discover_notebooks(folder)
+    file_layer = notebook_parameters.load_parameter_file(params)
+    assert notebook_parameters.resolve_parameters(available, available, file_layer) == {
         "01_a": {"seed": 3, "alpha": 1e4},
         "02_b": {"seed": 4},
     }
     # a later layer (-p on the command line) beats the file's sections
-    assert study.resolve_parameters(available, available, [file_layer, {"seed": 9}]) == {
+    assert notebook_parameters.resolve_parameters(available, available, [file_layer, {"seed": 9}]) == {
         "01_a": {"seed": 9, "alpha": 1e4},
         "02_b": {"seed": 9},
     }
     bad = tmp_path / "bad.yaml"
     bad.write_text("02_b:\n  alpha: 2\n")
-    with pytest.raises(study.StudyError, match="02_b has no parameter 'alpha'"):
-        study.resolve_parameters(available, available, study.load_parameter_file(bad))
+    with pytest.raises(notebook_parameters.StudyError, match="02_b has no parameter 'alpha'"):
+        notebook_parameters.resolve_parameters(available, available, notebook_parameters.load_parameter_file(bad))
     typo = tmp_path / "typo.yaml"
     typo.write_text("03_c:\n  seed: 2\n")
-    with pytest.raises(study.StudyError, match="names no notebook"):
-        study.resolve_parameters(available, available, study.load_parameter_file(typo))
+    with pytest.raises(notebook_parameters.StudyError, match="names no notebook"):
+        notebook_parameters.resolve_parameters(available, available, notebook_parameters.load_parameter_file(typo))
 
 
 # --------------------------------------------------------------------------
@@ -1025,13 +1026,13 @@ def test_parameter_file_sections_and_precedence(tmp_path, make_notebook):
 @pytest.mark.notebooks
 def test_update_references(study_run, tmp_path):
     out, runs = study_run
-    with pytest.raises(study.StudyError, match="02_bad"):
-        study.update_references([runs["01_good"], runs["02_bad"]], repo_root=tmp_path)
+    with pytest.raises(notebook_parameters.StudyError, match="02_bad"):
+        references.update_references([runs["01_good"], runs["02_bad"]], repo_root=tmp_path)
     assert not (tmp_path / "data").exists(), "nothing is copied when a run failed"
 
     (tmp_path / "figures" / "01_good").mkdir(parents=True)
     (tmp_path / "figures" / "01_good" / "old.png").write_bytes(b"stale")
-    changes = study.update_references([runs["01_good"]], repo_root=tmp_path)
+    changes = references.update_references([runs["01_good"]], repo_root=tmp_path)
     assert (tmp_path / "data" / "reference" / "01_good.json").read_bytes() == (out / "01_good" / "results.json").read_bytes()
     assert (tmp_path / "figures" / "01_good" / "line.png").read_bytes() == (out / "01_good" / "line.png").read_bytes()
     assert not (tmp_path / "figures" / "01_good" / "old.png").exists()
@@ -1041,13 +1042,13 @@ def test_update_references(study_run, tmp_path):
         "removed figures/01_good/old.png",
     ])
     # same results again (only the run metadata would differ): nothing changes
-    assert study.update_references([runs["01_good"]], repo_root=tmp_path) == []
+    assert references.update_references([runs["01_good"]], repo_root=tmp_path) == []
     # a changed headline is reported
     ref = tmp_path / "data" / "reference" / "01_good.json"
     data = json.loads(ref.read_text())
     data["headline"]["x"] = 0
     ref.write_text(json.dumps(data))
-    (changed,) = study.update_references([runs["01_good"]], repo_root=tmp_path)
+    (changed,) = references.update_references([runs["01_good"]], repo_root=tmp_path)
     assert changed.startswith("updated data/reference/01_good.json") and "x: 0 -> 1" in changed
 
     # a figure of another size (a new dpi) is an update, not an error
@@ -1057,7 +1058,7 @@ def test_update_references(study_run, tmp_path):
     ax.plot([0, 1])
     fig.savefig(tmp_path / "figures" / "01_good" / "line.png", dpi=50)
     plt.close(fig)
-    assert study.update_references([runs["01_good"]], repo_root=tmp_path) == [
+    assert references.update_references([runs["01_good"]], repo_root=tmp_path) == [
         "updated figures/01_good/line.png"]
     assert (tmp_path / "figures" / "01_good" / "line.png").read_bytes() == (out / "01_good" / "line.png").read_bytes()
 
@@ -1065,7 +1066,7 @@ def test_update_references(study_run, tmp_path):
 @pytest.mark.notebooks
 def test_update_references_changes_nothing_when_a_figure_cannot_be_read(study_run, tmp_path):
     out, runs = study_run
-    study.update_references([runs["01_good"]], repo_root=tmp_path)
+    references.update_references([runs["01_good"]], repo_root=tmp_path)
     ref = tmp_path / "data" / "reference" / "01_good.json"
     data = json.loads(ref.read_text())
     data["headline"]["x"] = 0
@@ -1073,12 +1074,12 @@ def test_update_references_changes_nothing_when_a_figure_cannot_be_read(study_ru
     before = ref.read_bytes()
     (tmp_path / "figures" / "01_good" / "line.png").write_bytes(b"not a png")
     with pytest.raises(Exception):
-        study.update_references([runs["01_good"]], repo_root=tmp_path)
+        references.update_references([runs["01_good"]], repo_root=tmp_path)
     assert ref.read_bytes() == before, "the results were copied before the figures were checked"
 
 
 # --------------------------------------------------------------------------
-# notebook_tools
+# notebook_outputs
 # --------------------------------------------------------------------------
 def test_write_results_converts_numpy_and_keeps_precision(tmp_path):
     value = 0.1 + 0.2  # 0.30000000000000004
@@ -1136,9 +1137,9 @@ def test_the_lines_a_dead_kernel_repeats_are_dropped_and_nothing_else():
 
     from nbclient.exceptions import DeadKernelError
 
-    study._quiet_repeated_kernel_death()
-    study._quiet_repeated_kernel_death()                   # once a process, not twice
-    assert sum(isinstance(f, study._RepeatedKernelDeath) for f in logging.getLogger("asyncio").filters) == 1
+    notebook_run._quiet_repeated_kernel_death()
+    notebook_run._quiet_repeated_kernel_death()                   # once a process, not twice
+    assert sum(isinstance(f, notebook_run._RepeatedKernelDeath) for f in logging.getLogger("asyncio").filters) == 1
 
     def record(logger, message, exc=None):
         exc_info = (type(exc), exc, None) if exc else None
@@ -1205,7 +1206,7 @@ def test_leftovers_of_a_killed_run_are_removed_and_a_named_or_previous_run_kept(
     (out / ".index.html.writing").write_text("half")
     (out / study_pages.MANIFEST_FILE).write_text(json.dumps(
         {"02_b": {"status": "failed", "results": ".02_b.running-2222/results.json"}}))
-    removed = study.remove_leftovers(out)
+    removed = notebook_run.remove_leftovers(out)
     assert sorted(removed) == [".01_a.running-1111", ".04_d.previous-4444", ".index.html.writing"]
     assert sorted(p.name for p in out.iterdir()) == [".02_b.running-2222", "03_c", "04_d",
                                                      study_pages.MANIFEST_FILE]

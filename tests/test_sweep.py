@@ -18,7 +18,7 @@ import pandas as pd
 import psutil
 import pytest
 
-from suspension_helpers import sweep
+from suspension_helpers import notebook_parameters, problems, sweep, sweep_points, sweep_spec
 from suspension_helpers.objectives import BOUNDS
 
 # The scripted targets below are defined in this module, which the worker processes cannot
@@ -28,7 +28,7 @@ cloudpickle.register_pickle_by_value(sys.modules[__name__])
 TINY_GA = {"population_size": 6, "generations": 2, "horizon": 6.0, "dt": 0.01}
 
 
-class Scripted(sweep.Target):
+class Scripted(problems.Target):
     """A point that logs each call as a file (so calls are counted across processes), and on
     request fails until a ``fixed`` marker exists, or kills its own worker the first time."""
 
@@ -89,7 +89,7 @@ def mtimes(folder: Path) -> dict[str, int]:
 def scripted(tmp_path, monkeypatch):
     log = tmp_path / "log"
     log.mkdir()
-    monkeypatch.setitem(sweep.PROBLEMS, "scripted", Scripted(log))
+    monkeypatch.setitem(problems.PROBLEMS, "scripted", Scripted(log))
     return log
 
 
@@ -221,7 +221,7 @@ def test_spec_file_floats_and_expansion(tmp_path):
     path = tmp_path / "s.yaml"
     path.write_text("problem: qc_cb\nfixed: {population_size: 6, generations: 2, alpha: 1e4}\n"
                     "points: [{vehicle: {}}, {vehicle: {ms: 300}}]\ngrid: {seed: [1, 2]}\n")
-    parsed = sweep.parse_spec(path)
+    parsed = sweep_spec.parse_spec(path)
     assert [p.given for p in parsed.points] == [
         {"population_size": 6, "generations": 2, "alpha": 10000.0, "vehicle": {}, "seed": 1},
         {"population_size": 6, "generations": 2, "alpha": 10000.0, "vehicle": {}, "seed": 2},
@@ -230,7 +230,7 @@ def test_spec_file_floats_and_expansion(tmp_path):
     ]
     assert parsed.swept == ["vehicle", "seed"]
     assert parsed.points[0].values["road_speed"] == 2.5, "defaults filled in"
-    assert sweep.default_output_dir(path) == sweep.study.REPO_ROOT / "output" / "sweeps" / "s"
+    assert sweep.default_output_dir(path) == notebook_parameters.REPO_ROOT / "output" / "sweeps" / "s"
 
 
 def test_notebook_parameters_are_checked_like_the_study_runner(tmp_path, make_notebook, no_cluster):
@@ -313,7 +313,7 @@ def test_ga_sweep_table_outputs_and_resume(tmp_path, client, monkeypatch):
 def test_random_road_sweep_over_classes_and_speeds(tmp_path, client):
     """GA points on ISO 8608 roads: the row's metrics are the optimum's exact stationary
     response, and a rougher road costs more at the same seed."""
-    from suspension_helpers import random_roads
+    from suspension_helpers import objectives, ride_response
 
     spec = {"problem": "qc_random", "fixed": {"population_size": 10, "generations": 2},
             "grid": {"road_class": ["B", "D"], "random_speed": [10.0, 30.0]}}
@@ -322,9 +322,9 @@ def test_random_road_sweep_over_classes_and_speeds(tmp_path, client):
     for column in ("J", "a_w", "rms_tyre_load", "rms_travel", "travel_exceedance"):
         assert np.isfinite(table[column]).all(), column
     for _, row in table.iterrows():
-        objective = random_roads.QuarterCarRandomRoad(road_class=row["road_class"], speed=row["random_speed"])
+        objective = objectives.QuarterCarRandomRoad(road_class=row["road_class"], speed=row["random_speed"])
         x = np.array([[row[v] for v in objective.variables]])
-        r = random_roads.stationary_response(objective.system(x), row["road_class"], row["random_speed"])
+        r = ride_response.stationary_response(objective.system(x), row["road_class"], row["random_speed"])
         assert row["a_w"] == pytest.approx(r.a_w[0], rel=1e-12)
         assert row["rms_tyre_load"] == pytest.approx(r.tyre_load[0, 0], rel=1e-12)
         assert row["J"] == pytest.approx(objective(x)[0], rel=1e-12)
@@ -366,15 +366,15 @@ def _write_spec(tmp_path, spec) -> Path:
 
 
 def test_a_point_stored_by_a_worker_that_then_died_is_not_computed_again(tmp_path, scripted):
-    target = sweep.PROBLEMS["scripted"]
+    target = problems.PROBLEMS["scripted"]
     out = tmp_path / "out"
     (out / "points").mkdir(parents=True)
     values = target.values({"n": 4})
-    key = sweep.point_key(target, values, sweep.code_version())
-    first = sweep._compute_point(target, values, key, out, sweep.code_version())
+    key = sweep_points.point_key(target, values, sweep_points.code_version())
+    first = sweep_points.compute_point(target, values, key, out, sweep_points.code_version())
     assert first["status"] == "ok" and (out / "points" / f"{key}.json").is_file()
     # dask runs the point again (its worker died before the client got the result): no new call
-    second = sweep._compute_point(target, values, key, out, sweep.code_version())
+    second = sweep_points.compute_point(target, values, key, out, sweep_points.code_version())
     assert second == first and calls(scripted) == {4: 1}
 
 
@@ -415,7 +415,7 @@ def test_a_sweeps_workers_keep_their_scratch_in_its_folder_and_it_goes_when_it_e
 
 TINY_NOTEBOOK = [
     ("code", 'output_dir = "."\nx = 1', ["parameters"]),
-    ("code", "from suspension_helpers.notebook_tools import write_results\n"
+    ("code", "from suspension_helpers.notebook_outputs import write_results\n"
              'write_results(output_dir, "01_tiny", {"headline": {"x": x, "square": x * x}})'),
 ]
 

@@ -17,15 +17,54 @@ import copy
 import sys
 from pathlib import Path
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-
-try:
-    from suspension_helpers.notebook_tools import strip_outputs
-except ImportError:  # run from a checkout without `pip install -e .`
-    sys.path.insert(0, str(REPO_ROOT))
-    from suspension_helpers.notebook_tools import strip_outputs
+from typing import Any
 
 import nbformat
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+# Notebook-level metadata kept by strip_outputs(); everything else is dropped.
+KEPT_KERNELSPEC_KEYS = ("display_name", "language", "name")
+# Cell-level metadata kept by strip_outputs().
+KEPT_CELL_METADATA = ("tags",)
+# Cells papermill inserts into executed copies; strip_outputs() removes them.
+PAPERMILL_TAGS = frozenset({"injected-parameters", "papermill-error-cell-tag"})
+
+
+def strip_outputs(nb):
+    """Strip *nb* (a NotebookNode) in place and return it.
+
+    Removes outputs and execution counts, all cell metadata but ``tags``, and
+    all notebook metadata but ``kernelspec`` and ``language_info.name``. Cells
+    that papermill added to an executed copy (injected parameters, error
+    banners) are dropped, so an executed notebook strips back to its source.
+    """
+    nb.cells = [
+        cell
+        for cell in nb.cells
+        if not PAPERMILL_TAGS.intersection(cell.get("metadata", {}).get("tags", []))
+    ]
+    for cell in nb.cells:
+        if cell.get("cell_type") == "code":
+            cell["outputs"] = []
+            cell["execution_count"] = None
+        metadata = cell.get("metadata", {})
+        kept = {k: metadata[k] for k in KEPT_CELL_METADATA if metadata.get(k)}
+        metadata.clear()
+        metadata.update(kept)
+        cell["metadata"] = metadata
+    meta = nb.get("metadata", {})
+    kept_nb: dict[str, Any] = {}
+    if "kernelspec" in meta:
+        kept_nb["kernelspec"] = {
+            k: meta["kernelspec"][k] for k in KEPT_KERNELSPEC_KEYS if k in meta["kernelspec"]
+        }
+    name = meta.get("language_info", {}).get("name")
+    if name:
+        kept_nb["language_info"] = {"name": name}
+    meta.clear()
+    meta.update(kept_nb)
+    nb["metadata"] = meta
+    return nb
 
 
 def default_notebooks() -> list[Path]:

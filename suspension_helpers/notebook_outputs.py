@@ -1,22 +1,15 @@
-"""Small helpers shared by the study notebooks, the study runner and the tools.
+"""What a study notebook writes into its ``output_dir``: ``results.json`` and its figures.
 
-Conventions (see README.md):
-
-* every notebook has exactly one code cell tagged ``parameters`` holding only
-  ``name = <literal>`` assignments, among them ``output_dir = "."``; the study
-  runner always overrides ``output_dir`` with the notebook's own folder under
-  ``output/``;
-* a notebook writes its figures with :func:`save_figure` and its results with
-  :func:`write_results` into ``output_dir``; ``results.json`` holds at least
-  ``{"notebook": name, "headline": {label: value, ...}}``.
-
-This module imports only the standard library at import time (numpy and
-nbformat are imported where needed) so the notebooks and tools load it fast.
+Conventions (see README.md): a notebook writes its figures with :func:`save_figure` and its
+results with :func:`write_results`; ``results.json`` holds at least
+``{"notebook": name, "headline": {label: value, ...}}``, plus the run's metadata
+(:func:`run_metadata`) under ``"run"``. The study runner reads it (:data:`RESULTS_FILE`) for the
+index and the references.
 """
 
 from __future__ import annotations
 
-import ast
+import base64
 import datetime as _dt
 import json
 import math
@@ -24,84 +17,18 @@ import os
 import platform
 import sys
 from collections.abc import Mapping
+from html import escape
 from pathlib import Path
 from typing import Any
 
-PARAMETERS_TAG = "parameters"
+import matplotlib.pyplot as plt
+import numpy
+from IPython.display import HTML
+
+from suspension_helpers.ga import OPTIMISER_TIME
+
 RESULTS_FILE = "results.json"
 FIGURE_DPI = 150
-
-# Notebook-level metadata kept by strip_outputs(); everything else is dropped.
-KEPT_KERNELSPEC_KEYS = ("display_name", "language", "name")
-# Cell-level metadata kept by strip_outputs().
-KEPT_CELL_METADATA = ("tags",)
-# Cells papermill inserts into executed copies; strip_outputs() removes them.
-PAPERMILL_TAGS = frozenset({"injected-parameters", "papermill-error-cell-tag"})
-
-
-# --------------------------------------------------------------------------
-# parameters cell
-# --------------------------------------------------------------------------
-def _read_notebook(notebook):
-    """Return a NotebookNode for a path or a NotebookNode."""
-    if isinstance(notebook, (str, os.PathLike)):
-        import nbformat
-
-        return nbformat.read(os.fspath(notebook), as_version=4)
-    return notebook
-
-
-def parameters_cells(notebook) -> list:
-    """All cells tagged ``parameters`` (there should be exactly one)."""
-    nb = _read_notebook(notebook)
-    return [
-        cell
-        for cell in nb.cells
-        if PARAMETERS_TAG in cell.get("metadata", {}).get("tags", [])
-    ]
-
-
-def assignments(source: str) -> list[tuple[str, ast.expr]]:
-    """(name, value node) for each top-level assignment in *source*."""
-    tree = ast.parse(source)
-    found: list[tuple[str, ast.expr]] = []
-    for node in tree.body:
-        if isinstance(node, ast.Assign):
-            for target in node.targets:
-                if isinstance(target, ast.Name):
-                    found.append((target.id, node.value))
-                elif isinstance(target, (ast.Tuple, ast.List)):
-                    for elt in target.elts:
-                        if isinstance(elt, ast.Name):
-                            found.append((elt.id, None))
-        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
-            if node.value is not None:
-                found.append((node.target.id, node.value))
-    return found
-
-
-def parameter_names(notebook_path) -> list[str]:
-    """Names assigned in the notebook's ``parameters``-tagged cell, in order.
-
-    *notebook_path* may also be an already-read NotebookNode. A notebook
-    without a parameters cell has no parameters (empty list).
-    """
-    names: list[str] = []
-    for cell in parameters_cells(notebook_path):
-        for name, _ in assignments(cell.source):
-            if name not in names:
-                names.append(name)
-    return names
-
-
-def parameter_defaults(notebook_path) -> dict[str, Any]:
-    """``{name: default}`` from the parameters cell (values must be literals)."""
-    defaults: dict[str, Any] = {}
-    for cell in parameters_cells(notebook_path):
-        for name, value in assignments(cell.source):
-            defaults[name] = ast.literal_eval(value) if value is not None else None
-    return defaults
-
 
 # --------------------------------------------------------------------------
 # results.json
@@ -151,20 +78,14 @@ def run_metadata() -> dict[str, Any]:
         "timestamp": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "python": platform.python_version(),
     }
-    try:
-        import numpy
-
-        meta["numpy"] = numpy.__version__
-    except ImportError:  # pragma: no cover - numpy is in requirements.txt
-        meta["numpy"] = None
+    meta["numpy"] = numpy.__version__
     for module in ("scipy", "pandas", "matplotlib"):
         if module in sys.modules:
             meta[module] = getattr(sys.modules[module], "__version__", None)
-    if "suspension_helpers.ga" in sys.modules:         # where this run's time went (make bench)
-        spent = sys.modules["suspension_helpers.ga"].OPTIMISER_TIME
-        meta["optimiser_seconds"] = round(spent["seconds"], 3)
-        meta["optimiser_designs"] = spent["designs"]
-        meta["optimiser_seconds_on_workers"] = round(spent["seconds_on_workers"], 3)
+    # where this run's time went (make bench)
+    meta["optimiser_seconds"] = round(OPTIMISER_TIME["seconds"], 3)
+    meta["optimiser_designs"] = OPTIMISER_TIME["designs"]
+    meta["optimiser_seconds_on_workers"] = round(OPTIMISER_TIME["seconds_on_workers"], 3)
     return meta
 
 
@@ -173,8 +94,6 @@ def ga_summary(objective, run, unstable: float = 1e12) -> dict[str, Any]:
     run's history (best, and median of the stable designs, per generation) and stop reason;
     after a local polish (``GAOptions.polish``) also the GA's own cost, the polish's gain
     (GA cost - polished cost) and evaluations."""
-    import numpy
-
     stable = numpy.where(run.score_history < unstable, run.score_history, numpy.nan)
     summary = {
         "optimised": objective.as_dict(run.x),
@@ -259,12 +178,6 @@ def save_figure(fig, output_dir, name: str, alt: str = ""):
     Fixed dpi and no "Software" tag, so the same figure gives the same bytes
     with the pinned matplotlib (matplotlib writes no date into PNGs).
     """
-    import base64
-    from html import escape
-
-    import matplotlib.pyplot as plt
-    from IPython.display import HTML
-
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     stem = name[:-4] if name.lower().endswith(".png") else name
@@ -282,38 +195,3 @@ def save_figure(fig, output_dir, name: str, alt: str = ""):
 # --------------------------------------------------------------------------
 # stripping outputs
 # --------------------------------------------------------------------------
-def strip_outputs(nb):
-    """Strip *nb* (a NotebookNode) in place and return it.
-
-    Removes outputs and execution counts, all cell metadata but ``tags``, and
-    all notebook metadata but ``kernelspec`` and ``language_info.name``. Cells
-    that papermill added to an executed copy (injected parameters, error
-    banners) are dropped, so an executed notebook strips back to its source.
-    """
-    nb.cells = [
-        cell
-        for cell in nb.cells
-        if not PAPERMILL_TAGS.intersection(cell.get("metadata", {}).get("tags", []))
-    ]
-    for cell in nb.cells:
-        if cell.get("cell_type") == "code":
-            cell["outputs"] = []
-            cell["execution_count"] = None
-        metadata = cell.get("metadata", {})
-        kept = {k: metadata[k] for k in KEPT_CELL_METADATA if metadata.get(k)}
-        metadata.clear()
-        metadata.update(kept)
-        cell["metadata"] = metadata
-    meta = nb.get("metadata", {})
-    kept_nb: dict[str, Any] = {}
-    if "kernelspec" in meta:
-        kept_nb["kernelspec"] = {
-            k: meta["kernelspec"][k] for k in KEPT_KERNELSPEC_KEYS if k in meta["kernelspec"]
-        }
-    name = meta.get("language_info", {}).get("name")
-    if name:
-        kept_nb["language_info"] = {"name": name}
-    meta.clear()
-    meta.update(kept_nb)
-    nb["metadata"] = meta
-    return nb
