@@ -1,8 +1,9 @@
-"""The flows two notebooks share, as one call each: the closing of the GA-LQR notebooks (02
-quarter car, 05 full car) and of the GA-CB notebooks (03, 06), and the table of every GA-CB
-optimum's modes. Each closing states the paper's claims of its section (claims.py), the
-notebook's findings (its key findings first), shows them, and writes results.json; the
-notebook holds the narrative and the calls.
+"""The steps two notebooks share, as one call each, so that the quarter car's notebook and the
+full car's run the same flow: the GA runs, the costs beside the paper's design, the passive car
+against the active one (Figures 6-9), the modes, the constraints (GA-LQR: notebooks 02 and 05;
+GA-CB: 03 and 06), and each notebook's closing. A closing states the paper's claims of its
+section (claims.py), the notebook's findings (its key findings first), shows them, and writes
+results.json; the notebook holds the narrative and the calls.
 """
 from __future__ import annotations
 
@@ -10,9 +11,13 @@ import time
 
 from IPython.display import display
 
-from . import claims, metrics, report
-from .models import quarter_car
-from .notebook_outputs import write_results
+import pandas as pd
+
+from . import claims, metrics, objectives, plotting, report
+from .models import full_car, quarter_car
+from .notebook_outputs import save_figure, write_results
+from .parameters import published_designs
+from .simulation import simulate_frame
 
 CORNERS = ("fl", "fr", "rl", "rr")
 
@@ -27,6 +32,104 @@ def _show(found, findings):
 def _body_mode(P):
     """(frequency, damping ratio) of the passive quarter car's body mode."""
     return tuple(float(x[0]) for x in metrics.body_modes(quarter_car(P.params))["body"])
+
+
+def ga_cb_stages(cls, stages: dict, P, bounds: dict, variants=("printed", "physical"), **options):
+    """The GA-CB objective ``cls`` (``objectives.QuarterCarCB`` or ``FullCarCB``) of every
+    (variant, stage), each stage over its own variables with its own entries of ``bounds``
+    (``objectives.stage_bounds``) and the objective's ``options`` (alpha, comfort, ...);
+    returns them and, by variant, the last stage's (every variable): (stage objectives, combined)."""
+    by_stage = objectives.stage_bounds(bounds, stages)
+    every = {(v, stage): cls(chosen, P.params, P.road, variant=v, bounds=by_stage[stage], **options)
+             for v in variants for stage, chosen in stages.items()}
+    last = list(stages)[-1]
+    return every, {v: every[v, last] for v in variants}
+
+
+def optimise(objectives_by_key: dict, P, final_stage: str | None = None) -> tuple[dict, list]:
+    """One GA run (``P.ga``, ``P.log_genes``) on each objective, the runs' table shown; returns
+    the runs and the sentences on optima at a bound of the search box (of every run, or with
+    GA-CB's stages, keyed ``(variant, stage)``, of the ``final_stage``'s)."""
+    runs = {key: objective.optimise(P.ga, log_gains=P.log_genes) for key, objective in objectives_by_key.items()}
+    if final_stage is None:
+        best = {v: objectives_by_key[v].as_dict(run.x) for v, run in runs.items()}
+        display(report.ga_runs_table(runs, best))
+        bounds_found = [s for v, run in runs.items()
+                        for s in report.on_bounds(objectives_by_key[v], run.x, f"the {v} optimum")]
+    else:
+        display(report.ga_runs_table(runs))
+        last = " (stage 3)" if final_stage.startswith("3 ") else ""
+        bounds_found = [s for (v, stage), run in runs.items() if stage == final_stage
+                        for s in report.on_bounds(objectives_by_key[v, stage], run.x, f"the {v} optimum{last}")]
+    return runs, bounds_found
+
+
+def ga_lqr_costs(model: str, lqr: dict, runs: dict) -> tuple[dict, "pd.DataFrame"]:
+    """Each variant's GA-LQR optimum and the paper's gains (Table 3 quarter car, Table 4 full
+    car) beside the passive car: every design's cost J under each variant's objective, with its
+    gains, shown; returns (the designs by label, the costs)."""
+    table = "Table 3" if model == "quarter" else "Table 4"
+    designs = {**{f"GA-LQR {v} (this study)": lqr[v].as_dict(run.x) for v, run in runs.items()},
+               f"GA-LQR (paper {table})": published_designs()[f"{model}_car"]["ga_lqr"]}
+    costs = objectives.cross_costs({f"J ({v})": lqr[v] for v in lqr}, {"passive (Table 2)": {}, **designs})
+    gains = "gains" if model == "quarter" else "twelve gains"
+    display(report.titled(costs.join(pd.DataFrame(designs).T),
+                          f"Each design's cost J under each variant's objective, with its {gains}", "design"))
+    return designs, costs
+
+
+def ga_cb_costs(combined: dict, best: dict, paper_design: dict) -> "pd.DataFrame":
+    """The passive car, each variant's GA-CB optimum and the paper's design: every design's cost
+    J under each variant's objective, shown and returned."""
+    costs = objectives.cross_costs({f"J ({v})": combined[v] for v in combined},
+                                   {"passive (Table 2)": {}, **{f"GA-CB {v} (this study)": best[v] for v in best},
+                                    "GA-CB (paper)": paper_design})
+    display(report.titled(costs, "Each design's cost J under each variant's objective", "design"))
+    return costs
+
+
+def constraints_beside_the_paper(combined: dict, best: dict, paper_design: dict, meanings: dict,
+                                 title: str) -> "pd.DataFrame":
+    """Every GA-CB constraint g of each variant's optimum and of the paper's design (violated
+    when above 0) and whether it binds, as one table (``meanings``: the constraints' own,
+    ``objectives.QUARTER_CAR_CONSTRAINTS`` or ``FULL_CAR_CONSTRAINTS``), shown and returned."""
+    frames = []
+    for v in combined:
+        frame = combined[v].evaluate(combined[v].design_vector(best[v])).constraints_frame(0, meanings)
+        paper_frame = combined[v].evaluate(combined[v].design_vector(paper_design)).constraints_frame(0)
+        frames.append(frame[["meaning", "g", "binds"]].join(paper_frame[["g"]].rename(columns={"g": "g (paper design)"}))
+                      .rename(columns={"g": f"g ({v})", "binds": f"binds ({v})", "g (paper design)": f"g paper ({v})"}))
+    constraints = frames[0].join(frames[1].drop(columns="meaning"))
+    display(report.titled(constraints, title, "constraint"))
+    return constraints
+
+
+def passive_against_active(model: str, P, system, method: str, figure: str, stem: str, output_dir) -> None:
+    """Figures 6-9: the passive car of Table 2 against ``system`` (the printed variant's
+    ``method`` optimum) on the paper's bump, saved as ``stem`` (the full car's body and wheels
+    as ``stem_body`` and ``stem_wheels``) and shown."""
+    passive = simulate_frame(quarter_car(P.params) if model == "quarter" else full_car(P.params), P.road)
+    active = simulate_frame(system, P.road)
+    labels = ("passive (Table 2)", f"{method} printed (this study)")
+    if model == "quarter":
+        fig = plotting.quarter_car_figure(passive, active, labels=labels, title=f"{figure}: quarter car, {method}")
+        display(save_figure(fig, output_dir, stem, alt=f"{figure}: quarter car, road, travel, sprung and unsprung "
+                                                       f"displacement, passive against the {method} design"))
+        return
+    body, wheels = plotting.full_car_figures(passive, active, labels=labels, title=f"{figure}: full car, {method}")
+    display(save_figure(body, output_dir, f"{stem}_body", alt=f"{figure}: full car body, road under each wheel, "
+                                                             f"pitch, roll and heave, passive against {method}"))
+    display(save_figure(wheels, output_dir, f"{stem}_wheels", alt=f"{figure}: full car wheels, travel and unsprung "
+                                                                 f"displacement at each corner, passive against {method}"))
+
+
+def modes(table, title: str = "The closed loop's modes of every design") -> "pd.DataFrame":
+    """The closed loop's modes of every design of a metrics table (``report.mode_table``) and
+    the sentence on those near the stability boundary, shown; returns the modes."""
+    mode_table = report.mode_table(table)
+    display(report.titled(mode_table, title, "design"))
+    display(report.markdown(report.near_boundary(table)))
+    return mode_table
 
 
 def ga_lqr_conclusion(model: str, name: str, P, lqr: dict, runs: dict, costs, table, modes,
@@ -69,18 +172,16 @@ def ga_lqr_conclusion(model: str, name: str, P, lqr: dict, runs: dict, costs, ta
     return found
 
 
-def stage_modes(combined: dict, stage_objectives: dict, runs: dict, paper_design: dict,
+def every_stage(combined: dict, stage_objectives: dict, runs: dict, paper_design: dict,
                 label: str = "GA-CB {v}: {s}"):
     """Every GA-CB optimum (each stage and variant, as the combined objective's design), the
-    passive car and the paper's design on the bump, with its modes: (metrics table, modes
-    table) of ``metrics.compare_designs`` and ``report.mode_table``, under the physical
-    objective's road."""
+    passive car and the paper's design on the bump: the metrics table of
+    ``metrics.compare_designs`` under the physical objective's road (its modes: :func:`modes`)."""
     every = {"passive (Table 2)": {},
              **{label.format(v=v, s=s): combined[v].as_dict(combined[v].design_vector(
                  stage_objectives[v, s].as_dict(run.x))) for (v, s), run in runs.items()},
              "GA-CB (paper)": paper_design}
-    table = metrics.compare_designs(combined["physical"], every)
-    return table, report.mode_table(table)
+    return metrics.compare_designs(combined["physical"], every)
 
 
 def ga_cb_conclusion(model: str, name: str, P, stage_objectives: dict, combined: dict,
