@@ -502,11 +502,6 @@ def non_dominated(id, section, claim, tables: dict, designs: dict, columns, what
     return checked(id, section, claim, paper, checks, ours, what, rows, model, active=True)
 
 
-def not_testable(id, section, claim, reason) -> dict:
-    return {"id": id, "section": section, "claim": claim, "paper": "-", "ours": {},
-            "verdict": "not testable", "reason": reason, "evidence": {}, "passive_too": None}
-
-
 # ---------------------------------------------------------------------------------------------
 # showing them
 

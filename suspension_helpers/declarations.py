@@ -182,13 +182,13 @@ DECLARED = (
               "38000 N/m (also given as a number)", unit="N/m", choices=tuple(REAR_SPRING_CHOICES)),
     # ISO 8608 roads
     Parameter("random_class", "C", "choice", "ISO 8608 class of the random road ridden besides "
-              "the bump", choices=tuple(ISO_CLASSES), none="the bump alone"),
+              "the bump", choices=tuple(ISO_CLASSES), none="the bump alone", owner="road_class"),
     Parameter("random_speed", 20.0, "float", "speed on the ISO 8608 road", _speed[2], _speed[0],
-              _speed[1]),
+              _speed[1], owner="speed"),
     Parameter("random_length", 2000.0, "float", "metres of ISO 8608 profile simulated", "m",
-              100.0, 1e6),
+              100.0, 1e6, owner="length"),
     Parameter("road_seed", 1, "int", "seed of the ISO 8608 profile's phases", low=0,
-              high=2 ** 32 - 1),
+              high=2 ** 32 - 1, owner="seed"),
     Parameter("road_class", "C", "choice", "ISO 8608 class of the random-road GA and fronts",
               choices=tuple(ISO_CLASSES)),
     Parameter("road_classes", ["A", "B", "C", "D", "E"], "list", "ISO 8608 classes of the "

@@ -15,6 +15,7 @@ Nothing here is about suspensions: a call is any picklable function.
 """
 from __future__ import annotations
 
+import argparse
 import contextlib
 import dataclasses
 import logging
@@ -53,6 +54,20 @@ def default_jobs() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         return os.cpu_count() or 1
+
+
+def count_argument(what: str) -> Callable[[str], int]:
+    """An argparse ``type`` for ``-j N``: a whole number of *what* ("worker processes"), at
+    least 1 (the study runner's and the sweep's)."""
+    def count(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"must be a whole number of {what}, at least 1; got {text!r}")
+        return value
+    return count
 
 
 class _Stop:

@@ -9,15 +9,19 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+import pandas as pd
 from IPython.display import display
 
-import pandas as pd
-
 from . import claims, metrics, objectives, plotting, report
+from .comfort import comfort_band
 from .models import full_car, quarter_car
 from .notebook_outputs import save_figure, write_results
 from .parameters import published_designs
-from .simulation import simulate_frame
+from .random_roads import full_car_random_road, quarter_car_random_road
+from .ride_response import simulated_response, stationary_response
+from .roads import full_car_road
+from .simulation import simulate, simulate_frame
 
 CORNERS = ("fl", "fr", "rl", "rr")
 
@@ -255,4 +259,175 @@ def ga_cb_conclusion(model: str, name: str, P, stage_objectives: dict, combined:
     }
     write_results(output_dir, name, results, inputs=P,
                   runs={f"{v}: {s}": (stage_objectives[v, s], run) for (v, s), run in runs.items()})
+    return found
+
+
+# ---------------------------------------------------------------------------------------------
+# the passive notebooks (01 quarter car, 04 full car)
+
+def quarter_car_beyond_the_bump(P, passive_metrics, output_dir) -> dict:
+    """Notebook 01 beyond the bump: the passive car on the ISO 8608 road ``P.random_road``, its
+    exact RMS values against a simulation (with the simulation's standard errors, shown), 10 s
+    of the run as a figure, and the findings (shown). Returns ``{"findings", "table", "a_w"}``
+    (the last two None when ``random_class`` is None: the bump alone, said so)."""
+    R = P.random_road
+    if R is None:
+        display(report.markdown(["No random road in this run (`random_class = None`): the bump alone."]))
+        return {"findings": [], "table": None, "a_w": None}
+    qc = quarter_car(P.params)
+    random_road = quarter_car_random_road(R)
+    estimate, error = simulated_response(qc, random_road)
+    exact = stationary_response(qc, R.road_class, R.speed)
+    rows = {"a_w [m/s²]": ("a_w", None), "RMS travel [m]": ("travel", 0),
+            "RMS tyre deflection [m]": ("tyre_deflection", 0), "RMS tyre load / static load": ("tyre_load", 0)}
+    random_table = pd.DataFrame({label: {"exact": getattr(exact, f)[0] if k is None else getattr(exact, f)[0, k],
+                                         "simulated": getattr(estimate, f)[0] if k is None else getattr(estimate, f)[0, k],
+                                         "standard error": getattr(error, f)[0] if k is None else getattr(error, f)[0, k]}
+                                 for label, (f, k) in rows.items()}).T
+    random_table["difference / standard error"] = (random_table["simulated"] - random_table["exact"]) / random_table["standard error"]
+    display(report.titled(random_table, f"The passive car on ISO 8608 class {R.road_class} at {R.speed:g} m/s: "
+                                        "exact RMS values against a simulation", "quantity"))
+    frame = simulate_frame(qc, random_road)
+    window_start = R.lead_in / R.speed + 5.0
+    window = frame[(frame["t"] >= window_start) & (frame["t"] <= window_start + 10.0)]
+    display(save_figure(plotting.quarter_car_figure(window, title=f"Passive quarter car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)"),
+                        output_dir, "passive_quarter_car_random_road",
+                        alt=f"Passive quarter car on an ISO 8608 class {R.road_class} road at {R.speed:g} m/s: road profile, "
+                            "suspension travel, sprung and unsprung displacement over 10 s"))
+    agree = float(random_table["difference / standard error"].abs().max())
+    findings = [
+        f"On ISO 8608 class {R.road_class} at {R.speed:g} m/s the passive car's a_w is {exact.a_w[0]:.3g} m/s² "
+        f"({comfort_band(exact.a_w[0])}, ISO 2631-1), {exact.a_w[0] / passive_metrics.a_w:.1f} times its "
+        f"{passive_metrics.a_w:.3g} m/s² on the paper's bump; RMS travel {exact.travel[0, 0] * 1000:.1f} mm, "
+        f"RMS dynamic tyre load {100 * exact.tyre_load[0, 0]:.0f} % of the static load (exact).",
+        f"A {R.length:g} m simulation (seed {R.seed}) agrees with the exact values within {agree:.1f} standard errors.",
+    ]
+    display(report.markdown(findings))
+    return {"findings": findings, "table": random_table, "a_w": float(exact.a_w[0])}
+
+
+def full_car_beyond_the_bump(P, other_params, labels, output_dir) -> dict:
+    """Notebook 04 beyond the bump: both rear springs (``P.params`` and ``other_params``, named
+    ``labels``) on the ISO 8608 road ``P.random_road``, their exact RMS values against a
+    simulation (shown), 10 s of the run as a figure, and the findings (shown). Returns
+    ``{"findings", "table", "a_w"}`` (the first car's heave a_w; None without a road)."""
+    R = P.random_road
+    if R is None:
+        display(report.markdown(["No random road in this run (`random_class = None`): the bump alone."]))
+        return {"findings": [], "table": None, "a_w": None}
+    cars = full_car(P.params), full_car(other_params)
+    random_road = full_car_random_road(R, wheelbase=P.params.wheelbase)
+    rows = {}
+    for label, car in zip(labels, cars):
+        estimate, error = simulated_response(car, random_road)
+        exact = stationary_response(car, R.road_class, R.speed)
+        for name, pick in (("heave a_w [m/s²]", lambda r: r.a_w[0]),
+                           ("RMS travel, worst corner [m]", lambda r: r.travel[0].max()),
+                           ("RMS tyre load / static load, worst corner", lambda r: r.tyre_load[0].max())):
+            rows[(label, name)] = {"exact": pick(exact), "simulated": pick(estimate), "standard error": pick(error)}
+    random_table = pd.DataFrame(rows).T
+    random_table["difference / standard error"] = ((random_table["simulated"] - random_table["exact"])
+                                                   / random_table["standard error"]).astype(float)
+    display(report.titled(random_table, f"The passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s: "
+                                        "exact RMS values against a simulation", "car · quantity"))
+    frames = [simulate_frame(car, random_road) for car in cars]
+    window_start = R.lead_in / R.speed + 5.0
+    windows = [f[(f["t"] >= window_start) & (f["t"] <= window_start + 10.0)] for f in frames]
+    body_rr, _ = plotting.full_car_figures(*windows, labels=labels,
+                                           title=f"Passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)")
+    display(save_figure(body_rr, output_dir, "passive_full_car_random_road",
+                        alt=f"Passive full car on an ISO 8608 class {R.road_class} road at {R.speed:g} m/s: road under each wheel, "
+                            "pitch, roll and heave over 10 s, both rear springs"))
+    a_w = {label: random_table.loc[(label, "heave a_w [m/s²]"), "exact"] for label in labels}
+    agree = float(random_table["difference / standard error"].abs().max())
+    findings = [
+        f"On ISO 8608 class {R.road_class} at {R.speed:g} m/s the passive full car's heave a_w is {a_w[labels[0]]:.3g} m/s² "
+        f"({comfort_band(a_w[labels[0]])}, ISO 2631-1) with {labels[0]} N/m and {a_w[labels[1]]:.3g} m/s² "
+        f"with {labels[1]} N/m (exact).",
+        f"A {R.length:g} m simulation (seed {R.seed}) agrees with the exact values within {agree:.1f} standard errors.",
+    ]
+    display(report.markdown(findings))
+    return {"findings": findings, "table": random_table, "a_w": float(a_w[labels[0]])}
+
+
+def passive_quarter_car_conclusion(P, passive_metrics, frequencies, body_mode, random: dict, started: float,
+                                   output_dir) -> list:
+    """Notebook 01: section 5's claims on the passive quarter car's settling (claims.py), the
+    findings (the key ones first), shown, and results.json; returns the claims. ``body_mode``:
+    (frequency, damping ratio) of the model's body mode; ``random``: :func:`quarter_car_beyond_the_bump`."""
+    body_f, body_zeta = body_mode
+    R, random_findings, random_table = P.random_road, random["findings"], random["table"]
+    found = claims.passive_settling("quarter", passive_metrics, (body_f, body_zeta))
+    after_bump = metrics.settling_time(simulate(quarter_car(P.params), P.road), "zs", since="end_of_input")[0]
+    free_decay = np.log(50) / (body_zeta * 2 * np.pi * body_f)
+    key = [f"Table 2's passive quarter car settles {passive_metrics.settling_time:.1f} s after the start of the run, not "
+           f"the paper's 25 s: its body mode ({body_f:.2f} Hz, damping ratio {body_zeta:.3f}) falls to 2 % in "
+           f"{free_decay:.1f} s; on the bump its a_w is {passive_metrics.a_w:.3g} m/s² and its peak travel "
+           f"{1000 * passive_metrics.peak_travel:.3g} mm."] + random_findings[:1]
+    findings = key + [f["claim"][:1].upper() + f["claim"][1:] + f": {f['verdict']} ({f['reason']})." for f in found]
+    findings.append(f"On the run, the body is inside the 2 % band {after_bump:.2f} s after the wheel leaves the last bump "
+                    f"(the road ends at {P.road.end_of_input:.2f} s): it leaves the bump already moving far less than at its "
+                    f"peak, while a free oscillation of the body mode ({body_f:.2f} Hz, damping ratio {body_zeta:.3f} from "
+                    f"the model's eigenvalues) takes {free_decay:.1f} s to fall from its peak to 2 %. The paper's formula "
+                    f"gives a damping ratio of {float(frequencies['damping_ratio']):.3f}: it lets the damper act on the body's "
+                    "whole motion, while in the body mode the wheel moves too (on its tyre spring), so the damper sees "
+                    "only part of the body's velocity.")
+    findings += random_findings[1:]
+    _show(found, findings)
+    results = {
+        "headline": {"peak suspension travel on the bump [m]": passive_metrics.peak_travel,
+                     "Wk-weighted RMS body acceleration a_w on the bump [m/s²]": passive_metrics.a_w,
+                     "settling time of the body, from the start of the run [s]": passive_metrics.settling_time,
+                     **({} if R is None else {f"a_w on ISO 8608 class {R.road_class} at {R.speed:g} m/s, exact [m/s²]": random["a_w"]})},
+        "claims": found, "findings": findings, "key_findings": key,
+        "vehicle": P.params.as_dict(), "road": P.road.settings.as_dict(),
+        "random_road": None if R is None else {"settings": R.as_dict(), "exact": random_table["exact"].to_dict(),
+                                               "simulated": random_table["simulated"].to_dict(),
+                                               "standard_error": random_table["standard error"].to_dict()},
+        "frequencies": {k: float(v) for k, v in frequencies.items()},
+        "metrics": passive_metrics.to_dict(),
+        "run_time_s": time.perf_counter() - started,
+    }
+    write_results(output_dir, "01_passive_quarter_car", results, inputs=P)
+    return found
+
+
+def passive_full_car_conclusion(P, table, freq, other_params, random: dict, started: float, output_dir) -> list:
+    """Notebook 04: section 5.3's claims on the passive full car's settling and on the
+    left/right delay (one more simulation, the same road without it), the findings, shown, and
+    results.json; returns the claims. ``table``: both rear springs on the bump (the first is
+    ``P.params``); ``freq``: the paper's frequency formulas for both; ``random``:
+    :func:`full_car_beyond_the_bump`."""
+    R, random_findings, random_table = P.random_road, random["findings"], random["table"]
+    heave = metrics.body_modes(full_car(P.params))["heave"]
+    found = claims.passive_settling("full", table.iloc[0], (float(heave[0][0]), float(heave[1][0])))
+    # the same road without the left/right delay (one more simulation of the passive car)
+    no_delay_road = full_car_road(P.road.settings.replace(left_right_delay=0.0), wheelbase=P.params.wheelbase)
+    no_delay = metrics.compare_designs(objectives.FullCarCB(["ksr"], P.params, no_delay_road), {"no left/right delay": {}})
+    found += claims.delay_induces(table.iloc[0], no_delay.iloc[0], P.road.settings.left_right_delay)
+    passive_row = table.iloc[0]
+    key = [f"Table 2's passive full car (Ksr = {P.params.ksr:g} N/m) settles {passive_row['settling_time']:.1f} s after the "
+           f"start of the run, not the paper's 20 s; on the bump its peak heave is {1000 * passive_row['peak_sprung_disp']:.3g} mm, "
+           f"pitch {np.degrees(passive_row['peak_pitch']):.3g}° and roll {np.degrees(passive_row['peak_roll']):.3g}°, and its "
+           f"rear corners ride at {freq.iloc[:, 0]['rear_damped_frequency']:.2f} Hz against "
+           f"{freq.iloc[:, 0]['front_damped_frequency']:.2f} Hz at the front ({freq.iloc[:, 1]['rear_damped_frequency']:.2f} Hz "
+           f"with Ksr = {other_params.ksr:g} N/m)."] + random_findings[:1]
+    findings = key + [f["claim"][:1].upper() + f["claim"][1:] + f": {f['verdict']} ({f['reason']})." for f in found]
+    findings += random_findings[1:]
+    _show(found, findings)
+    results = {
+        "claims": found, "findings": findings, "key_findings": key,
+        "headline": {"peak heave on the bump [m]": table.peak_sprung_disp.iloc[0],
+                     "peak pitch on the bump [deg]": float(np.degrees(table.peak_pitch.iloc[0])),
+                     "peak roll on the bump [deg]": float(np.degrees(table.peak_roll.iloc[0])),
+                     "settling time of the heave, from the start of the run [s]": table.settling_time.iloc[0],
+                     **({} if R is None else {f"heave a_w on ISO 8608 class {R.road_class} at {R.speed:g} m/s, exact [m/s²]": random["a_w"]})},
+        "vehicle": P.params.as_dict(), "road": P.road.settings.as_dict(),
+        "random_road": None if R is None else {"settings": R.as_dict(),
+                                               "table": {" / ".join(k): v for k, v in random_table.to_dict(orient="index").items()}},
+        "frequencies": freq.to_dict(), "metrics": table.to_dict(orient="index"),
+        "metrics_without_left_right_delay": no_delay.iloc[0].to_dict(),
+        "run_time_s": time.perf_counter() - started,
+    }
+    write_results(output_dir, "04_passive_full_car", results, inputs=P)
     return found

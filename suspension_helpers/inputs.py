@@ -30,8 +30,8 @@ ROAD_PARAMETERS = {name: PARAMETERS[name].owner for name in
                    ("road_height", "road_length", "road_speed", "road_spacing", "road_start",
                     "left_right_delay", "horizon", "dt", "road_shape")}
 # an ISO 8608 road a notebook may ride besides the bump (random_class None: none)
-RANDOM_ROAD_PARAMETERS = {"random_class": "road_class", "random_speed": "speed",
-                          "random_length": "length", "road_seed": "seed"}
+RANDOM_ROAD_PARAMETERS = {name: PARAMETERS[name].owner for name in
+                          ("random_class", "random_speed", "random_length", "road_seed")}
 GA_PARAMETERS = {name: PARAMETERS[name].owner or name for name in
                  ("seed", "population_size", "generations", "elite_count", "crossover_fraction",
                   "polish", "polish_evaluations")}

@@ -160,14 +160,6 @@ def _check_finite(value: Any, where: str) -> None:
             _check_finite(v, f"{where}[{i}]")
 
 
-def read_results(output_dir) -> dict[str, Any] | None:
-    """``output_dir/results.json`` as a dict, or None if it is missing."""
-    path = Path(output_dir) / RESULTS_FILE
-    if not path.is_file():
-        return None
-    return json.loads(path.read_text(encoding="utf-8"))
-
-
 # --------------------------------------------------------------------------
 # figures
 # --------------------------------------------------------------------------

@@ -51,7 +51,7 @@ from typing import Any
 import yaml
 
 from suspension_helpers import engine
-from suspension_helpers.engine import INTERRUPTED, default_jobs
+from suspension_helpers.engine import INTERRUPTED, count_argument, default_jobs
 from suspension_helpers.notebook_parameters import (REPO_ROOT, Notebook, StudyError, discover_notebooks,
                                                     list_notebooks, load_parameter_file, parse_value,
                                                     resolve_parameters, select_notebooks, yaml_problem)
@@ -243,7 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="folder holding the NN_name.ipynb notebooks (default: notebooks/ in the repo root)",
     )
     parser.add_argument(
-        "-j", "--jobs", type=_jobs, default=None, metavar="N",
+        "-j", "--jobs", type=count_argument("notebooks at a time"), default=None, metavar="N",
         help=f"run up to N notebooks at a time, in single-thread dask worker processes "
         f"(default: the number of cores, {default_jobs()}); -j 1 runs them one by one in this process",
     )
@@ -255,17 +255,6 @@ def build_parser() -> argparse.ArgumentParser:
         "type and allowed values; run nothing"
     )
     return parser
-
-
-def _jobs(text: str) -> int:
-    """``-j N``: a whole number of notebooks at a time, at least 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number of notebooks at a time, at least 1; got {text!r}")
-    return value
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -79,7 +79,8 @@ import yaml
 
 from suspension_helpers import notebook_parameters, notebook_run
 from suspension_helpers.engine import (CONNECT_TIMEOUT, INTERRUPTED, ClusterError, Lost, check_workers,
-                                       default_workers, local_client, one_line, remote_client, run_calls)
+                                       count_argument, default_workers, local_client, one_line, remote_client,
+                                       run_calls)
 from suspension_helpers.ga import OPTIMISER_TIME
 from suspension_helpers.notebook_parameters import StudyError
 from suspension_helpers.problems import PROBLEMS
@@ -330,17 +331,6 @@ def list_problems() -> str:
     return "\n".join(lines)
 
 
-def _workers_arg(text: str) -> int:
-    """``-j N``: a whole number of worker processes, at least 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number of worker processes, at least 1; got {text!r}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m suspension_helpers.sweep",
@@ -349,7 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("spec", nargs="?", type=Path, metavar="SPEC.yaml", help="the sweep's spec")
     parser.add_argument("-o", "--output-dir", type=Path, metavar="OUTPUT_DIR",
                         help="where points, results.csv and summary.html go (default: output/sweeps/<spec name>/)")
-    parser.add_argument("-j", "--workers", type=_workers_arg, metavar="N",
+    parser.add_argument("-j", "--workers", type=count_argument("worker processes"), metavar="N",
                         help=f"local worker processes, one thread each (default: one per core, {default_workers()})")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="run on the dask scheduler at ADDRESS (tcp://host:8786) instead of a local cluster")
