@@ -11,9 +11,11 @@ STAMP  := $(VENV)/.installed
 # executed notebooks and the HTML reports.)
 HEADLESS := MPLBACKEND=Agg
 
-# 64 MB kept free at the top of glibc's heap, so that the simulations' large arrays do not
-# page-fault each time (engine.MALLOC_ENVIRONMENT says why; results are unchanged).
+# 64 MB kept free at the top of glibc's heap, and arrays up to 32 MB taken from it rather than
+# fresh mmaps, so that the simulations' large arrays do not page-fault each time
+# (engine.MALLOC_ENVIRONMENT says why; results are unchanged).
 export MALLOC_TOP_PAD_ ?= 67108864
+export MALLOC_MMAP_THRESHOLD_ ?= 33554432
 
 .DEFAULT_GOAL := help
 .PHONY: help venv test study lab bench quality probe references strip clean distclean sweep sweep-bench

@@ -226,10 +226,16 @@ def _restore_environment(environment: Mapping[str, str]) -> None:
 # large array. A simulation allocates and frees a few MB per population, so a GA run spent a
 # fifth of its time in those faults: a quarter-car GA-CB run took 1.10 s, 0.85 s with
 # MALLOC_TOP_PAD_ (system time of six runs 1.4 s -> 0.1 s), a full-car one 8 % less. It keeps
-# 64 MB free at the top instead; no result changes. glibc reads it when a process starts, so
-# it is set in the environment of the processes this project starts: dask workers (below),
-# the runner's kernels (study) and everything `make` runs (Makefile).
-MALLOC_ENVIRONMENT = {"MALLOC_TOP_PAD_": str(64 * 2**20)}
+# 64 MB free at the top instead; no result changes. An array above glibc's mmap threshold is
+# a fresh mmap, page-faulted in again each time; that threshold starts at 128 kB and rises
+# only as large blocks are freed, so how fast a simulation ran depended on what the process
+# had done before: in make bench's process a full-car population took 0.034 s, 0.039 s once
+# pandas had been imported first (any code: d23438d shows the same), and 0.034 s again with
+# the threshold fixed at 32 MB (MALLOC_MMAP_THRESHOLD_), above any array of a population.
+# glibc reads both when a process starts, so they are set in the environment of the
+# processes this project starts: dask workers (below), the runner's kernels (study) and
+# everything `make` runs (Makefile).
+MALLOC_ENVIRONMENT = {"MALLOC_TOP_PAD_": str(64 * 2**20), "MALLOC_MMAP_THRESHOLD_": str(32 * 2**20)}
 
 # What a LocalCluster of ours changes in dask's configuration, and why.
 CLUSTER_CONFIG = {
@@ -243,6 +249,7 @@ CLUSTER_CONFIG = {
     # instead, 64 MB kept at the top of the heap (MALLOC_ENVIRONMENT; a value set in this
     # process's environment wins, as for every pre-spawn variable)
     "distributed.nanny.pre-spawn-environ.MALLOC_TOP_PAD_": MALLOC_ENVIRONMENT["MALLOC_TOP_PAD_"],
+    "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": MALLOC_ENVIRONMENT["MALLOC_MMAP_THRESHOLD_"],
     # fewer wake-ups of the bookkeeping threads, which on a machine with as many workers as
     # cores take their time from the workers: the event-loop health check (a blocked loop is
     # still reported after 3 s), the dashboard's CPU/memory samples (no dashboard here) and

@@ -438,7 +438,7 @@ def test_parallel_run_gives_the_serial_runs_outputs(notebook_dir, study_run, tmp
 
 
 KERNEL_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "PYTHONHASHSEED")
-SEEN_VARIABLES = (*KERNEL_VARIABLES, "MALLOC_TOP_PAD_")
+SEEN_VARIABLES = (*KERNEL_VARIABLES, "MALLOC_TOP_PAD_", "MALLOC_MMAP_THRESHOLD_")
 TIMED = (  # records when it ran, in which process (the kernel's parent: the runner or a worker), its environment
     "import json, os, pathlib, time\n"
     "start = time.time()\n"
@@ -470,9 +470,11 @@ def test_parallel_notebooks_run_at_once_and_a_study_reader_runs_last(tmp_path, m
     assert reader["found"] == ["01_a", "02_b"]
     assert runs[2].parameters == {"designs_from": "study"}
     # the kernels see this process's environment, not the one dask gives its workers, with
-    # 64 MB at the top of malloc's heap unless this process sets its own (engine.MALLOC_ENVIRONMENT)
+    # 64 MB at the top of malloc's heap and a 32 MB mmap threshold unless this process sets its
+    # own (engine.MALLOC_ENVIRONMENT)
     expected = {name: os.environ.get(name) for name in KERNEL_VARIABLES}
     expected["MALLOC_TOP_PAD_"] = os.environ.get("MALLOC_TOP_PAD_", str(64 * 2**20))
+    expected["MALLOC_MMAP_THRESHOLD_"] = os.environ.get("MALLOC_MMAP_THRESHOLD_", str(32 * 2**20))
     assert a["environment"] == expected
 
 

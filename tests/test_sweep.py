@@ -131,11 +131,14 @@ def client():
 
 
 def test_workers_keep_64_mb_at_the_top_of_the_heap_and_no_trim_threshold(client):
-    """engine.CLUSTER_CONFIG: MALLOC_TOP_PAD_ set (this process's own value wins), dask's
-    MALLOC_TRIM_THRESHOLD_ not (it would fix glibc's mmap threshold)."""
-    seen = client.run(lambda: (os.environ.get("MALLOC_TOP_PAD_"), os.environ.get("MALLOC_TRIM_THRESHOLD_")))
+    """engine.CLUSTER_CONFIG: MALLOC_TOP_PAD_ and MALLOC_MMAP_THRESHOLD_ set (this process's own
+    values win), dask's MALLOC_TRIM_THRESHOLD_ not (it would fix glibc's mmap threshold at its
+    128 kB default)."""
+    seen = client.run(lambda: (os.environ.get("MALLOC_TOP_PAD_"), os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                               os.environ.get("MALLOC_MMAP_THRESHOLD_")))
     pad = os.environ.get("MALLOC_TOP_PAD_", str(64 * 2**20))
-    assert set(seen.values()) == {(pad, os.environ.get("MALLOC_TRIM_THRESHOLD_"))}
+    mmap = os.environ.get("MALLOC_MMAP_THRESHOLD_", str(32 * 2**20))
+    assert set(seen.values()) == {(pad, os.environ.get("MALLOC_TRIM_THRESHOLD_"), mmap)}
 
 
 # --------------------------------------------------------------------------
