@@ -287,7 +287,7 @@ def random_road_benchmark(rng, rounds=3, speed=20.0, target=0.01, warm_up=10.0):
     from suspension_helpers import ride_response
 
     system = random_population("quarter", 100, rng)
-    exact = ride_response.stationary_response(system, "C", speed)            # also the lazy imports
+    exact = ride_response.stationary_response(system, "C", speed)            # also its first call
     pilot = rr.quarter_car_random_road(speed=speed, length=speed * (300.0 + warm_up), seed=1)
     estimate, error = ride_response.simulated_response(system, pilot, warm_up=warm_up, batches=30)
     stable = exact.stable

@@ -5,11 +5,11 @@ eq. 2.1-2.12, PID closed loop), ``roads`` (eq. 2.14-2.15, double bump), ``simula
 batched), ``metrics``, ``ga`` (MATLAB ``ga`` semantics), ``objectives`` (GA-LQR, GA-CB),
 ``plotting`` (one style for every figure) and ``study`` (the papermill runner).
 """
-from .parameters import FullCarParameters, QuarterCarParameters
+from . import frequency
 from .models import full_car, quarter_car
+from .parameters import FullCarParameters, QuarterCarParameters
 from .roads import RoadSettings, cosine_bump, full_car_road, quarter_car_road, rectangular_cleat
 from .simulation import UnstableDesignError, simulate, simulate_frame, simulate_peaks
-from . import frequency
 
 __version__ = "0.1.0"
 

@@ -20,10 +20,10 @@ from typing import Any
 
 from .actuators import ACTUATOR_RANGES, DAMPER_RANGE
 from .explorer import ROADS, check_start
-from .ga import MAX_GENERATIONS, MAX_POLISH_EVALUATIONS, MAX_POPULATION, DEFAULT_POLISH_EVALUATIONS
+from .ga import DEFAULT_POLISH_EVALUATIONS, MAX_GENERATIONS, MAX_POLISH_EVALUATIONS, MAX_POPULATION
 from .objectives import ALPHA_RANGE, BOUNDS, CHOICES, VARIANTS, check_bounds
-from .pareto import MIN_POPULATION_PER_OBJECTIVE, OBJECTIVES
 from .parameters import REAR_SPRING_CHOICES
+from .pareto import MIN_POPULATION_PER_OBJECTIVE, OBJECTIVES
 from .random_roads import ISO_CLASSES
 from .roads import ROAD_RANGES, SHAPES
 

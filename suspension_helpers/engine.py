@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import datetime
 import logging
 import os
 import secrets
@@ -46,6 +47,11 @@ def one_line(exc: BaseException) -> str:
         return exc.strerror
     lines = str(exc).strip().splitlines()
     return lines[0] if lines else type(exc).__name__
+
+
+def utc_now() -> str:
+    """The time now, UTC, to the second (ISO 8601): when a run or a sweep point finished."""
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
 def default_jobs() -> int:
@@ -243,8 +249,9 @@ CLUSTER_CONFIG = {
     "distributed.scheduler.worker-saturation": 1.0,
     # no statistical profiler sampling every task thread's stack every 10 ms
     "distributed.worker.profile.enabled": False,
-    # no MALLOC_TRIM_THRESHOLD_ in the workers: set, it fixes glibc's mmap threshold, and
-    # every large numpy array of a simulation is then a fresh mmap (page faults each time)
+    # no MALLOC_TRIM_THRESHOLD_ in the workers: set, it fixes glibc's mmap threshold at its
+    # 128 kB default, and every large numpy array of a simulation is then a fresh mmap (page
+    # faults each time); MALLOC_ENVIRONMENT fixes it at 32 MB instead
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     # instead, 64 MB kept at the top of the heap (MALLOC_ENVIRONMENT; a value set in this
     # process's environment wins, as for every pre-spawn variable)

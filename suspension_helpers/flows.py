@@ -1,7 +1,8 @@
-"""The steps two notebooks share, as one call each, so that the quarter car's notebook and the
-full car's run the same flow: the GA runs, the costs beside the paper's design, the passive car
-against the active one (Figures 6-9), the modes, the constraints (GA-LQR: notebooks 02 and 05;
-GA-CB: 03 and 06), and each notebook's closing. A closing states the paper's claims of its
+"""The notebooks' steps, as one call each, so that a notebook holds the narrative and the calls
+and the quarter car's notebook and the full car's run the same flow: the GA runs, the costs
+beside the paper's design, the passive car against the active one (Figures 6-9), the modes, the
+constraints (GA-LQR: notebooks 02 and 05; GA-CB: 03 and 06), the passive cars beyond the bump
+(notebooks 01 and 04), and each notebook's closing. A closing states the paper's claims of its
 section (claims.py), the notebook's findings (its key findings first), shows them, and writes
 results.json; the notebook holds the narrative and the calls.
 """
@@ -50,21 +51,22 @@ def ga_cb_stages(cls, stages: dict, P, bounds: dict, variants=("printed", "physi
     return every, {v: every[v, last] for v in variants}
 
 
-def optimise(objectives_by_key: dict, P, final_stage: str | None = None) -> tuple[dict, list]:
+def optimise(objectives_by_key: dict, P, final_stage: str | None = None,
+             optimum: str = "the {v} optimum") -> tuple[dict, list]:
     """One GA run (``P.ga``, ``P.log_genes``) on each objective, the runs' table shown; returns
     the runs and the sentences on optima at a bound of the search box (of every run, or with
-    GA-CB's stages, keyed ``(variant, stage)``, of the ``final_stage``'s)."""
+    GA-CB's stages, keyed ``(variant, stage)``, of the ``final_stage``'s), each naming its
+    optimum as ``optimum`` says for its variant ``v``."""
     runs = {key: objective.optimise(P.ga, log_gains=P.log_genes) for key, objective in objectives_by_key.items()}
     if final_stage is None:
         best = {v: objectives_by_key[v].as_dict(run.x) for v, run in runs.items()}
         display(report.ga_runs_table(runs, best))
         bounds_found = [s for v, run in runs.items()
-                        for s in report.on_bounds(objectives_by_key[v], run.x, f"the {v} optimum")]
+                        for s in report.on_bounds(objectives_by_key[v], run.x, optimum.format(v=v))]
     else:
         display(report.ga_runs_table(runs))
-        last = " (stage 3)" if final_stage.startswith("3 ") else ""
         bounds_found = [s for (v, stage), run in runs.items() if stage == final_stage
-                        for s in report.on_bounds(objectives_by_key[v, stage], run.x, f"the {v} optimum{last}")]
+                        for s in report.on_bounds(objectives_by_key[v, stage], run.x, optimum.format(v=v))]
     return runs, bounds_found
 
 

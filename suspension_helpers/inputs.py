@@ -17,8 +17,7 @@ import re
 from dataclasses import dataclass, field
 
 from .actuators import SemiActiveDamper, check_controller_rates
-from .declarations import PARAMETERS
-from .declarations import check as check_declared
+from .declarations import PARAMETERS, check as check_declared
 from .ga import GAOptions
 from .objectives import QUARTER_CAR_LQR_WEIGHTS, check_lqr_weights, full_car_lqr_weights
 from .parameters import FullCarParameters, QuarterCarParameters

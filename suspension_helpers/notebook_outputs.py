@@ -53,12 +53,10 @@ def to_jsonable(value: Any) -> Any:
         return [to_jsonable(v) for v in sorted(value)]
     if isinstance(value, os.PathLike):
         return os.fspath(value)
-    numpy = sys.modules.get("numpy")
-    if numpy is not None:
-        if isinstance(value, numpy.ndarray):
-            return to_jsonable(value.tolist())
-        if isinstance(value, numpy.generic):  # np.float64, np.int32, np.bool_, ...
-            return to_jsonable(value.item())
+    if isinstance(value, numpy.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, numpy.generic):  # np.float64, np.int32, np.bool_, ...
+        return to_jsonable(value.item())
     if isinstance(value, (_dt.datetime, _dt.date)):
         return value.isoformat()
     # pandas Series/DataFrame and similar

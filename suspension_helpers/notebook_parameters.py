@@ -9,22 +9,13 @@ the notebook's check cell will (:func:`inputs.check_parameters`). The study runn
 (:mod:`suspension_helpers.study`) and the notebook sweeps (:mod:`suspension_helpers.sweep`)
 both use it.
 
-Faults. Before anything runs, and with exit status 2 and one ``error:`` line:
-an unknown notebook or parameter (with the closest known name: "did you mean
-'road_speed'?"), a value of the wrong type for its notebook (checked against
-the default's literal type in the parameters cell, see
-:func:`check_parameter`) or that the notebook's check cell would refuse
-(:func:`check_inputs`), a ``-f`` file that is missing, not YAML or
-not a mapping, a ``NN_name.ipynb`` that is not a readable notebook (other
-files in the notebook folder are ignored), and an ``OUTPUT_DIR`` that is a
-file or cannot be written. If ``OUTPUT_DIR/<name>`` is a file, that notebook
-fails without running (the file is left alone) and the others run (exit
-status 1). Ctrl-C stops the study: ``study_runs.json`` and ``index.html``
-are written for the notebooks that finished and the interrupted one (failed,
-error "interrupted", its partial notebook in its folder), then the exit
-status is 130. With ``-j N`` every running notebook is interrupted so (the
-workers ignore SIGINT; the runner asks each to stop its notebook, see
-:class:`suspension_helpers.engine._Stop`), and the notebooks that had not started are not run.
+Faults, each a :class:`StudyError` of one line (the runner prints it as ``error:`` and exits
+with status 2, before anything runs): an unknown notebook or parameter (with the closest known
+name: "did you mean 'road_speed'?"), a value of the wrong type for its notebook (checked against
+the default's literal type in the parameters cell, see :func:`check_parameter`), outside its
+declared range, or that the notebook's check cell would refuse (:func:`check_inputs`), a ``-f``
+file that is missing, not YAML or not a mapping, and a ``NN_name.ipynb`` that is not a readable
+notebook (other files in the notebook folder are ignored).
 
 Parameter values (``-p`` and the YAML file) are YAML scalars: ``-p seed 7`` is
 an int, ``-p alpha 1e4`` a float, ``-p method lqr`` a string. A YAML file
@@ -138,7 +129,8 @@ REPO_ROOT = _find_repo_root()
 
 
 class StudyError(Exception):
-    """Bad selection or parameters: nothing was run."""
+    """A bad selection, parameter or output folder (or references that cannot be updated): one
+    line, and nothing was run."""
 
 
 @dataclass
@@ -168,7 +160,7 @@ def discover_notebooks(notebook_dir: Path | str | None = None) -> list[Notebook]
     for path in sorted(folder.glob("*.ipynb")):
         match = NOTEBOOK_PATTERN.match(path.name)
         if match:
-            defaults, model = _read_notebook(path)
+            defaults, model = _parameters_and_model(path)
             found.append(Notebook(path.stem, match["number"], path.resolve(), list(defaults), defaults,
                                   model))
     return found
@@ -184,7 +176,7 @@ class NotALiteral:
         return self.source
 
 
-def _read_notebook(path: Path) -> tuple[dict[str, Any], str | None]:
+def _parameters_and_model(path: Path) -> tuple[dict[str, Any], str | None]:
     """``({name: default}, model)``: notebook *path*'s parameters cell, in order (a value that
     is no literal kept as a :class:`NotALiteral`), and the car its check cell builds
     (:func:`_checked_model`); StudyError if it is no notebook."""

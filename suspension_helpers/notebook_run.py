@@ -45,10 +45,10 @@ from jupyter_core.utils import ensure_event_loop
 from papermill.exceptions import PapermillExecutionError
 from traitlets.config import Config
 
-from suspension_helpers.engine import INTERRUPTED, MALLOC_ENVIRONMENT, STOP, one_line
+from suspension_helpers.engine import INTERRUPTED, MALLOC_ENVIRONMENT, STOP, one_line, utc_now
 from suspension_helpers.notebook_outputs import RESULTS_FILE
 from suspension_helpers.notebook_parameters import Notebook, StudyError
-from suspension_helpers.study_pages import read_manifest, render_html, utc_now
+from suspension_helpers.study_pages import read_manifest, render_html
 
 KERNEL_NAME = "python3"
 # The kernel must draw inline (PNG outputs embedded in the notebook and the
@@ -116,7 +116,7 @@ def _kernel_environment():
 def kernel_python_warning() -> str | None:
     """A message if the ``python3`` kernel would not run this interpreter."""
     try:
-            argv = KernelSpecManager().get_kernel_spec(KERNEL_NAME).argv
+        argv = KernelSpecManager().get_kernel_spec(KERNEL_NAME).argv
     except Exception as exc:  # noqa: BLE001 - reported, then papermill reports properly
         return f"cannot find the {KERNEL_NAME!r} kernel: {exc}"
     if not argv:

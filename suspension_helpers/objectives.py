@@ -1,4 +1,6 @@
-"""The paper's two GA objectives, vectorised over a population of designs.
+"""The GA objectives, vectorised over a population of designs: the paper's two (GA-LQR and
+GA-CB, below) and the random-road objectives of issue 12 (:class:`QuarterCarRandomRoad`,
+:class:`FullCarRandomRoad`: the exact stationary response of ``ride_response``, no simulation).
 
 * GA-LQR (section 4.1, eq. "2.13" of section 4.1): ``J = 1/2 integral(x'Qx + u'Ru) dt``,
   optimising the PID gains only, with Table 2 springs and dampers.
@@ -727,13 +729,13 @@ RANDOM_ROAD_CONSTRAINTS = {
 
 
 class _RandomRoadObjective:
-    """Shared by the two random-road GA objectives (objectives.py's conventions): ``J = a_w +
+    """Shared by the two random-road GA objectives (this module's conventions): ``J = a_w +
     alpha (max(0, g1) + max(0, g2) + ...)``, ``a_w`` the exact stationary Wk-weighted RMS body
     (heave, on the full car) acceleration (ISO 2631-1, :func:`stationary_response`), g1 and g2
     of :data:`RANDOM_ROAD_CONSTRAINTS` with the limits ``tyre_load_limit`` and
     ``travel_rms_limit`` (the worst corner on the full car), and the physical variant's limits on
-    every closed-loop mode (``objectives.MODE_CONSTRAINTS``); unstable designs cost
-    ``objectives.UNSTABLE_COST``. Table 1's bounds, overridable; ``Evaluation.horizon`` is inf."""
+    every closed-loop mode (:data:`MODE_CONSTRAINTS`); unstable designs cost
+    :data:`UNSTABLE_COST`. Table 1's bounds, overridable; ``Evaluation.horizon`` is inf."""
 
     def _init_random_road(self, variables, params, road_class, speed, alpha, tyre_load_limit,
                           travel_rms_limit, bounds):

@@ -10,6 +10,9 @@ enter: the model builders, the objectives and the GA bounds.
 The paper prints the rear spring stiffness of the full car as Ksr = 3800 N/m, a tenth of the
 front value and probably a dropped zero (docs/decisions.md §2). The printed value is the default;
 ``FullCarParameters.from_table(rear_spring="38000")`` selects the alternative.
+
+:func:`published_designs` reads the paper's own designs (Tables 3-5) and claims, as printed,
+from ``data/paper/published_designs.json``.
 """
 from __future__ import annotations
 

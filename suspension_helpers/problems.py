@@ -1,14 +1,14 @@
 """The GA problems a sweep can name (``problem: qc_cb`` in a spec; ``--list-problems``), each
 beside the objective it runs.
 
-A problem is an objective of :mod:`suspension_helpers.objectives` (or of
-:mod:`suspension_helpers.random_roads`) with the notebooks' parameters: every parameter a point
+A problem is an objective of :mod:`suspension_helpers.objectives` (GA-CB, GA-LQR or a
+random-road objective) with the notebooks' parameters: every parameter a point
 may set has the notebooks' default (``declarations.PARAMETERS``), is checked by its owner the way
 the notebooks check theirs (:func:`suspension_helpers.inputs.check_parameters`, then the
 objective's constructor), and the point's result is the GA's optimum with its headline metrics
 (:func:`suspension_helpers.metrics.compare_designs`). A new problem is one entry of
 :data:`PROBLEMS`. :class:`Target` is what every point of a sweep computes; the notebook points
-are :class:`suspension_helpers.sweep.NotebookTarget`.
+are :class:`suspension_helpers.sweep_spec.NotebookTarget`.
 """
 
 from __future__ import annotations

@@ -51,7 +51,7 @@ from typing import Any
 import yaml
 
 from suspension_helpers import engine
-from suspension_helpers.engine import INTERRUPTED, count_argument, default_jobs
+from suspension_helpers.engine import INTERRUPTED, count_argument, default_jobs, utc_now
 from suspension_helpers.notebook_parameters import (REPO_ROOT, Notebook, StudyError, discover_notebooks,
                                                     list_notebooks, load_parameter_file, parse_value,
                                                     resolve_parameters, select_notebooks, yaml_problem)
@@ -60,7 +60,7 @@ from suspension_helpers.notebook_run import (DASK_SCRATCH, NotebookRun, close_th
                                              prepare_output_root, remove_leftovers, run_notebook,
                                              runner_environment)
 from suspension_helpers.references import update_references
-from suspension_helpers.study_pages import mark_unfinished, read_manifest, utc_now, write_index
+from suspension_helpers.study_pages import mark_unfinished, read_manifest, write_index
 
 
 def run_study(

@@ -10,11 +10,11 @@
   notebooks a run has started, so that a run killed before it could write its own record
   shows as not finished.
 
-Nothing here runs a notebook (that is :mod:`suspension_helpers.study`).
+Nothing here runs a notebook (that is :mod:`suspension_helpers.notebook_run`). The sweep's
+summary page (:mod:`suspension_helpers.sweep_pages`) shares :func:`templates`.
 """
 from __future__ import annotations
 
-import datetime as _dt
 import json
 import math
 import os
@@ -28,14 +28,11 @@ import nbformat
 from nbconvert import HTMLExporter
 
 from suspension_helpers.claims import CAUSES
+from suspension_helpers.engine import utc_now
 from suspension_helpers.notebook_outputs import RESULTS_FILE
 from suspension_helpers.report import cell_text
 
 MANIFEST_FILE = "study_runs.json"
-
-
-def utc_now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"

@@ -80,15 +80,15 @@ import yaml
 from suspension_helpers import notebook_parameters, notebook_run
 from suspension_helpers.engine import (CONNECT_TIMEOUT, INTERRUPTED, ClusterError, Lost, check_workers,
                                        count_argument, default_workers, local_client, one_line, remote_client,
-                                       run_calls)
+                                       run_calls, utc_now)
 from suspension_helpers.ga import OPTIMISER_TIME
 from suspension_helpers.notebook_parameters import StudyError
 from suspension_helpers.problems import PROBLEMS
-from suspension_helpers.study_pages import utc_now, write_text_whole
-from suspension_helpers.sweep_pages import describe_point, summary_html, value_text
+from suspension_helpers.study_pages import write_text_whole
+from suspension_helpers.sweep_pages import summary_html
 from suspension_helpers.sweep_points import (POINTS_DIR, code_version, compute_point, git_describe, point_key,
                                              read_point, write_point)
-from suspension_helpers.sweep_spec import Point, Sweep, SweepError, parse_spec
+from suspension_helpers.sweep_spec import Point, Sweep, SweepError, describe_point, parse_spec, value_text
 
 
 # --------------------------------------------------------------------------

@@ -8,31 +8,16 @@ from __future__ import annotations
 
 import base64
 import io
-import json
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from suspension_helpers.study_pages import templates, utc_now
-
-
-def describe_point(given: Mapping[str, Any], names: Sequence[str]) -> str:
-    """``seed=3, road_speed=5.0``: a point by its swept values."""
-    shown = [f"{k}={value_text(given[k])}" for k in names if k in given]
-    return ", ".join(shown) or "no swept parameters"
-
-
-def value_text(value: Any) -> str:
-    """A value as a table cell: mappings and lists as JSON, the rest as str."""
-    if isinstance(value, (dict, list, tuple)):
-        return json.dumps(value, sort_keys=True)
-    return str(value)
-
-
+from suspension_helpers.engine import utc_now
+from suspension_helpers.study_pages import templates
+from suspension_helpers.sweep_spec import describe_point, value_text
 
 
 def _metric_columns(sweep, table) -> list[str]:
@@ -90,7 +75,7 @@ def _figure_png(table, parameter: str, metrics: Sequence[str]) -> str:
 
 
 def summary_html(sweep, table, code: str) -> str:
-    """The sweep's summary page (a :class:`suspension_helpers.sweep.Sweep` and its results
+    """The sweep's summary page (a :class:`suspension_helpers.sweep_spec.Sweep` and its results
     table): self-contained (embedded PNGs, no scripts)."""
     metrics = _metric_columns(sweep, table)
     ok = table[table["status"] == "ok"]

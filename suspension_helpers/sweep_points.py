@@ -23,10 +23,9 @@ from typing import Any
 import numpy
 import scipy
 
-from suspension_helpers.engine import INTERRUPTED, one_line
+from suspension_helpers.engine import INTERRUPTED, one_line, utc_now
 from suspension_helpers.ga import OPTIMISER_TIME
 from suspension_helpers.problems import Target
-from suspension_helpers.study_pages import utc_now
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 POINTS_DIR = "points"

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import itertools
+import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -21,10 +22,24 @@ from suspension_helpers import notebook_parameters, notebook_run
 from suspension_helpers.engine import one_line
 from suspension_helpers.notebook_parameters import StudyError
 from suspension_helpers.problems import PROBLEMS, Target
-from suspension_helpers.sweep_pages import describe_point
 
 RUNS_DIR = "runs"       # a notebook point's run: OUTPUT_DIR/runs/<key>/<name>/
 MAX_POINTS = 100_000    # a bigger grid is more likely a typo than a plan
+
+
+def describe_point(given: Mapping[str, Any], names: Sequence[str]) -> str:
+    """``seed=3, road_speed=5.0``: a point by its swept values."""
+    shown = [f"{k}={value_text(given[k])}" for k in names if k in given]
+    return ", ".join(shown) or "no swept parameters"
+
+
+def value_text(value: Any) -> str:
+    """A value as a table cell: mappings and lists as JSON, the rest as str."""
+    if isinstance(value, (dict, list, tuple)):
+        return json.dumps(value, sort_keys=True)
+    return str(value)
+
+
 
 
 class SweepError(Exception):

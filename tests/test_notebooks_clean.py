@@ -194,7 +194,7 @@ def test_every_declaration_is_used_by_a_notebook():
     from suspension_helpers.declarations import PARAMETERS
 
     used = {name for path in NOTEBOOKS for name in parameter_values(path)}
-    sweep_only = {"road_shape"}             # a road setting the sweeps take (sweep.py)
+    sweep_only = {"road_shape"}             # a road setting the sweeps take (problems.py)
     assert set(PARAMETERS) - used == sweep_only
 
 

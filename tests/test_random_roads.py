@@ -1,4 +1,5 @@
-"""ISO 8608 random roads and the exact stationary response on them (``random_roads``).
+"""ISO 8608 random roads (``random_roads``) and the exact stationary response on them
+(``ride_response``).
 
 Oracles independent of the package's Lyapunov path: the ISO 8608 PSD itself (Welch estimates of
 generated profiles), closed-form variances of the quarter car on a white road velocity (derived
