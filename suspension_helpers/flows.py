@@ -433,3 +433,39 @@ def passive_full_car_conclusion(P, table, freq, other_params, random: dict, star
     }
     write_results(output_dir, "04_passive_full_car", results, inputs=P)
     return found
+
+
+# ---------------------------------------------------------------------------------------------
+# every design compared (notebook 07)
+
+def every_design(objectives_by_variant: dict, designs: dict, car: str, damped=("body",)):
+    """Notebook 07: every design of ``designs`` on the paper's bump under the physical
+    objective, shown as one table: its metrics (``metrics.compare_designs``), the frequency of
+    each body mode of its closed loop (``metrics.body_modes``) and the damping ratio of those in
+    ``damped``, its stability margin and its cost J under each variant. Returns (the metrics
+    table, the designs as a matrix, the closed loop, the rows added to the metrics)."""
+    physical = objectives_by_variant["physical"]
+    table = metrics.compare_designs(physical, designs)
+    X = np.array([physical.design_vector(d) for d in designs.values()])
+    system = physical.system(X)
+    modes = metrics.body_modes(system)
+    extra = pd.DataFrame({**{f"{name} mode [Hz]": modes[name][0] for name in modes},
+                          **{f"{name} mode damping ratio": modes[name][1] for name in damped},
+                          "stability margin [1/s]": -system.eigenvalues().real.max(axis=1),
+                          **{f"J ({v})": objective(X) for v, objective in objectives_by_variant.items()}},
+                         index=list(designs))
+    display(report.titled(pd.concat([report.readable(table), extra.T]),
+                          f"The {car}: every design on the paper's bump, its metrics, modes and costs", "metric"))
+    return table, X, system, extra
+
+
+def constraints_of_every_design(objectives_by_variant: dict, X, labels, meanings: dict, car: str):
+    """Notebook 07: every constraint g (violated when above 0) of every design (the rows of
+    ``X``, named ``labels``) under each variant's objective, with its meaning, shown and
+    returned (indexed by variant and constraint)."""
+    constraints = pd.concat({v: pd.DataFrame(objective.evaluate(X).g, index=list(labels), columns=objective.constraints).T
+                             for v, objective in objectives_by_variant.items()})
+    display(report.titled(constraints.assign(meaning=[meanings[g] for _, g in constraints.index])[["meaning", *constraints.columns]],
+                          f"The {car}: every constraint g of every design under each variant (violated when above 0)",
+                          "variant · constraint"))
+    return constraints
