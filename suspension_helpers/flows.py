@@ -469,3 +469,28 @@ def constraints_of_every_design(objectives_by_variant: dict, X, labels, meanings
                           f"The {car}: every constraint g of every design under each variant (violated when above 0)",
                           "variant · constraint"))
     return constraints
+
+
+# ---------------------------------------------------------------------------------------------
+# every design on ISO 8608 roads (notebook 08)
+
+def every_design_on_random_roads(objective, designs: dict, classes, speeds):
+    """Notebook 08: every design (by label; ``objective`` builds their closed loop) on each ISO
+    8608 class at each speed, exact (``ride_response.stationary_response``): one row per
+    design, class and speed with a_w and its ISO 2631-1 comfort band, the RMS dynamic tyre load
+    over the static load, the RMS travel, the shares of time beyond the travel limit and off
+    the ground (the worst corner on the full car) and whether the design stays within the
+    linear model. Returns (the table, the closed loop of every design)."""
+    system = objective.system(np.array([objective.design_vector(d) for d in designs.values()]))
+    rows = []
+    for c in classes:
+        for v in speeds:
+            r = stationary_response(system, c, v)
+            for i, label in enumerate(designs):
+                rows.append({"design": label, "road class": c, "speed [m/s]": v, "a_w [m/s²]": r.a_w[i],
+                             "comfort (ISO 2631-1)": comfort_band(r.a_w[i]) if np.isfinite(r.a_w[i]) else "unstable",
+                             "tyre load / static load": r.tyre_load[i].max(), "RMS travel [m]": r.travel[i].max(),
+                             "travel beyond 0.127 m [share of time]": r.travel_exceedance[i].max(),
+                             "tyre off the ground [share of time]": r.lift_off[i].max(),
+                             "within the linear model": bool(r.within_model[i])})
+    return pd.DataFrame(rows), system
