@@ -267,6 +267,17 @@ def ga_cb_conclusion(model: str, name: str, P, stage_objectives: dict, combined:
 # ---------------------------------------------------------------------------------------------
 # the passive notebooks (01 quarter car, 04 full car)
 
+def _ten_seconds(frame, R):
+    """The 10 s of a simulated ISO 8608 run ``frame`` that the passive notebooks draw: from 5 s
+    after the lead-in of the road ``R``."""
+    start = R.lead_in / R.speed + 5.0
+    return frame[(frame["t"] >= start) & (frame["t"] <= start + 10.0)]
+
+
+def _claim_sentences(found) -> list[str]:
+    """Each claim of ``found`` as a finding: the claim, its verdict and the reason."""
+    return [f["claim"][:1].upper() + f["claim"][1:] + f": {f['verdict']} ({f['reason']})." for f in found]
+
 def quarter_car_beyond_the_bump(P, passive_metrics, output_dir) -> dict:
     """Notebook 01 beyond the bump: the passive car on the ISO 8608 road ``P.random_road``, its
     exact RMS values against a simulation (with the simulation's standard errors, shown), 10 s
@@ -290,9 +301,7 @@ def quarter_car_beyond_the_bump(P, passive_metrics, output_dir) -> dict:
     display(report.titled(random_table, f"The passive car on ISO 8608 class {R.road_class} at {R.speed:g} m/s: "
                                         "exact RMS values against a simulation", "quantity"))
     frame = simulate_frame(qc, random_road)
-    window_start = R.lead_in / R.speed + 5.0
-    window = frame[(frame["t"] >= window_start) & (frame["t"] <= window_start + 10.0)]
-    display(save_figure(plotting.quarter_car_figure(window, title=f"Passive quarter car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)"),
+    display(save_figure(plotting.quarter_car_figure(_ten_seconds(frame, R), title=f"Passive quarter car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)"),
                         output_dir, "passive_quarter_car_random_road",
                         alt=f"Passive quarter car on an ISO 8608 class {R.road_class} road at {R.speed:g} m/s: road profile, "
                             "suspension travel, sprung and unsprung displacement over 10 s"))
@@ -333,9 +342,7 @@ def full_car_beyond_the_bump(P, other_params, labels, output_dir) -> dict:
     display(report.titled(random_table, f"The passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s: "
                                         "exact RMS values against a simulation", "car · quantity"))
     frames = [simulate_frame(car, random_road) for car in cars]
-    window_start = R.lead_in / R.speed + 5.0
-    windows = [f[(f["t"] >= window_start) & (f["t"] <= window_start + 10.0)] for f in frames]
-    body_rr, _ = plotting.full_car_figures(*windows, labels=labels,
+    body_rr, _ = plotting.full_car_figures(*(_ten_seconds(f, R) for f in frames), labels=labels,
                                            title=f"Passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)")
     display(save_figure(body_rr, output_dir, "passive_full_car_random_road",
                         alt=f"Passive full car on an ISO 8608 class {R.road_class} road at {R.speed:g} m/s: road under each wheel, "
@@ -366,7 +373,7 @@ def passive_quarter_car_conclusion(P, passive_metrics, frequencies, body_mode, r
            f"the paper's 25 s: its body mode ({body_f:.2f} Hz, damping ratio {body_zeta:.3f}) falls to 2 % in "
            f"{free_decay:.1f} s; on the bump its a_w is {passive_metrics.a_w:.3g} m/s² and its peak travel "
            f"{1000 * passive_metrics.peak_travel:.3g} mm."] + random_findings[:1]
-    findings = key + [f["claim"][:1].upper() + f["claim"][1:] + f": {f['verdict']} ({f['reason']})." for f in found]
+    findings = key + _claim_sentences(found)
     findings.append(f"On the run, the body is inside the 2 % band {after_bump:.2f} s after the wheel leaves the last bump "
                     f"(the road ends at {P.road.end_of_input:.2f} s): it leaves the bump already moving far less than at its "
                     f"peak, while a free oscillation of the body mode ({body_f:.2f} Hz, damping ratio {body_zeta:.3f} from "
@@ -414,7 +421,7 @@ def passive_full_car_conclusion(P, table, freq, other_params, random: dict, star
            f"rear corners ride at {freq.iloc[:, 0]['rear_damped_frequency']:.2f} Hz against "
            f"{freq.iloc[:, 0]['front_damped_frequency']:.2f} Hz at the front ({freq.iloc[:, 1]['rear_damped_frequency']:.2f} Hz "
            f"with Ksr = {other_params.ksr:g} N/m)."] + random_findings[:1]
-    findings = key + [f["claim"][:1].upper() + f["claim"][1:] + f": {f['verdict']} ({f['reason']})." for f in found]
+    findings = key + _claim_sentences(found)
     findings += random_findings[1:]
     _show(found, findings)
     results = {
