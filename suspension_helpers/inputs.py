@@ -7,24 +7,24 @@ Each notebook's ``parameters`` cell holds literals only; the next cell calls
 m/s; got 1000000.0``, whether or not the notebook then uses the value. Then the objects the
 notebook needs are built, and each checks what only it can (a bump of at least 10 samples, a
 horizon that outlasts the road, the Table 2 overrides, the ISO 8608 road's length at its
-speed, built and checked even when ``random_class`` None turns it off); their messages name a
-value by the notebook's name, through the declarations' ``owner`` names. The study runner
+speed, built and checked even when ``random_class`` None turns it off). Such a message is a
+``parameters.ParameterError``, a template over the object's names for the values, which this
+module words in the notebook's names through the declarations' ``owner`` fields. The study runner
 calls :func:`check_parameters` too, before any kernel starts (``notebook_parameters.check_inputs``).
 """
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 
 from .actuators import SemiActiveDamper, check_controller_rates
 from .declarations import PARAMETERS, check as check_declared
 from .ga import GAOptions
 from .objectives import QUARTER_CAR_LQR_WEIGHTS, check_lqr_weights, full_car_lqr_weights
-from .parameters import FullCarParameters, QuarterCarParameters
+from .parameters import FullCarParameters, ParameterError, QuarterCarParameters
 from .random_roads import MAX_SAMPLES, RandomRoadSettings, check_class, check_speed
 from .roads import RoadInput, RoadSettings, full_car_road, quarter_car_road
 
-# notebook parameter -> the name its object uses (the declarations' owner names)
+# notebook parameter -> the name its object gives it (the declarations' owner names)
 ROAD_PARAMETERS = {name: PARAMETERS[name].owner for name in
                    ("road_height", "road_length", "road_speed", "road_spacing", "road_start",
                     "left_right_delay", "horizon", "dt", "road_shape")}
@@ -51,13 +51,9 @@ class NotebookInputs:
     random_road: RandomRoadSettings | None = None
 
 
-def _renamed(err: ValueError, names: dict) -> ValueError:
-    """The same error with each object's parameter name replaced by the notebook's."""
-    text = str(err).replace("road parameter", "parameter")
-    for notebook_name, name in names.items():
-        text = text.replace(f"'{name}'", f"'{notebook_name}'")
-        text = re.sub(rf"^{name} must", f"parameter '{notebook_name}' must", text)
-    return ValueError(text)
+def _in_notebook_names(err: ParameterError, parameters: dict) -> ValueError:
+    """*err* worded in the notebook's names (*parameters*: notebook name -> the object's)."""
+    return ValueError(err.worded({name: notebook for notebook, name in parameters.items()}))
 
 
 def check_parameters(values: dict, model: str) -> NotebookInputs:
@@ -84,16 +80,16 @@ def check_parameters(values: dict, model: str) -> NotebookInputs:
         settings = RoadSettings(**road_kw)
         road = (quarter_car_road(settings) if model == "quarter"
                 else full_car_road(settings, wheelbase=params.wheelbase))
-    except ValueError as err:
-        raise _renamed(err, ROAD_PARAMETERS) from None
+    except ParameterError as err:
+        raise _in_notebook_names(err, ROAD_PARAMETERS) from None
 
     options = None
     if any(k in values for k in GA_PARAMETERS):
         try:
             options = GAOptions(**{GA_PARAMETERS[k]: v for k, v in values.items()
                                    if k in GA_PARAMETERS})
-        except ValueError as err:
-            raise _renamed(err, GA_PARAMETERS) from None
+        except ParameterError as err:
+            raise _in_notebook_names(err, GA_PARAMETERS) from None
     log_genes = values.get("log_genes")
     random_road = None
     if "random_class" in values:
@@ -132,8 +128,8 @@ def random_road_settings(random_class=None, random_speed=20.0, random_length=200
     road_class = "C" if random_class is None else random_class
     try:
         check_class(road_class), check_speed(random_speed)
-    except ValueError as err:
-        raise _renamed(err, RANDOM_ROAD_PARAMETERS) from None
+    except ParameterError as err:
+        raise _in_notebook_names(err, RANDOM_ROAD_PARAMETERS) from None
     dt = min(1e-3, 0.02 / random_speed)
     longest = MAX_SAMPLES * random_speed * dt
     if isinstance(random_length, (int, float)) and not isinstance(random_length, bool) and random_length > longest:
@@ -142,6 +138,6 @@ def random_road_settings(random_class=None, random_speed=20.0, random_length=200
     try:
         settings = RandomRoadSettings(road_class=road_class, speed=random_speed, length=random_length,
                                       seed=road_seed, dt=dt, band=(1 / longest_wavelength, 10.0))
-    except ValueError as err:
-        raise _renamed(err, RANDOM_ROAD_PARAMETERS) from None
+    except ParameterError as err:
+        raise _in_notebook_names(err, RANDOM_ROAD_PARAMETERS) from None
     return None if random_class is None else settings

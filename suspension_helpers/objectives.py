@@ -743,10 +743,8 @@ class _RandomRoadObjective:
         self.params = params
         self.road_class, self.speed = check_class(road_class), check_speed(speed)
         self.alpha = check_alpha(alpha)
-        self.tyre_load_limit = check_real("tyre_load_limit", tyre_load_limit, 0.01, 10.0, "",
-                                     "parameter")
-        self.travel_rms_limit = check_real("travel_rms_limit", travel_rms_limit, 1e-4, 1.0, "m",
-                                      "parameter")
+        self.tyre_load_limit = check_real("tyre_load_limit", tyre_load_limit, 0.01, 10.0, "", "")
+        self.travel_rms_limit = check_real("travel_rms_limit", travel_rms_limit, 1e-4, 1.0, "m", "")
         self.constraints = list(RANDOM_ROAD_CONSTRAINTS)
         self._set_bounds(bounds)
 

@@ -21,6 +21,8 @@ import dataclasses
 import json
 import math
 import numbers
+import string
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -97,6 +99,25 @@ def check_values(name: str, values: np.ndarray) -> None:
     if np.any(bad):
         raise ValueError(f"'{name}' must be in {range_text(name)}; got "
                          f"{values[bad].ravel()[:3].tolist()}")
+
+
+class ParameterError(ValueError):
+    """A value an object refuses, in a message that names values as ``$speed`` (a
+    ``string.Template``), so that a caller can word it in its own names with no text rewriting:
+    the notebooks' check cell names the road's ``speed`` ``road_speed``, through the
+    declarations' ``owner`` fields (``inputs.check_parameters``). *holder* ("road") opens only the
+    object's own wording: "road parameters 'length' / 'speed' give ..."."""
+
+    def __init__(self, template: str, holder: str = ""):
+        self.template, self.holder = template, holder
+        super().__init__(f"{holder} {self.worded()}".lstrip())
+
+    def worded(self, names: Mapping[str, str] | None = None) -> str:
+        """The message with each value called ``names[name]`` (default: its own name), quoted."""
+        names = names or {}
+        template = string.Template(self.template)
+        return template.safe_substitute({name: repr(names.get(name, name))
+                                         for name in template.get_identifiers()})
 
 
 def check_type(name: str, value, cls, what: str):

@@ -25,7 +25,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .parameters import check_type, check_wheelbase
+from .parameters import ParameterError, check_type, check_wheelbase
 from .roads import ROAD_RANGES, RoadInput
 
 ISO_CLASSES = {c: 16e-6 * 4 ** i for i, c in enumerate("ABCDEFGH")}   # Gd(n0), m^3
@@ -40,11 +40,13 @@ SAMPLES_PER_WAVELENGTH = 4     # at least, at the band's top frequency
 SIGNAL_FLOATS = 8_000_000      # signals simulated at once by simulated_response (64 MB)
 
 
-def check_real(name, value, low, high, unit, what="road parameter") -> float:
+def check_real(name, value, low, high, unit, holder="road") -> float:
+    """*value* as a float, or a :class:`ParameterError` naming *name* (of the *holder*'s) and
+    the range."""
     ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     if not (ok and math.isfinite(value) and low <= value <= high):
-        raise ValueError(f"{what} '{name}' must be a number in [{low:g}, {high:g}] {unit}"
-                         f"; got {value!r}".replace(" ;", ";"))
+        raise ParameterError(f"parameter ${name} must be a number in [{low:g}, {high:g}] {unit}"
+                             f"; got {value!r}".replace(" ;", ";"), holder)
     return float(value)
 
 
@@ -52,8 +54,8 @@ def check_class(road_class, name: str = "road_class") -> str:
     """The ISO 8608 class letter, or ValueError naming the parameter (``name``) and the
     allowed letters."""
     if not isinstance(road_class, str) or road_class not in ISO_CLASSES:
-        raise ValueError(f"road parameter '{name}' must be one of the ISO 8608 classes "
-                         f"{tuple(ISO_CLASSES)}; got {road_class!r}")
+        raise ParameterError(f"parameter ${name} must be one of the ISO 8608 classes "
+                             f"{tuple(ISO_CLASSES)}; got {road_class!r}", "road")
     return road_class
 
 
@@ -104,22 +106,22 @@ class RandomRoadSettings:
                             f"longest wavelength of the band, 1 / {self.band[0]:g} cycles/m)"))
         if (isinstance(self.seed, (bool, np.bool_)) or not isinstance(self.seed, numbers.Integral)
                 or not 0 <= self.seed < 2 ** 32):
-            raise ValueError("road parameter 'seed' must be an integer in [0, 2**32 - 1] (a "
-                             f"bool is not an integer); got {self.seed!r}")
+            raise ParameterError("parameter $seed must be an integer in [0, 2**32 - 1] (a "
+                                 f"bool is not an integer); got {self.seed!r}", "road")
         if not isinstance(self.coherence, str) or self.coherence not in COHERENCES:
             raise ValueError(f"road parameter 'coherence' must be one of {COHERENCES}; "
                              f"got {self.coherence!r}")
         put("lead_in", check_real("lead_in", self.lead_in, 0.1, self.length / 2, "m"))
         dx, most = self.speed * self.dt, 1 / (SAMPLES_PER_WAVELENGTH * self.band[1])
         if dx > most:
-            raise ValueError(f"road parameters 'speed' x 'dt' = {dx:.4g} m must be at most "
-                             f"1 / ({SAMPLES_PER_WAVELENGTH} x {self.band[1]:g} cycles/m) = "
-                             f"{most:.4g} m, {SAMPLES_PER_WAVELENGTH} samples per shortest "
-                             "wavelength of the band (lower 'dt' or 'speed', or the band's top)")
+            raise ParameterError(f"parameters $speed x $dt = {dx:.4g} m must be at most "
+                                 f"1 / ({SAMPLES_PER_WAVELENGTH} x {self.band[1]:g} cycles/m) = "
+                                 f"{most:.4g} m, {SAMPLES_PER_WAVELENGTH} samples per shortest "
+                                 "wavelength of the band (lower $dt or $speed, or the band's top)", "road")
         if self.n_samples > MAX_SAMPLES:
-            raise ValueError(f"road parameters 'length' / ('speed' x 'dt') give {self.n_samples}"
-                             f" samples; at most {MAX_SAMPLES:,} are allowed (raise 'dt' or "
-                             "shorten 'length')")
+            raise ParameterError(f"parameters $length / ($speed x $dt) give {self.n_samples}"
+                                 f" samples; at most {MAX_SAMPLES:,} are allowed (raise $dt or "
+                                 "shorten $length)", "road")
 
     @property
     def n_samples(self) -> int:

@@ -197,7 +197,7 @@ def delay_filter(delay: float, sections: int):
     ``B_s = [b, 0]'``, ``C_s = -B_s'``, ``D_s = 1``, ``b = sqrt(12 / T)``: ``A + A' + B B' = 0``,
     ``C = -D B'``, so the cascade's gramians are both the identity, its gain is 1 at every
     frequency and its poles ``(-3 +- i sqrt 3) / T``."""
-    delay = check_real("delay", delay, 1e-6, 1e4, "s", "parameter")
+    delay = check_real("delay", delay, 1e-6, 1e4, "s", "")
     sections = check_delay_sections(sections, delay)
     T, r = delay / sections, math.sqrt(12.0)
     b = math.sqrt(12.0 / T)
@@ -388,7 +388,7 @@ def stationary_response(system: LinearSystem, road_class: str, speed: float,
     if not isinstance(system, LinearSystem):
         raise TypeError(f"parameter 'system' must be a LinearSystem (models.quarter_car or "
                         f"models.full_car); got {type(system).__name__}")
-    travel_limit = check_real("travel_limit", travel_limit, 1e-4, 1.0, "m", "parameter")
+    travel_limit = check_real("travel_limit", travel_limit, 1e-4, 1.0, "m", "")
     system, names = _body(system)
     variance, stable = stationary_variances(system, road_class, speed, names, coherence,
                                             wheelbase, delay_sections)
@@ -412,7 +412,7 @@ def simulated_response(system: LinearSystem, roads, travel_limit: float = TRAVEL
     squares come out much closer (0.01-0.3 % in tests/test_random_roads.py) than stated.
     """
     roads = [roads] if isinstance(roads, RoadInput) else list(roads)
-    travel_limit = check_real("travel_limit", travel_limit, 1e-4, 1.0, "m", "parameter")
+    travel_limit = check_real("travel_limit", travel_limit, 1e-4, 1.0, "m", "")
     if isinstance(batches, bool) or not isinstance(batches, numbers.Integral) or batches < 2:
         raise ValueError(f"parameter 'batches' must be an integer >= 2; got {batches!r}")
     system, names = _body(system)

@@ -27,7 +27,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .parameters import check_type, check_wheelbase, float_array
+from .parameters import ParameterError, check_type, check_wheelbase, float_array
 
 SHAPES = ("cosine", "rectangular")
 
@@ -101,12 +101,12 @@ class RoadSettings:
             value = getattr(self, name)
             number = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
             if not (number and math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"road parameter '{name}' must be a number in "
-                                 f"[{low:g}, {high:g}] {unit}; got {value!r}")
+                raise ParameterError(f"parameter ${name} must be a number in "
+                                     f"[{low:g}, {high:g}] {unit}; got {value!r}", "road")
             object.__setattr__(self, name, float(value))
         if self.shape not in SHAPES:
-            raise ValueError(f"road parameter 'shape' must be one of {SHAPES}; "
-                             f"got {self.shape!r}")
+            raise ParameterError(f"parameter $shape must be one of {SHAPES}; got {self.shape!r}",
+                                 "road")
         n_bumps = self.n_bumps
         if (isinstance(n_bumps, bool) or not isinstance(n_bumps, (int, float, np.integer, np.floating))
                 or not math.isfinite(n_bumps) or int(n_bumps) != n_bumps or not 1 <= n_bumps <= 10):
@@ -114,14 +114,14 @@ class RoadSettings:
                              f"got {self.n_bumps!r}")
         n_samples = self.horizon / self.dt
         if n_samples > 2_000_000:
-            raise ValueError(f"road parameters 'horizon' / 'dt' give {n_samples:.0f} samples; "
-                             "at most 2,000,000 are allowed (raise 'dt' or shorten 'horizon')")
+            raise ParameterError(f"parameters $horizon / $dt give {n_samples:.0f} samples; "
+                                 "at most 2,000,000 are allowed (raise $dt or shorten $horizon)", "road")
         crossing = self.length / self.speed
         if crossing < MIN_SAMPLES_PER_BUMP * self.dt:
-            raise ValueError(
-                f"road parameters 'length' / 'speed' give a bump crossed in {crossing:.3g} s, "
-                f"less than {MIN_SAMPLES_PER_BUMP} samples of 'dt' = {self.dt:g} s: the "
-                f"samples cannot resolve it (lower 'speed' or 'dt', or lengthen the bump)")
+            raise ParameterError(
+                f"parameters $length / $speed give a bump crossed in {crossing:.3g} s, "
+                f"less than {MIN_SAMPLES_PER_BUMP} samples of $dt = {self.dt:g} s: the "
+                f"samples cannot resolve it (lower $speed or $dt, or lengthen the bump)", "road")
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -237,10 +237,10 @@ def _wheel_road(settings: RoadSettings, delays, wheels) -> RoadInput:
     z_dot = settings.speed * settings.slope(x)
     end = float(delays.max() + settings.road_length / settings.speed)
     if end >= settings.horizon:
-        raise ValueError(
-            f"road parameter 'horizon' ({settings.horizon:g} s) must be longer than the time "
-            f"the last wheel leaves the last bump ({end:.4g} s); lengthen 'horizon' or "
-            f"shorten the road ('start', 'length', 'spacing', 'speed')")
+        raise ParameterError(
+            f"parameter $horizon ({settings.horizon:g} s) must be longer than the time "
+            f"the last wheel leaves the last bump ({end:.4g} s); lengthen $horizon or "
+            f"shorten the road ($start, $length, $spacing, $speed)", "road")
     return RoadInput(t, z, z_dot, tuple(wheels), delays, end, settings,
                      smooth=settings.shape == "cosine")
 

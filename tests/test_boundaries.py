@@ -9,7 +9,7 @@ import pytest
 from suspension_helpers import full_car, quarter_car, quarter_car_road, simulate, simulate_peaks
 from suspension_helpers import random_roads, ride_response
 from suspension_helpers.objectives import FullCarCB, FullCarLQR, QuarterCarCB, QuarterCarLQR
-from suspension_helpers.roads import RoadInput
+from suspension_helpers.roads import RoadInput, RoadSettings
 
 
 def _road_like(road, **changes):
@@ -124,6 +124,35 @@ def test_random_road_values_are_checked_when_random_class_turns_the_road_off(mod
         with pytest.raises(ValueError, match=message):
             check_parameters({"random_class": random_class, **values}, model)
     assert check_parameters({"random_class": None}, model).random_road is None
+
+
+@pytest.mark.parametrize("model, values, message", [
+    ("quarter", {"road_speed": 60.0, "road_length": 0.2},
+     "parameters 'road_length' / 'road_speed' give a bump crossed in 0.00333 s, less than 10 samples "
+     "of 'dt' = 0.002 s: the samples cannot resolve it (lower 'road_speed' or 'dt', or lengthen the bump)"),
+    ("full", {"horizon": 1.0}, "parameter 'horizon' (1 s) must be longer than the time the last wheel "
+     "leaves the last bump (6.99 s); lengthen 'horizon' or shorten the road ('road_start', "
+     "'road_length', 'road_spacing', 'road_speed')"),
+    ("quarter", {"horizon": 300.0, "dt": 1e-4}, "parameters 'horizon' / 'dt' give 3000000 samples"),
+    ("quarter", {"population_size": 10, "elite_count": 10},
+     "parameter 'elite_count' must be an integer in [0, 9], got 10"),
+    ("full", {"random_class": "C", "random_length": 500.0},
+     "parameter 'random_length' must be a number in [1000, 1e+06] m (at least the longest wavelength"),
+])
+def test_what_an_object_says_of_several_values_names_the_notebooks_parameters(model, values, message):
+    """The road, the GA options and the random road word a message about several values (a
+    ``ParameterError``) in their own names (``speed``, ``length``), and the check cell words it
+    in the notebook's (``road_speed``), by the declarations' ``owner`` fields: no text rewriting,
+    so no other word of the message can change."""
+    from suspension_helpers.inputs import check_parameters
+    from suspension_helpers.parameters import ParameterError
+
+    with pytest.raises(ValueError) as caught:
+        check_parameters(values, model)
+    assert message in str(caught.value)
+    assert not isinstance(caught.value, ParameterError), "the object's own wording must not leak"
+    with pytest.raises(ParameterError, match="road parameters 'length' / 'speed' give a bump crossed"):
+        RoadSettings(speed=60.0, length=0.2)
 
 
 def _front():

@@ -436,7 +436,7 @@ LO, HI = np.zeros(2), np.ones(2)
     (dict(seed="abc"), "seed"),
     (dict(seed=-1), "seed"),
     (dict(progress=5), "progress"),
-    (dict(polish=1), "polish must be True, False or None"),
+    (dict(polish=1), "parameter .polish. must be True, False or None"),
     (dict(polish=True, polish_evaluations=0), "polish_evaluations"),
     (dict(polish=True, polish_evaluations=10.0), "polish_evaluations"),
 ])
