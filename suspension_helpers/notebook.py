@@ -16,13 +16,13 @@ import pandas as pd
 
 import suspension_helpers as sh
 
-from . import (actuators, claims, explorer, flows, lqr_bound, metrics, objectives, parameters, pareto,
+from . import (actuator_flows, actuators, claims, explorer, flows, lqr_bound, metrics, objectives, parameters, pareto,
                plotting, random_roads, report, ride_response)
 from .comfort import comfort_band
 from .inputs import check_parameters, notebook_inputs
 from .notebook_outputs import save_figure, write_results
 
-__all__ = ["np", "pd", "sh", "actuators", "claims", "comfort_band", "explorer", "flows", "lqr_bound", "metrics",
+__all__ = ["np", "pd", "sh", "actuator_flows", "actuators", "claims", "comfort_band", "explorer", "flows", "lqr_bound", "metrics",
            "objectives", "parameters", "pareto", "plotting", "random_roads", "report", "ride_response",
            "check_parameters", "notebook_inputs", "save_figure", "write_results", "setup", "time"]
 
