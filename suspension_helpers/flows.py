@@ -19,7 +19,7 @@ from .comfort import comfort_band
 from .models import full_car, quarter_car
 from .notebook_outputs import save_figure, write_results
 from .parameters import published_designs
-from .random_roads import full_car_random_road, quarter_car_random_road
+from .random_roads import RandomRoadSettings, full_car_random_road, quarter_car_random_road
 from .ride_response import simulated_response, stationary_response
 from .roads import full_car_road
 from .simulation import simulate, simulate_frame
@@ -501,3 +501,140 @@ def every_design_on_random_roads(objective, designs: dict, classes, speeds):
                              "tyre off the ground [share of time]": r.lift_off[i].max(),
                              "within the linear model": bool(r.within_model[i])})
     return pd.DataFrame(rows), system
+
+
+def _random_road_figures(table, designs, classes, speeds, road_class, output_dir, car, heat_title, heat_alt,
+                         curves_title, curves_alt):
+    """Notebook 08's two figures of a car: a_w's heat maps over classes and speeds
+    (``<car>_comfort``) and the curves against speed on *road_class* (``<car>_class_curves``)."""
+    fig = plotting.comfort_heatmaps(table, list(designs), classes, speeds, title=heat_title)
+    display(save_figure(fig, output_dir, f"{car}_comfort", alt=heat_alt))
+    fig = plotting.random_road_curves(table, list(designs), road_class, title=curves_title)
+    display(save_figure(fig, output_dir, f"{car}_class_curves", alt=curves_alt))
+
+
+def quarter_car_on_random_roads(every, designs, classes, speeds, road_class, output_dir):
+    """Notebook 08: the quarter car's table of every design on every class and speed
+    (:func:`every_design_on_random_roads`; shown on *road_class*) and its two figures.
+    Returns (the table, the closed loop of every design)."""
+    table, system = every_design_on_random_roads(every, designs, classes, speeds)
+    display(report.titled(table[table["road class"] == road_class],
+                          f"The quarter car on ISO 8608 class {road_class} at every speed (exact)"))
+    _random_road_figures(
+        table, designs, classes, speeds, road_class, output_dir, "quarter_car",
+        "Quarter car: a_w on ISO 8608 roads (exact), coloured by ISO 2631-1 comfort band",
+        "Heat maps of the quarter car's weighted RMS acceleration a_w for every design over ISO 8608 classes A-E "
+        "and 10-40 m/s, coloured by ISO 2631-1 comfort band",
+        f"Quarter car on ISO 8608 class {road_class} (exact)",
+        f"Quarter car on class {road_class}: a_w, RMS dynamic tyre load ratio and RMS travel against speed, every design")
+    return table, system
+
+
+def full_car_on_random_roads(every, designs, classes, speeds, road_class, speed, seed, seconds, wheelbase,
+                             output_dir):
+    """Notebook 08: the full car's table of every design on every class and speed (the worst
+    corner; shown on *road_class*), the check of its exact a_w against a simulation of
+    *seconds* of road at *speed* with the true rear delay (a wide band: with independent tracks
+    the road's twist matters down to the longest wavelengths), and its two figures. Returns
+    (the table, the closed loop of every design)."""
+    table, system = every_design_on_random_roads(every, designs, classes, speeds)
+    display(report.titled(table[table["road class"] == road_class],
+                          f"The full car on ISO 8608 class {road_class} at every speed (exact; worst corner)"))
+    settings = RandomRoadSettings(road_class=road_class, speed=speed, seed=seed, length=seconds * speed,
+                                  band=(0.001, 40.0), dt=0.025 / (4 * speed))
+    estimate, error = simulated_response(system, full_car_random_road(settings, wheelbase=wheelbase))
+    exact = stationary_response(system, road_class, speed)
+    check = pd.DataFrame({"a_w exact [m/s²]": exact.a_w, "a_w simulated [m/s²]": estimate.a_w,
+                          "standard error [m/s²]": error.a_w,
+                          "difference / standard error": (estimate.a_w - exact.a_w) / error.a_w},
+                         index=list(designs))
+    agree = np.abs(check["difference / standard error"]).max()
+    display(report.titled(check, f"Exact against simulated, class {road_class} at {speed:g} m/s", "design"))
+    display(report.markdown([f"Exact and simulated a_w agree within {agree:.1f} standard errors for every full-car "
+                             f"design (class {road_class}, {speed:g} m/s, {seconds:g} s of road)."]))
+    _random_road_figures(
+        table, designs, classes, speeds, road_class, output_dir, "full_car",
+        "Full car: heave a_w on ISO 8608 roads (exact), coloured by ISO 2631-1 comfort band",
+        "Heat maps of the full car's weighted RMS heave acceleration for every design over ISO 8608 classes A-E "
+        "and 10-40 m/s",
+        f"Full car on ISO 8608 class {road_class} (exact; worst corner for tyre load and travel)",
+        f"Full car on class {road_class}: heave a_w, worst-corner RMS dynamic tyre load ratio and RMS travel "
+        "against speed")
+    return table, system
+
+
+def random_road_optimum(random_objective, ga_options, log_genes, every, QC, designs, road_class, speed):
+    """Notebook 08: the GA on the quarter car's random-road objective, then the passive car, the
+    bump-optimised GA-CB designs and that optimum, each on the other's road (exact a_w and tyre
+    load on *road_class* at *speed*, the random-road J, the bump's a_w, travel and GA-CB J);
+    both tables shown. Returns (the GA run, its design, the cross table)."""
+    run = random_objective.optimise(ga_options, log_gains=log_genes)
+    random_design = random_objective.as_dict(run.x)
+    bump = {v: objectives.QuarterCarCB(params=QC.params, road=QC.road, variant=v) for v in ("printed", "physical")}
+    compare = {"passive (Table 2)": {}, "GA-CB printed (bump)": designs["GA-CB printed"],
+               "GA-CB physical (bump)": designs["GA-CB physical"],
+               f"GA random road (class {road_class}, {speed:g} m/s)": random_design}
+    X = np.array([every.design_vector(d) for d in compare.values()])
+    r = stationary_response(every.system(X), road_class, speed)
+    bump_metrics = metrics.compare_designs(every, compare)
+    cross = pd.DataFrame({
+        f"a_w, class {road_class} at {speed:g} m/s [m/s²]": r.a_w,
+        "tyre load / static load (random)": r.tyre_load[:, 0],
+        "random-road J": random_objective(X[:, [every.variables.index(v) for v in random_objective.variables]]),
+        "a_w on the bump [m/s²]": bump_metrics["a_w"].to_numpy(),
+        "peak travel on the bump [m]": bump_metrics["peak_travel"].to_numpy(),
+        "GA-CB J printed (bump)": bump["printed"](X), "GA-CB J physical (bump)": bump["physical"](X),
+    }, index=list(compare))
+    display(report.titled(pd.DataFrame({"value": random_design}).T,
+                          "The random-road GA's optimum (Ks N/m, Cs N s/m, gains)", "design"))
+    display(report.titled(cross, "Each design on the other's road: the random road and the bump", "design"))
+    return run, random_design, cross
+
+
+def random_roads_conclusion(every, fc_every, qc_designs, fc_designs, qc_table, fc_table, random_objective, run,
+                            random_design, cross, road_class, speed, P, output_dir, started):
+    """Notebook 08's closing: the paper's claim of comfort on other roads (``claims.random_roads``,
+    with whether each GA-CB design's actuator does anything on the bump, claims rule 4), the
+    findings at *road_class* and *speed* (the best and worst designs, the random-road optimum,
+    the bump-optimised designs there, designs near the stability boundary or outside the linear
+    model), shown, and results.json."""
+    on_bump = {"quarter": metrics.compare_designs(every, qc_designs), "full": metrics.compare_designs(fc_every, fc_designs)}
+    ga_cb = {"printed": "GA-CB printed", "physical": "GA-CB physical"}
+    force = {model: {v: claims.force_ratio(table.loc[label], model) for v, label in ga_cb.items()}
+             for model, table in on_bump.items()}
+    found = (claims.random_roads(qc_table, "passive (Table 2)", ga_cb, "quarter", force["quarter"])
+             + claims.random_roads(fc_table, "passive (Table 2)", ga_cb, "full", force["full"]))
+    point = qc_table[(qc_table["road class"] == road_class) & (qc_table["speed [m/s]"] == speed)].set_index("design")
+    best = point["a_w [m/s²]"].astype(float).idxmin()
+    worst = point["a_w [m/s²]"].astype(float).idxmax()
+    ga_label = list(cross.index)[-1]
+    findings = [f"Quarter car on class {road_class} at {speed:g} m/s, among the designs of notebook 07: the lowest a_w is {best}'s, "
+                f"{point.loc[best, 'a_w [m/s²]']:.3g} m/s² ({point.loc[best, 'comfort (ISO 2631-1)']}), the highest "
+                f"{worst}'s, {point.loc[worst, 'a_w [m/s²]']:.3g} m/s² ({point.loc[worst, 'comfort (ISO 2631-1)']}); "
+                f"passive: {point.loc['passive (Table 2)', 'a_w [m/s²]']:.3g} m/s².",
+                f"The design optimised for that road reaches a_w {cross.loc[ga_label].iloc[0]:.3g} m/s² there; on the bump "
+                f"its a_w is {cross.loc[ga_label, 'a_w on the bump [m/s²]']:.3g} m/s² against "
+                f"{cross.loc['passive (Table 2)', 'a_w on the bump [m/s²]']:.3g} passive.",
+                f"The bump-optimised GA-CB designs on that road: a_w {cross.iloc[1, 0]:.3g} (printed) and "
+                f"{cross.iloc[2, 0]:.3g} m/s² (physical) against {cross.iloc[0, 0]:.3g} passive."]
+    key = [findings[0], findings[2]]
+    worse = point[point["a_w [m/s²]"].astype(float) > point.loc["passive (Table 2)", "a_w [m/s²]"] * 1.01].index.tolist()
+    if worse:
+        findings.append(f"Worse than passive on comfort there: {', '.join(worse)}.")
+    for model, table in on_bump.items():
+        findings += [s for s in report.near_boundary(table, f"On the {model} car,") if "near the stability" in s]
+        findings += report.outside_model_on_the_bump(table, f"On the {model} car,")
+    findings += report.outside_model(qc_table, "Quarter car") + report.outside_model(fc_table, "Full car")
+    _show(found, findings)
+
+    results = {
+        "claims": found, "findings": findings, "key_findings": key,
+        "headline": {f"a_w of the passive quarter car, class {road_class} at {speed:g} m/s [m/s²]":
+                     point.loc["passive (Table 2)", "a_w [m/s²]"],
+                     "random-road GA: cost J of its optimum [-]": run.fun},
+        "random_road_optimum": random_design,
+        "quarter_car": qc_table.to_dict(orient="records"), "full_car": fc_table.to_dict(orient="records"),
+        "cross": cross.to_dict(orient="index"),
+        "run_time_s": time.perf_counter() - started,
+    }
+    write_results(output_dir, "08_random_roads", results, runs={"random road": (random_objective, run)}, inputs=P)

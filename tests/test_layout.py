@@ -90,3 +90,35 @@ def test_no_module_uses_another_modules_private_names(module):
     private += [f"{node.value.id}.{node.attr}" for node in ast.walk(tree) if isinstance(node, ast.Attribute)
                 and isinstance(node.value, ast.Name) and node.value.id in modules and node.attr.startswith("_")]
     assert private == []
+
+
+# what shows a table or a sentence only if it is displayed: a call whose value is thrown away
+SHOWN_ONLY_IF_DISPLAYED = ("report.titled", "report.markdown", "report.readable", "claims.ledger", "Markdown")
+
+
+def _discarded_displays(source: str, last_is_shown: bool) -> list[str]:
+    """The calls of SHOWN_ONLY_IF_DISPLAYED made as a statement of their own, whose value nothing
+    shows: anywhere in a module; in a notebook cell, anywhere but its last top-level line (which
+    IPython displays)."""
+    tree = ast.parse(source)
+    last = tree.body[-1] if last_is_shown and tree.body else None
+    return [ast.unparse(node)[:80] for node in ast.walk(tree)
+            if isinstance(node, ast.Expr) and isinstance(node.value, ast.Call) and node is not last
+            and ast.unparse(node.value.func).endswith(SHOWN_ONLY_IF_DISPLAYED)]
+
+
+def test_no_table_or_sentence_is_built_and_thrown_away():
+    """Notebook 08's check of its exact a_w against a simulation, and the random-road sentences of
+    01 and 04, were built in the middle of a cell, so IPython never showed them."""
+    import nbformat
+
+    found = {module.name: _discarded_displays(module.read_text(encoding="utf-8"), False)
+             for module in sorted(PACKAGE.glob("*.py"))}
+    for path in sorted((PACKAGE.parent / "notebooks").glob("*.ipynb")):
+        for k, cell in enumerate(nbformat.read(path, as_version=4).cells):
+            if cell.cell_type == "code":
+                found[f"{path.name} cell {k}"] = _discarded_displays(cell.source, True)
+    assert {where: calls for where, calls in found.items() if calls} == {}
+    # the check itself: such a line in the middle of a cell is found, the cell's last line is not
+    assert _discarded_displays("report.markdown(['a'])\nx = 1", True) == ["report.markdown(['a'])"]
+    assert _discarded_displays("x = 1\nreport.markdown(['a'])", True) == []
