@@ -16,6 +16,7 @@ from IPython.display import display
 
 from . import claims, metrics, objectives, plotting, report
 from .comfort import comfort_band
+from .frequency import invariant_points, transmissibility
 from .models import full_car, quarter_car
 from .notebook_outputs import save_figure, write_results
 from .parameters import published_designs
@@ -476,6 +477,88 @@ def constraints_of_every_design(objectives_by_variant: dict, X, labels, meanings
                           f"The {car}: every constraint g of every design under each variant (violated when above 0)",
                           "variant · constraint"))
     return constraints
+
+
+TRANSMISSIBILITY_HZ = np.geomspace(0.1, 30.0, 300)     # notebook 07's frequencies
+
+
+def _shown_note(shown, designs) -> str:
+    return (f"Shown: {len(shown)} of the {len(designs)} designs of the table above "
+            f"({', '.join(shown)}), for legibility.")
+
+
+def quarter_car_transmissibility(system, designs: dict, params, shown, output_dir) -> None:
+    """Notebook 07: the quarter car's transmissibility from the road (``frequency.transmissibility``)
+    of the designs *shown* among *designs* (the rows of *system*), with the passive car's invariant
+    points (``frequency.invariant_points``; the body acceleration's read off the passive curve)."""
+    f = TRANSMISSIBILITY_HZ
+    responses = {"qc": {label: {k: v[i] for k, v in transmissibility(system, f, "qc").items()}
+                        for i, label in enumerate(designs) if label in shown}}
+    invariant = invariant_points(params)
+    invariant["body acceleration"] = (invariant["body acceleration"][0],
+                                      float(responses["qc"]["passive (Table 2)"]["body acceleration"][
+                                          np.argmin(abs(f - invariant["body acceleration"][0]))]))
+    fig = plotting.transmissibility_figure(f, responses, invariant, title="Quarter car: transmissibility from the road",
+                                          note=_shown_note(shown, designs))
+    display(save_figure(fig, output_dir, "transmissibility_quarter_car",
+                        alt="Quarter car transmissibility from road displacement to weighted body acceleration, travel and tyre deflection, 0.1-30 Hz, several designs, with the passive invariant points"))
+
+
+def full_car_transmissibility(system, designs: dict, shown, output_dir) -> None:
+    """Notebook 07: the full car's transmissibility from the road under each wheel, of the
+    designs *shown* among *designs*."""
+    f = TRANSMISSIBILITY_HZ
+    responses = {c: {label: {k: v[i] for k, v in transmissibility(system, f, c).items()}
+                     for i, label in enumerate(designs) if label in shown} for c in system.corners}
+    fig = plotting.transmissibility_figure(f, responses, title="Full car: transmissibility from the road under each wheel",
+                                          note=_shown_note(shown, designs))
+    display(save_figure(fig, output_dir, "transmissibility_full_car",
+                        alt="Full car transmissibility from the road under each wheel to the weighted body acceleration at that corner, the travel and the tyre deflection, 0.1-30 Hz"))
+
+
+def designs_compared_conclusion(qc: tuple, fc: tuple, P, output_dir, started, variants=("printed", "physical")) -> None:
+    """Notebook 07's closing: the abstract's and the conclusions' claims on each car
+    (``claims.overall``) and across the designs (``claims.designs_compared``), the lowest a_w
+    of each car as its key findings, the designs near the stability boundary or outside the
+    linear model, shown, and results.json. *qc* and *fc* are each car's (designs, metrics
+    table, closed-loop rows, constraints) of :func:`every_design` and
+    :func:`constraints_of_every_design`."""
+    (qc_designs, qc_table, qc_extra, qc_constraints), (fc_designs, fc_table, fc_extra, fc_constraints) = qc, fc
+    found = []
+    for model, table in (("quarter", qc_table), ("full", fc_table)):
+        rows = {label: table.loc[label] for label in table.index}
+        found += claims.overall(rows["passive (Table 2)"], {v: rows[f"GA-CB {v}"] for v in variants},
+                                {v: rows[f"GA-CB passive {v}"] for v in variants},
+                                {v: rows[f"GA-LQR {v}"] for v in variants}, {v: rows[f"GA-CB {v}"] for v in variants}, model)
+    found += claims.designs_compared({label: qc_table.loc[label] for label in qc_table.index},
+                                     {label: fc_table.loc[label] for label in fc_table.index},
+                                     {v: qc_constraints.loc[v].to_dict() for v in variants}, variants)
+    key, findings = [], []
+    for model, table in (("quarter car", qc_table), ("full car", fc_table)):
+        best = table["a_w"].idxmin()
+        passive_aw = table.loc["passive (Table 2)", "a_w"]
+        key.append(f"On the {model} the lowest a_w of the study's designs on the paper's bump is {best}'s, "
+                   f"{table.loc[best, 'a_w']:.3g} m/s² against {passive_aw:.3g} m/s² passive "
+                   f"({100 * (table.loc[best, 'a_w'] / passive_aw - 1):+.1f} %); the GA-CB physical optimum's is "
+                   f"{table.loc['GA-CB physical', 'a_w']:.3g} m/s².")
+        findings += report.near_boundary(table, f"On the {model},") + report.outside_model_on_the_bump(table, f"On the {model},")
+    findings = key + findings
+    _show(found, findings)
+
+    results = {
+        "claims": found, "findings": findings, "key_findings": key,
+        "headline": {"a_w of the passive quarter car on the bump [m/s²]": qc_table.loc["passive (Table 2)", "a_w"],
+                     "a_w of the quarter car's GA-CB physical optimum [m/s²]": qc_table.loc["GA-CB physical", "a_w"],
+                     "heave a_w of the passive full car on the bump [m/s²]": fc_table.loc["passive (Table 2)", "a_w"],
+                     "heave a_w of the full car's GA-CB physical optimum [m/s²]": fc_table.loc["GA-CB physical", "a_w"]},
+        "designs": {"quarter_car": qc_designs, "full_car": fc_designs},
+        "metrics": {"quarter_car": qc_table.to_dict(orient="index"), "full_car": fc_table.to_dict(orient="index")},
+        "closed_loop": {"quarter_car": qc_extra.to_dict(orient="index"), "full_car": fc_extra.to_dict(orient="index")},
+        "constraints": {"quarter_car": {f"{v}: {g}": row for (v, g), row in qc_constraints.to_dict(orient="index").items()},
+                        "full_car": {f"{v}: {g}": row for (v, g), row in fc_constraints.to_dict(orient="index").items()}},
+        "run_time_s": time.perf_counter() - started,
+    }
+    write_results(output_dir, "07_designs_compared", results, inputs=P)
 
 
 # ---------------------------------------------------------------------------------------------
