@@ -17,15 +17,15 @@ import pandas as pd
 import suspension_helpers as sh
 
 from . import (actuator_flows, actuators, claims, design_space_flows, explorer, flows, lqr_bound, metrics,
-               objectives, parameters, pareto, plotting, random_roads, report, ride_response)
+               objectives, parameters, pareto, plotting, random_roads, report, ride_response, robustness_flows)
 from .comfort import comfort_band
 from .inputs import check_parameters, notebook_inputs
 from .notebook_outputs import save_figure, write_results
 
 __all__ = ["np", "pd", "sh", "actuator_flows", "actuators", "claims", "comfort_band", "design_space_flows",
            "explorer", "flows", "lqr_bound", "metrics", "objectives", "parameters", "pareto", "plotting",
-           "random_roads", "report", "ride_response", "check_parameters", "notebook_inputs", "save_figure",
-           "write_results", "setup", "time"]
+           "random_roads", "report", "ride_response", "robustness_flows", "check_parameters", "notebook_inputs",
+           "save_figure", "write_results", "setup", "time"]
 
 
 def setup() -> float:

@@ -15,8 +15,8 @@ GROUPS = {   # README.md, "Layout": the model, the design methods, what the note
                   "random_roads", "ride_response"],
     "the design methods": ["ga", "objectives", "pareto", "lqr_bound", "actuators"],
     "what the notebooks show": ["declarations", "inputs", "notebook", "flows", "design_space_flows",
-                                "actuator_flows", "report", "claims", "plotting", "explorer",
-                                "notebook_outputs"],
+                                "robustness_flows", "actuator_flows", "report", "claims", "plotting",
+                                "explorer", "notebook_outputs"],
     "the runners": ["study", "notebook_parameters", "notebook_run", "study_pages", "references", "sweep",
                     "sweep_spec", "sweep_points", "sweep_pages", "problems", "engine"],
 }
