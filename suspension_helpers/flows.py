@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from IPython.display import display
@@ -19,10 +20,10 @@ from .comfort import comfort_band
 from .frequency import invariant_points, transmissibility
 from .models import full_car, quarter_car
 from .notebook_outputs import save_figure, write_results
-from .parameters import published_designs
+from .parameters import FullCarParameters, QuarterCarParameters, published_designs
 from .random_roads import RandomRoadSettings, full_car_random_road, quarter_car_random_road
 from .ride_response import simulated_response, stationary_response
-from .roads import full_car_road
+from .roads import full_car_road, quarter_car_road
 from .simulation import simulate, simulate_frame
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -279,6 +280,102 @@ def _claim_sentences(found) -> list[str]:
     """Each claim of ``found`` as a finding: the claim, its verdict and the reason."""
     return [f["claim"][:1].upper() + f["claim"][1:] + f": {f['verdict']} ({f['reason']})." for f in found]
 
+def quarter_car_frequency_formulas(P) -> tuple:
+    """Notebook 01: Table 2, and the paper's frequency formulas (section 4.2) beside the model's
+    own body mode, shown. Returns (the formulas' values, (the body mode's frequency, its
+    damping ratio))."""
+    display(report.titled(QuarterCarParameters.table(), "Table 2: the quarter car's parameters", "parameter"))
+    frequencies = metrics.quarter_car_frequencies(P.params)
+    body_f, body_zeta = _body_mode(P)
+    display(pd.Series({"ride rate [N/m]": float(frequencies["ride_rate"]),
+                       "ride frequency, formula [Hz]": float(frequencies["ride_frequency"]),
+                       "damping ratio, formula": float(frequencies["damping_ratio"]),
+                       "damped frequency, formula [Hz]": float(frequencies["damped_frequency"]),
+                       "body mode of the model [Hz]": body_f, "damping ratio of the body mode": body_zeta},
+                      name="Table 2 quarter car").to_frame().pipe(
+        report.titled, "The paper's frequency formulas against the model's own body mode", "quantity"))
+    return frequencies, (body_f, body_zeta)
+
+
+def choosing_the_road(P, speeds=(10.0, 5.0, 3.33, 2.5, 2.0)) -> pd.DataFrame:
+    """Notebook 01 (docs/decisions.md §3): the passive car's and the paper's GA-CB design's peak
+    body acceleration and travel against the time to cross one bump (the bump of ``P`` at each
+    of *speeds*), shown with the sentences that compare them with the paper's "below 1 m/s²"
+    and "around 0.02 m". Returns the table."""
+    designs = {"passive (Table 2)": {}, "paper GA-CB design": published_designs()["quarter_car"]["ga_cb"]}
+    rows = []
+    for speed in speeds:
+        at_speed = objectives.QuarterCarCB(params=P.params, road=quarter_car_road(P.road.settings.replace(speed=speed)))
+        table = metrics.compare_designs(at_speed, designs)
+        for label in designs:
+            rows.append({"crossing time [s]": P.road.settings.length / speed, "design": label,
+                         "peak body acceleration [m/s²]": table.peak_sprung_acc[label],
+                         "peak travel [m]": table.peak_travel[label]})
+    sweep_table = pd.DataFrame(rows)
+    paper_rows = sweep_table[sweep_table.design == "paper GA-CB design"]
+    below_1 = paper_rows[paper_rows["peak body acceleration [m/s²]"] < 1.0]
+    travel_002 = paper_rows[(paper_rows["peak travel [m]"] - 0.02).abs() <= 0.005]
+    display(report.titled(sweep_table, "Peak body acceleration and travel against the time to cross one bump"))
+    fastest = paper_rows.iloc[0]
+    display(report.markdown([
+        f"A crossing in {fastest['crossing time [s]']:.2f} s gives the paper's design a peak body acceleration of "
+        f"{fastest['peak body acceleration [m/s²]']:.3g} m/s², far above the paper's \"below 1 m/s²\".",
+        (f"The paper's design stays below 1 m/s² for crossings of {below_1['crossing time [s]'].min():.2f} s or longer "
+         "in this sweep." if len(below_1) else "No crossing time in this sweep keeps the paper's design below 1 m/s²."),
+        (f"Its peak travel is within 0.005 m of the paper's 0.02 m at crossings of "
+         f"{', '.join(f'{t:.2f}' for t in travel_002['crossing time [s]'])} s." if len(travel_002) else
+         f"Its peak travel is never within 0.005 m of the paper's 0.02 m here "
+         f"({paper_rows['peak travel [m]'].min():.4f}-{paper_rows['peak travel [m]'].max():.4f} m): no crossing time gives "
+         "both of the paper's numbers, so the defaults take the acceleration claim, which constrains the input most."),
+        f"This run's road: a {P.road.settings.length:g} m bump at {P.road.settings.speed:g} m/s, "
+        f"a {P.road.settings.length / P.road.settings.speed:.2f} s crossing.",
+    ]))
+    return sweep_table
+
+
+def full_car_frequency_formulas(P, vehicle: dict) -> tuple:
+    """Notebook 04: Table 2, and the paper's frequency formulas (section 4.2, the body mass shared
+    per corner by axle load) beside the model's own modes, for both rear springs (the other one
+    with the *vehicle* overrides too), shown with the sentence that reads them. Returns (the
+    formulas' values, one column a rear spring; the parameters with the other rear spring)."""
+    display(report.titled(FullCarParameters.table(), "Table 2: the full car's parameters", "parameter"))
+    alternative = "38000" if P.values["rear_spring"] == "3800" else "3800"
+    other_params = FullCarParameters.from_table(rear_spring=alternative, **vehicle)
+    freq = pd.DataFrame({f"Ksr = {p.ksr:g}": {k: float(v) for k, v in metrics.full_car_frequencies(p).items()}
+                         for p in (P.params, other_params)})
+    modes = {f"Ksr = {p.ksr:g}": {f"{name} mode of the model [Hz]": float(f[0])
+                                  for name, (f, _) in metrics.body_modes(full_car(p)).items()}
+             for p in (P.params, other_params)}
+    front_mass, rear_mass = metrics.corner_sprung_masses(P.params)
+    display(report.titled(pd.concat([freq, pd.DataFrame(modes)]), "The paper's frequency formulas (Hz; ride rates N/m) and the model's own modes, for both rear springs", "quantity"))
+    display(report.markdown([f"The paper's formulas (section 4.2) with the axle-load share of the body mass per corner "
+                             f"(front Ms b/(a+b)/2 = {front_mass:.0f} kg, rear Ms a/(a+b)/2 = {rear_mass:.0f} kg) give "
+                             f"{freq.iloc[:, 0]['front_damped_frequency']:.2f} Hz front and {freq.iloc[:, 0]['rear_damped_frequency']:.2f} Hz "
+                             f"rear with Ksr = {P.params.ksr:g} N/m, {freq.iloc[:, 1]['rear_damped_frequency']:.2f} Hz rear with "
+                             f"Ksr = {other_params.ksr:g} N/m. Pitch and roll use k_θ = 2(RRf a² + RRr b²) over Iyy and "
+                             "k_φ = 2 (w/2)² (RRf + RRr) over Ixx; the modes of the model itself (from its eigenvalues and "
+                             "eigenvectors) are listed beside them."]))
+    return freq, other_params
+
+
+def passive_full_car_on_the_bump(P, other_params, output_dir) -> tuple:
+    """Notebook 04: the passive full car on the paper's bump with both rear springs, the body's
+    and the wheels' figures and the study's metrics, shown. Returns (the metrics table, the two
+    labels)."""
+    labels = (f"Ksr = {P.params.ksr:g}", f"Ksr = {other_params.ksr:g}")
+    passive = simulate_frame(full_car(P.params), P.road)
+    other = simulate_frame(full_car(other_params), P.road)
+    body, wheels = plotting.full_car_figures(passive, other, labels=labels, title="Passive full car, Table 2")
+    display(save_figure(body, output_dir, "passive_full_car_body",
+                        alt="Passive full car body: road under each wheel, pitch, roll and heave, both rear springs"))
+    display(save_figure(wheels, output_dir, "passive_full_car_wheels",
+                        alt="Passive full car wheels: travel and unsprung displacement at each corner, both rear springs"))
+    table = metrics.compare_designs(objectives.FullCarCB(["ksr"], P.params, P.road),
+                                    {labels[0]: {}, labels[1]: {"ksr": other_params.ksr}})
+    display(report.titled(report.readable(table), "The passive full car on the paper's bump, both rear springs", "metric"))
+    return table, labels
+
+
 def quarter_car_beyond_the_bump(P, passive_metrics, output_dir) -> dict:
     """Notebook 01 beyond the bump: the passive car on the ISO 8608 road ``P.random_road``, its
     exact RMS values against a simulation (with the simulation's standard errors, shown), 10 s
@@ -343,8 +440,9 @@ def full_car_beyond_the_bump(P, other_params, labels, output_dir) -> dict:
     display(report.titled(random_table, f"The passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s: "
                                         "exact RMS values against a simulation", "car · quantity"))
     frames = [simulate_frame(car, random_road) for car in cars]
-    body_rr, _ = plotting.full_car_figures(*(_ten_seconds(f, R) for f in frames), labels=labels,
-                                           title=f"Passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)")
+    body_rr, wheels_rr = plotting.full_car_figures(*(_ten_seconds(f, R) for f in frames), labels=labels,
+                                                   title=f"Passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)")
+    plt.close(wheels_rr)      # the body's figure only: left open, the inline backend showed it unsaved
     display(save_figure(body_rr, output_dir, "passive_full_car_random_road",
                         alt=f"Passive full car on an ISO 8608 class {R.road_class} road at {R.speed:g} m/s: road under each wheel, "
                             "pitch, roll and heave over 10 s, both rear springs"))

@@ -104,6 +104,20 @@ def test_figures_match_baselines(study, name):
 
 
 @pytest.mark.parametrize("name", NOTEBOOKS)
+def test_every_figure_shown_is_a_saved_one(study, name):
+    """A figure is shown as the image save_figure wrote (HTML with its alt text); a raw PNG
+    output is a figure left open at the end of a cell, shown by the inline backend but in no
+    file: notebook 04's random-road wheels figure was one."""
+    import nbformat
+
+    out, _ = study
+    executed = nbformat.read(out / name / f"{name}.ipynb", as_version=4)
+    raw = [k for k, cell in enumerate(executed.cells) if cell.cell_type == "code"
+           for output in cell.get("outputs", []) if "image/png" in output.get("data", {})]
+    assert raw == [], f"cells {raw} show figures that no file holds"
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
 def test_html_reports_written_with_figures(study, name):
     out, _ = study
     full = (out / name / f"{name}.html").read_text(encoding="utf-8")
