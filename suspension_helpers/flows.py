@@ -819,3 +819,59 @@ def random_roads_conclusion(every, fc_every, qc_designs, fc_designs, qc_table, f
         "run_time_s": time.perf_counter() - started,
     }
     write_results(output_dir, "08_random_roads", results, runs={"random road": (random_objective, run)}, inputs=P)
+
+
+# ---------------------------------------------------------------------------------------------
+# the explorer (notebook 10)
+
+def explorer_panel_findings(sweep) -> list[str]:
+    """Notebook 10: the range of a_w across the static panel (``explorer.variable_sweep``) and
+    the variable that moves it most, shown."""
+    best = sweep["a_w [m/s²]"].idxmin()
+    worst = sweep["a_w [m/s²]"].idxmax()
+    spread = {v: sweep.loc[sweep.variable == v, "a_w [m/s²]"] for v in sweep.variable.unique()}
+    strongest = max(spread, key=lambda v: spread[v].max() - spread[v].min())
+    findings = [
+        f"Across the panel, a_w ranges from {sweep.loc[best, 'a_w [m/s²]']:.3f} m/s² ({best}) to "
+        f"{sweep.loc[worst, 'a_w [m/s²]']:.3f} m/s² ({worst}).",
+        f"{strongest} moves a_w the most over its range: from {spread[strongest].min():.3f} to "
+        f"{spread[strongest].max():.3f} m/s², the others held.",
+    ]
+    display(report.markdown(findings))
+    return findings
+
+
+def explorer_moves(live, values) -> list[str]:
+    """Notebook 10: seven moves of the live explorer's Kp slider, timed, then back to *values*;
+    on the bump, one move of the road chooser to ISO 8608 class C at 20 m/s and back. Shows
+    the timings and returns the finding of that move (none if it is not made or is unstable)."""
+    seconds = [live.update(kp=float(kp)) for kp in np.linspace(0.0, 150000.0, 7)]
+    live.update(**values)
+    findings = []
+    timing = [f"One update (model, simulation, drawing) took {1000 * np.median(seconds):.0f} ms "
+              f"here (median of {len(seconds)}); `make bench` measures it on its own."]
+    if values["road"] == "bump" and live.metrics["stable"]:
+        on_bump = dict(live.metrics)
+        random_seconds = live.update(road="C", road_speed=20.0)      # the road chooser, once
+        on_c = dict(live.metrics)
+        live.update(**values)
+        if on_c["stable"]:
+            findings.append(f"The start design on ISO 8608 class C at 20 m/s: a_w {on_c['a_w [m/s²]']:.3g} m/s² "
+                            f"(exact; {on_c['ISO 2631-1 (public transport)']}), {on_c['a_w [m/s²]'] / on_bump['a_w [m/s²]']:.1f} "
+                            f"times its {on_bump['a_w [m/s²]']:.3g} m/s² on the bump.")
+            timing.append(f"That update, 20 s of random road, took {1000 * random_seconds:.0f} ms.")
+    display(report.markdown(findings + timing))
+    return findings
+
+
+def explorer_conclusion(findings, live, values, sweep, P, output_dir, started) -> None:
+    """Notebook 10's closing: results.json with the panel's findings (its key findings) and
+    the start design's a_w and peak travel on the bump."""
+    results = {
+        "findings": findings, "key_findings": findings[:2],
+        "headline": {"a_w of the start design on the bump [m/s²]": live.metrics["a_w [m/s²]"],
+                     "peak travel of the start design on the bump [m]": live.metrics["peak travel [m]"]},
+        "start_values": values, "variable_sweep": sweep.to_dict(orient="index"),
+        "run_time_s": time.perf_counter() - started,
+    }
+    write_results(output_dir, "10_explorer", results, inputs=P)
