@@ -86,6 +86,43 @@ def ga_lqr_costs(model: str, lqr: dict, runs: dict) -> tuple[dict, "pd.DataFrame
     return designs, costs
 
 
+def stage_optima(combined: dict, stage_objectives: dict, runs: dict, paper_design: dict, row: str,
+                 paper_label: str, units: str) -> None:
+    """Every stage's optimum under each variant, as the whole design it is (variables a stage
+    does not search at the vehicle's values or 0), with its J, beside the paper's design; shown.
+    *row* names a run's column (``"{v}: stage {s}"``)."""
+    rows = {row.format(v=v, s=s): {**combined[v].as_dict(combined[v].design_vector(stage_objectives[v, s].as_dict(run.x))),
+                                   "J": run.fun} for (v, s), run in runs.items()}
+    rows[paper_label] = {**paper_design}
+    display(report.titled(pd.DataFrame(rows), f"The optimum of each stage and variant beside the paper's design ({units}; J)",
+                          "variable"))
+
+
+def quarter_car_ga_cb_designs(P, combined: dict, best: dict, paper_design: dict, output_dir) -> tuple:
+    """Notebook 03: Figure 7 (the printed variant's optimum against the passive car), then every
+    design (the passive car, both variants' optima, the paper's) on the paper's bump under the
+    physical objective: the study's metrics and the damped ride frequency by the section 4.2
+    formula, by the closed loop's equivalent suspension (g6 physical) and of the body mode;
+    shown. Returns (the metrics table, the frequencies)."""
+    printed, physical = combined["printed"], combined["physical"]
+    passive_against_active("quarter", P, printed.system(printed.design_vector(best["printed"])),
+                           "GA-CB", "Figure 7", "fig7_quarter_car_ga_cb", output_dir)
+    compared = {"passive (Table 2)": {}, **{f"GA-CB {v} (this study)": best[v] for v in best},
+                "GA-CB (paper)": paper_design}
+    table = metrics.compare_designs(physical, compared)
+    closed_loop = physical.system(np.array([physical.design_vector(d) for d in compared.values()]))
+    frequencies = pd.DataFrame({
+        "damped ride frequency, formula [Hz]": [float(metrics.quarter_car_frequencies(P.params, d.get("ks"), d.get("cs"))["damped_frequency"])
+                                                for d in compared.values()],
+        "damped ride frequency, closed loop's equivalent suspension (g6 physical) [Hz]":
+            metrics.closed_loop_frequencies(closed_loop)["body"],
+        "body mode of the closed loop (eigenvalues) [Hz]": metrics.body_modes(closed_loop)["body"][0]},
+        index=list(compared))
+    display(report.titled(pd.concat([report.readable(table), frequencies.T]),
+                          "Every design on the paper's bump: the study's metrics and frequencies", "metric"))
+    return table, frequencies
+
+
 def ga_cb_costs(combined: dict, best: dict, paper_design: dict) -> "pd.DataFrame":
     """The passive car, each variant's GA-CB optimum and the paper's design: every design's cost
     J under each variant's objective, shown and returned."""
