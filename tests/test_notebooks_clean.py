@@ -39,6 +39,15 @@ def test_notebook_is_named_for_the_runner(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOK_PARAMS)
+def test_notebook_is_valid_for_its_format(path):
+    """The runner refuses every notebook when one is invalid (notebook_parameters.discover_notebooks):
+    a cell with an ``id`` in an nbformat 4.4 notebook, as nbformat.v4.new_markdown_cell writes, was one."""
+    import nbformat
+
+    nbformat.validate(nbformat.read(path, as_version=4))
+
+
+@pytest.mark.parametrize("path", NOTEBOOK_PARAMS)
 def test_notebook_has_no_outputs(path):
     nb = load(path)
     dirty = [
