@@ -39,7 +39,7 @@ from typing import Callable
 
 import numpy as np
 
-from .parameters import ParameterError, float_array
+from .parameters import ParameterError, float_array, shown
 
 __all__ = [
     "GAOptions",
@@ -244,13 +244,13 @@ class GAOptions:
             value = getattr(self, name)
             if not _is_int(value) or not low <= value <= high:
                 raise ParameterError(f"parameter ${name} must be an integer in [{low}, {high}], "
-                                     f"got {value!r}")
+                                     f"got {shown(value)}")
 
         def real(name, low, high):
             value = getattr(self, name)
             if not _is_real(value) or not low <= value <= high:
                 raise ParameterError(f"parameter ${name} must be a number in [{low:g}, {high:g}], "
-                                     f"got {value!r}")
+                                     f"got {shown(value)}")
 
         integer("population_size", 2, MAX_POPULATION)
         integer("max_generations", 1, MAX_GENERATIONS)
@@ -262,9 +262,9 @@ class GAOptions:
         integer("max_stall_generations", 1, MAX_GENERATIONS)
         if not (self.seed is None or (_is_int(self.seed) and 0 <= self.seed < 2 ** 32)):
             raise ParameterError(f"parameter $seed must be None or an integer in [0, 2**32 - 1], "
-                                 f"got {self.seed!r}")
+                                 f"got {shown(self.seed)}")
         if not (self.polish is None or isinstance(self.polish, (bool, np.bool_))):
-            raise ParameterError(f"parameter $polish must be True, False or None, got {self.polish!r}")
+            raise ParameterError(f"parameter $polish must be True, False or None, got {shown(self.polish)}")
         integer("polish_evaluations", 1, MAX_POLISH_EVALUATIONS)
 
     def as_dict(self) -> dict:

@@ -120,6 +120,12 @@ class ParameterError(ValueError):
                                          for name in template.get_identifiers()})
 
 
+def shown(value) -> str:
+    """``repr(value)`` inside a :class:`ParameterError` template: a ``$`` in it doubled, so that
+    the template shows it as given rather than taking it for a value's name."""
+    return repr(value).replace("$", "$$")
+
+
 def check_type(name: str, value, cls, what: str):
     """*value* if it is a *cls*, else TypeError: ``parameter 'name' must be <what>; got <type>``
     (instead of an AttributeError from deep inside)."""

@@ -25,7 +25,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .parameters import ParameterError, check_type, check_wheelbase
+from .parameters import ParameterError, check_type, check_wheelbase, shown
 from .roads import ROAD_RANGES, RoadInput
 
 ISO_CLASSES = {c: 16e-6 * 4 ** i for i, c in enumerate("ABCDEFGH")}   # Gd(n0), m^3
@@ -46,7 +46,7 @@ def check_real(name, value, low, high, unit, holder="road") -> float:
     ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     if not (ok and math.isfinite(value) and low <= value <= high):
         raise ParameterError(f"parameter ${name} must be a number in [{low:g}, {high:g}] {unit}"
-                             f"; got {value!r}".replace(" ;", ";"), holder)
+                             f"; got {shown(value)}".replace(" ;", ";"), holder)
     return float(value)
 
 
@@ -55,7 +55,7 @@ def check_class(road_class, name: str = "road_class") -> str:
     allowed letters."""
     if not isinstance(road_class, str) or road_class not in ISO_CLASSES:
         raise ParameterError(f"parameter ${name} must be one of the ISO 8608 classes "
-                             f"{tuple(ISO_CLASSES)}; got {road_class!r}", "road")
+                             f"{tuple(ISO_CLASSES)}; got {shown(road_class)}", "road")
     return road_class
 
 
@@ -99,18 +99,18 @@ class RandomRoadSettings:
         if not (isinstance(b, (tuple, list)) and len(b) == 2 and all(
                 isinstance(f, numbers.Real) and not isinstance(f, bool) for f in b)
                 and 1e-3 <= b[0] < b[1] <= 100):
-            raise ValueError("road parameter 'band' must be (lowest, highest) cycles/m with "
-                             f"0.001 <= lowest < highest <= 100; got {b!r}")
+            raise ParameterError("parameter $band must be (lowest, highest) cycles/m with "
+                                 f"0.001 <= lowest < highest <= 100; got {shown(b)}", "road")
         put("band", (float(b[0]), float(b[1])))
         put("length", check_real("length", self.length, 1 / self.band[0], 1e6, "m (at least the "
                             f"longest wavelength of the band, 1 / {self.band[0]:g} cycles/m)"))
         if (isinstance(self.seed, (bool, np.bool_)) or not isinstance(self.seed, numbers.Integral)
                 or not 0 <= self.seed < 2 ** 32):
             raise ParameterError("parameter $seed must be an integer in [0, 2**32 - 1] (a "
-                                 f"bool is not an integer); got {self.seed!r}", "road")
+                                 f"bool is not an integer); got {shown(self.seed)}", "road")
         if not isinstance(self.coherence, str) or self.coherence not in COHERENCES:
-            raise ValueError(f"road parameter 'coherence' must be one of {COHERENCES}; "
-                             f"got {self.coherence!r}")
+            raise ParameterError(f"parameter $coherence must be one of {COHERENCES}; "
+                                 f"got {shown(self.coherence)}", "road")
         put("lead_in", check_real("lead_in", self.lead_in, 0.1, self.length / 2, "m"))
         dx, most = self.speed * self.dt, 1 / (SAMPLES_PER_WAVELENGTH * self.band[1])
         if dx > most:

@@ -27,7 +27,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .parameters import ParameterError, check_type, check_wheelbase, float_array
+from .parameters import ParameterError, check_type, check_wheelbase, float_array, shown
 
 SHAPES = ("cosine", "rectangular")
 
@@ -102,16 +102,16 @@ class RoadSettings:
             number = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
             if not (number and math.isfinite(value) and low <= value <= high):
                 raise ParameterError(f"parameter ${name} must be a number in "
-                                     f"[{low:g}, {high:g}] {unit}; got {value!r}", "road")
+                                     f"[{low:g}, {high:g}] {unit}; got {shown(value)}", "road")
             object.__setattr__(self, name, float(value))
         if self.shape not in SHAPES:
-            raise ParameterError(f"parameter $shape must be one of {SHAPES}; got {self.shape!r}",
+            raise ParameterError(f"parameter $shape must be one of {SHAPES}; got {shown(self.shape)}",
                                  "road")
         n_bumps = self.n_bumps
         if (isinstance(n_bumps, bool) or not isinstance(n_bumps, (int, float, np.integer, np.floating))
                 or not math.isfinite(n_bumps) or int(n_bumps) != n_bumps or not 1 <= n_bumps <= 10):
-            raise ValueError(f"road parameter 'n_bumps' must be an integer in [1, 10]; "
-                             f"got {self.n_bumps!r}")
+            raise ParameterError(f"parameter $n_bumps must be an integer in [1, 10]; "
+                                 f"got {shown(self.n_bumps)}", "road")
         n_samples = self.horizon / self.dt
         if n_samples > 2_000_000:
             raise ParameterError(f"parameters $horizon / $dt give {n_samples:.0f} samples; "

@@ -8,6 +8,7 @@ import pytest
 
 from suspension_helpers import full_car, quarter_car, quarter_car_road, simulate, simulate_peaks
 from suspension_helpers import random_roads, ride_response
+from suspension_helpers.ga import GAOptions
 from suspension_helpers.objectives import FullCarCB, FullCarLQR, QuarterCarCB, QuarterCarLQR
 from suspension_helpers.roads import RoadInput, RoadSettings
 
@@ -155,6 +156,22 @@ def test_what_an_object_says_of_several_values_names_the_notebooks_parameters(mo
         RoadSettings(speed=60.0, length=0.2)
 
 
+@pytest.mark.parametrize("make, given", [
+    (lambda value: RoadSettings(shape=value), "'$speed'"),
+    (lambda value: RoadSettings(shape=value), "'a$$b'"),
+    (lambda value: GAOptions(seed=value), "'$seed'"),
+    (lambda value: random_roads.RandomRoadSettings(coherence=value), "'$x'"),
+])
+def test_a_refused_value_is_shown_as_given_even_with_a_dollar(make, given):
+    """A ParameterError's message is a template whose ``$speed`` is a value's name: the value
+    itself, which may hold a ``$``, must come out as it was given."""
+    with pytest.raises(ValueError) as caught:
+        make(given[1:-1])
+    assert str(caught.value).endswith(f"got {given}")
+
+
+def _front():
+    from suspension_helpers import pareto
 def _front():
     from suspension_helpers import pareto
 
