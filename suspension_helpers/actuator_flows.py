@@ -5,13 +5,13 @@ the power and energy, and the closing (the paper's claims on a real actuator, th
 results.json). Each step shows its tables and figures and returns what the later steps use, so
 that a notebook reader can look at any of it.
 
-``cars`` maps "quarter" and "full" to each car's checked parameters (``inputs.NotebookInputs``),
-``designs`` each car's designs by label (``report.named_designs``), ``actives`` the labels of the
-PID designs among them.
+Every step runs on the :class:`StudyCars` of :func:`study_cars`: the quarter and the full car,
+their designs and their real actuators.
 """
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -24,13 +24,44 @@ OPTIMISED_PASSIVE = "GA-CB passive physical"   # the best passive car of the stu
 GA_CB = {"printed": "GA-CB printed", "physical": "GA-CB physical"}
 
 
-def real_actuators(cars, force_limit, bandwidth, controller_rate):
-    """``({car: actuators.Actuator}, words)``: each car's real actuator (the paper's g8 force
-    limits when *force_limit* is None) and the words that name it in titles and findings."""
-    real = {m: actuators.Actuator(force_limit=actuators.paper_force_limits(m) if force_limit is None else force_limit,
-                                  bandwidth=bandwidth, sample_time=1.0 / controller_rate) for m in cars}
+@dataclass
+class StudyCars:
+    """What every step of notebook 12 runs on, each a dict by car ("quarter", "full") but ``words``."""
+
+    cars: dict       # the checked parameters (inputs.NotebookInputs)
+    designs: dict    # every design of the study by label (report.named_designs)
+    actives: dict    # the labels of the PID designs among them
+    bump: dict       # the paper's bump sampled at the controller's step
+    actuator: dict   # the real actuator (actuators.Actuator)
+    words: str       # the words that name the real actuator in titles and findings
+
+
+def study_cars(P, QC, optimised, control_dt, force_limit, bandwidth, controller_rate) -> StudyCars:
+    """The full car *P* and the quarter car *QC* with the study's designs (*optimised*:
+    ``report.study_designs``), the bump sampled at *control_dt*, and each car's real actuator:
+    the paper's g8 force limits when *force_limit* is None, a first-order lag of *bandwidth*,
+    a controller at *controller_rate*."""
+    cars = {"quarter": QC, "full": P}
+    designs = {m: report.named_designs(optimised, m) for m in cars}
+    actuator = {m: actuators.Actuator(force_limit=actuators.paper_force_limits(m) if force_limit is None else force_limit,
+                                      bandwidth=bandwidth, sample_time=1.0 / controller_rate) for m in cars}
     limit_words = "the paper's g8 force limits" if force_limit is None else f"a {force_limit:g} N limit"
-    return real, f"{limit_words}, a {bandwidth:g} Hz lag and a {controller_rate:g} Hz controller"
+    return StudyCars(
+        cars=cars, designs=designs,
+        actives={m: [label for label, d in designs[m].items() if any(k.startswith("kp") for k in d)] for m in cars},
+        bump={m: inputs.road.with_step(control_dt) for m, inputs in cars.items()},
+        actuator=actuator, words=f"{limit_words}, a {bandwidth:g} Hz lag and a {controller_rate:g} Hz controller")
+
+
+@dataclass
+class SemiActive:
+    """The semi-active dampers of :func:`semi_active_dampers`, each a dict by car."""
+
+    tables: dict        # on the bump, beside the passive cars and the PID designs on the real actuator
+    runs: dict          # "<car> car: hybrid" -> (the hybrid law's objective, its GA run)
+    dampers: dict       # label -> actuators.SemiActiveDamper
+    grid_checks: dict   # the hybrid GA against a 12 x 12 grid of its gains
+    springs: dict       # the optimised passive car's springs, kept under the dampers
 
 
 def _every_design(car, cars):
@@ -39,13 +70,14 @@ def _every_design(car, cars):
             else objectives.QuarterCarCB(params=cars[car].params))
 
 
-def on_the_bump(cars, designs, bump, real_actuator, real_words):
+def on_the_bump(c: StudyCars) -> dict:
     """Every design on the bump on the ideal and on the real actuator, with the bar an active
     design must clear: the optimised passive car's a_w, lowered by claims' "reduced" band."""
+    cars, designs, bump = c.cars, c.designs, c.bump
     on_bump = {}
     for m in cars:
         ideal = actuators.run_designs(designs[m], m, cars[m].params, bump[m])
-        real = actuators.run_designs(designs[m], m, cars[m].params, bump[m], real_actuator[m])
+        real = actuators.run_designs(designs[m], m, cars[m].params, bump[m], c.actuator[m])
         bar = ideal.loc[OPTIMISED_PASSIVE, "a_w [m/s²]"]
         below = bar * (1 - claims.BANDS["reduced"])        # better: lower by more than 1 % (claims' rule)
         table = pd.DataFrame({"a_w ideal [m/s²]": ideal["a_w [m/s²]"], "a_w real [m/s²]": real["a_w [m/s²]"],
@@ -56,14 +88,15 @@ def on_the_bump(cars, designs, bump, real_actuator, real_words):
                               "real loop stable": real["stable"],
                               "real better than the optimised passive": real["stable"] & (real["a_w [m/s²]"] < below)})
         on_bump[m] = {"ideal": ideal, "real": real, "table": table, "bar": bar, "below": below}
-        display(report.titled(table, f"The {m} car on the bump: ideal actuator against {real_words}", "design"))
+        display(report.titled(table, f"The {m} car on the bump: ideal actuator against {c.words}", "design"))
     return on_bump
 
 
-def actuator_sweeps(cars, designs, actives, bump, on_bump, settings, output_dir):
+def actuator_sweeps(c: StudyCars, on_bump, settings, output_dir):
     """``(sweeps, holds_until)``: each active design's a_w over each actuator setting of
     *settings* (``{"force_limit": [...], ...}``, one at a time, the others ideal), and the least
     demanding setting at which it stays better than the optimised passive car."""
+    cars, designs, actives, bump = c.cars, c.designs, c.actives, c.bump
     sweeps, holds_until = {}, {}
     for m in cars:
         sweeps[m] = {actuators.SWEEPS[s]: actuators.actuator_sweep({k: designs[m][k] for k in actives[m]}, m,
@@ -80,12 +113,14 @@ def actuator_sweeps(cars, designs, actives, bump, on_bump, settings, output_dir)
     return sweeps, holds_until
 
 
-def semi_active_dampers(cars, designs, actives, bump, on_bump, ga_options, c_min, c_max, population, generations,
-                        controller_rate):
+def semi_active_dampers(c: StudyCars, on_bump, ga_options, *, c_min, c_max, population, generations,
+                        controller_rate) -> SemiActive:
     """The semi-active dampers in place of the optimised passive car's: the hybrid law's two gains
-    by the GA (checked against a 12 x 12 grid), skyhook's and groundhook's by a scan of 50 values,
-    each law continuous and on/off, on the bump beside the passive cars and the PID designs on
-    the real actuator. Returns ``(semi, semi_runs, dampers, grid_checks, springs)``."""
+    by the GA (*population* designs over *generations*; checked against a 12 x 12 grid),
+    skyhook's and groundhook's by a scan of 50 values, each law continuous and on/off, within
+    ``[c_min, c_max]``, on the bump with the valve set at *controller_rate*, beside the passive
+    cars and the PID designs on the real actuator."""
+    cars, designs, actives, bump = c.cars, c.designs, c.actives, c.bump
     semi, semi_runs, dampers, grid_checks, semi_springs = {}, {}, {}, {}, {}
     for m in cars:
         road_m = cars[m].road
@@ -113,7 +148,7 @@ def semi_active_dampers(cars, designs, actives, bump, on_bump, ga_options, c_min
         display(report.titled(semi[m][["a_w [m/s²]", "peak travel [m]", "peak tyre deflection [m]", "peak force [N]",
                                        "mean power drawn [W]", "mean power dissipated [W]", "stable"]],
                               f"The {m} car on the bump: semi-active dampers beside the passive cars and the PID designs on the real actuator", "design"))
-    return semi, semi_runs, dampers, grid_checks, semi_springs
+    return SemiActive(tables=semi, runs=semi_runs, dampers=dampers, grid_checks=grid_checks, springs=semi_springs)
 
 
 def _random_road(car, cars, settings):
@@ -121,11 +156,12 @@ def _random_road(car, cars, settings):
             else random_roads.full_car_random_road(settings, wheelbase=cars[car].params.wheelbase))
 
 
-def on_an_iso_road(cars, designs, real_actuator, dampers, springs, real_words, road_class, speed, seconds, seed,
-                   control_dt, controller_rate):
+def on_an_iso_road(c: StudyCars, semi: SemiActive, *, road_class, speed, seconds, seed, control_dt,
+                   controller_rate) -> dict:
     """Every PID design on the real actuator, the semi-active dampers and the passive cars on
-    *seconds* of an ISO 8608 road simulated at *control_dt*, beside each design's exact
-    stationary a_w on the ideal actuator."""
+    *seconds* of an ISO 8608 road of *road_class* at *speed* (from *seed*) simulated at
+    *control_dt*, beside each design's exact stationary a_w on the ideal actuator."""
+    cars, designs, dampers, springs = c.cars, c.designs, semi.dampers, semi.springs
     iso_real = {}
     for m in cars:
         iso = random_roads.RandomRoadSettings(road_class=road_class, speed=speed, length=seconds * speed,
@@ -134,23 +170,25 @@ def on_an_iso_road(cars, designs, real_actuator, dampers, springs, real_words, r
         every_car = _every_design(m, cars)
         ideal = ride_response.stationary_response(every_car.system(np.array([every_car.design_vector(d) for d in designs[m].values()])),
                                                  road_class, speed)
-        iso_real[m] = pd.concat([actuators.run_designs(designs[m], m, cars[m].params, road_iso, real_actuator[m]),
+        iso_real[m] = pd.concat([actuators.run_designs(designs[m], m, cars[m].params, road_iso, c.actuator[m]),
                                  actuators.run_semi_active(dampers[m], m, cars[m].params, road_iso, springs[m],
                                                            1.0 / controller_rate)])
         iso_real[m]["a_w, ideal actuator (exact) [m/s²]"] = pd.Series(ideal.a_w, index=list(designs[m]))
         display(report.titled(iso_real[m][["a_w [m/s²]", "a_w, ideal actuator (exact) [m/s²]", "peak travel [m]",
                                            "peak tyre deflection [m]", "peak force [N]",
                                            "mean power drawn [W]", "mean power dissipated [W]", "stable"]],
-                              f"The {m} car on ISO 8608 class {road_class} at {speed:g} m/s: PID designs on {real_words}, "
+                              f"The {m} car on ISO 8608 class {road_class} at {speed:g} m/s: PID designs on {c.words}, "
                               "semi-active dampers, passive cars", "design"))
     return iso_real
 
 
-def energy_on_iso_roads(cars, designs, actives, dampers, springs, road_classes, speeds, road_class, seconds, seed, dt,
-                        output_dir):
+def energy_on_iso_roads(c: StudyCars, semi: SemiActive, *, road_classes, speeds, road_class, seconds, seed, dt,
+                        output_dir) -> dict:
     """The PID designs' ideal actuators' power and energy per 100 km on every class and speed
     (exact: it goes with the road's variance, so the first class gives them all), and what the
-    semi-active dampers dissipate (simulated on the first class, scaled to the others)."""
+    semi-active dampers dissipate (simulated for *seconds* on the first class, at the bump's
+    step *dt* or less, and scaled to the others); the table of *road_class* and a figure shown."""
+    cars, designs, actives, dampers, springs = c.cars, c.designs, c.actives, semi.dampers, semi.springs
     energy = {}
     for m in cars:
         active_car = _every_design(m, cars)
@@ -187,11 +225,12 @@ def energy_on_iso_roads(cars, designs, actives, dampers, springs, road_classes, 
     return energy
 
 
-def power_check(cars, designs, actives, energy, road_class, speed, seconds, seed, dt):
+def power_check(c: StudyCars, energy, *, road_class, speed, seconds, seed, dt) -> dict:
     """The check of the exact power: the quarter car's first PID design's mean net and drawn
     power against a simulation of ``4 x seconds`` of the same road at *speed* (standard errors
     from 10 batch means)."""
-    check_label = actives["quarter"][0]
+    cars, designs = c.cars, c.designs
+    check_label = c.actives["quarter"][0]
     iso = random_roads.RandomRoadSettings(road_class=road_class, speed=speed, length=seconds * speed * 4,
                                           seed=seed, dt=min(dt, 0.02 / speed))
     car, pid = actuators.design_population([designs["quarter"][check_label]], "quarter", cars["quarter"].params)
@@ -321,16 +360,18 @@ def _findings_of_a_car(m, designs, actives, on_bump, sweeps, holds_until, semi, 
     return findings, key
 
 
-def real_actuator_conclusion(cars, designs, actives, on_bump, sweeps, holds_until, semi, semi_runs, dampers,
-                             grid_checks, iso_real, energy, check, real_words, road_class, speed, speeds, c_max,
-                             inputs, output_dir, started):
+def real_actuator_conclusion(c: StudyCars, *, on_bump, sweeps, holds_until, semi: SemiActive, iso_real, energy, check,
+                             road_class, speed, speeds, c_max, inputs, output_dir, started) -> None:
     """Notebook 12's closing: the paper's claims checked on the real actuator, the findings (its
     key findings first), shown, and results.json written."""
+    cars, designs, actives, real_words = c.cars, c.designs, c.actives, c.words
+    dampers, grid_checks = semi.dampers, semi.grid_checks
     found, findings, key = [], [], []
     for m in cars:
         found += _real_actuator_claims(m, on_bump, iso_real, real_words, road_class, speed)
-        car_findings, car_key = _findings_of_a_car(m, designs, actives, on_bump, sweeps, holds_until, semi, dampers,
-                                                   iso_real, energy, real_words, road_class, speed, speeds[0], c_max)
+        car_findings, car_key = _findings_of_a_car(m, designs, actives, on_bump, sweeps, holds_until, semi.tables,
+                                                   dampers, iso_real, energy, real_words, road_class, speed, speeds[0],
+                                                   c_max)
         findings += car_findings
         key.append(car_key)
     for m, g in grid_checks.items():
@@ -346,11 +387,11 @@ def real_actuator_conclusion(cars, designs, actives, on_bump, sweeps, holds_unti
     display(report.markdown(findings))
 
     metrics_out = {m: {"ideal": on_bump[m]["ideal"].to_dict(orient="index"), "real": on_bump[m]["real"].to_dict(orient="index"),
-                       "semi_active": semi[m].to_dict(orient="index")} for m in cars}
+                       "semi_active": semi.tables[m].to_dict(orient="index")} for m in cars}
     results = {
         "claims": found, "findings": findings, "key_findings": key,
         "headline": {"quarter car, GA-CB physical on the real actuator: a_w [m/s²]": on_bump["quarter"]["real"].loc["GA-CB physical", "a_w [m/s²]"],
-                     "quarter car, best semi-active damper: a_w [m/s²]": semi["quarter"].loc[list(dampers["quarter"]), "a_w [m/s²]"].min()},
+                     "quarter car, best semi-active damper: a_w [m/s²]": semi.tables["quarter"].loc[list(dampers["quarter"]), "a_w [m/s²]"].min()},
         "metrics": metrics_out,
         "iso_real": {m: iso_real[m].to_dict(orient="index") for m in cars},
         "better_until": {m: holds_until[m].to_dict(orient="index") for m in cars},
@@ -358,4 +399,4 @@ def real_actuator_conclusion(cars, designs, actives, on_bump, sweeps, holds_unti
         "power_check": check, "grid_checks": grid_checks,
         "run_time_s": time.perf_counter() - started,
     }
-    write_results(output_dir, "12_real_actuators", results, runs=semi_runs, inputs=inputs)
+    write_results(output_dir, "12_real_actuators", results, runs=semi.runs, inputs=inputs)

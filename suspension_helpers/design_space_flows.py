@@ -39,10 +39,10 @@ def trade_off_problems(P, QC, road_class, speed) -> dict:
 
 
 def fronts_over_seeds(problems, population, generations, seeds, output_dir):
-    """``(fronts, volumes, front_files)``: each problem's front for each seed (shown: the first
-    seed's; each written as ``front_K.csv``) and its hypervolume per seed. A PID problem starts
-    from the passive front of the same road and seed (its designs with the gains at 0), so that
-    its front begins where the passive one ended."""
+    """``(fronts, volumes, front_files)``: each problem solved once per seed; its first seed's
+    front (written as ``front_K.csv``) and the hypervolume of every seed's, with a summary table
+    shown. A PID problem starts from the passive front of the same road and seed (its designs
+    with the gains at 0), so that its front begins where the passive one ended."""
     fronts, volumes, runs = {}, {}, {}
     for label, problem in problems.items():
         passive = label.replace("PID", "passive")
@@ -174,7 +174,7 @@ def lqr_bound_findings(bound_rows) -> list[str]:
     return findings
 
 
-def design_space_conclusion(findings, volumes, bound_rows, front_files, placed, inputs, output_dir, started) -> None:
+def design_space_conclusion(findings, *, volumes, bound_rows, front_files, placed, inputs, output_dir, started) -> None:
     """Notebook 09's closing: its findings, the two bump bounds first as its key findings, into
     results.json."""
     key = [f for f in findings if f.startswith(("Quarter car on the bump", "Full car on the bump"))]

@@ -1,10 +1,13 @@
-"""The notebooks' steps, as one call each, so that a notebook holds the narrative and the calls
-and the quarter car's notebook and the full car's run the same flow: the GA runs, the costs
-beside the paper's design, the passive car against the active one (Figures 6-9), the modes, the
-constraints (GA-LQR: notebooks 02 and 05; GA-CB: 03 and 06), the passive cars beyond the bump
-(notebooks 01 and 04), and each notebook's closing. A closing states the paper's claims of its
-section (claims.py), the notebook's findings (its key findings first), shows them, and writes
-results.json; the notebook holds the narrative and the calls.
+"""The notebooks' steps, as one call each, so that a notebook holds the narrative and the calls,
+and the quarter car's notebook and the full car's run the same flow. Its sections, in notebook
+order: the GA notebooks (the GA runs, the costs beside the paper's design, the passive car
+against the active one, Figures 6-9, the modes, the constraints, the closings; GA-LQR: 02 and 05,
+GA-CB: 03 and 06), the passive notebooks (01 and 04: Table 2 and the frequency formulas, the
+road, beyond the bump, the closings), every design compared (07), every design on ISO 8608 roads
+(08) and the explorer's moves (10). Notebooks 09, 11 and 12 have their own modules
+(``design_space_flows``, ``robustness_flows``, ``actuator_flows``). A closing states the paper's
+claims of its section (claims.py), the notebook's findings (its key findings first), shows them,
+and writes results.json.
 """
 from __future__ import annotations
 
@@ -341,7 +344,7 @@ def choosing_the_road(P, speeds=(10.0, 5.0, 3.33, 2.5, 2.0)) -> pd.DataFrame:
     and "around 0.02 m". Returns the table."""
     designs = {"passive (Table 2)": {}, "paper GA-CB design": published_designs()["quarter_car"]["ga_cb"]}
     rows = []
-    for speed in speeds:
+    for speed in sorted(speeds, reverse=True):        # the shortest crossing first
         at_speed = objectives.QuarterCarCB(params=P.params, road=quarter_car_road(P.road.settings.replace(speed=speed)))
         table = metrics.compare_designs(at_speed, designs)
         for label in designs:
@@ -370,14 +373,15 @@ def choosing_the_road(P, speeds=(10.0, 5.0, 3.33, 2.5, 2.0)) -> pd.DataFrame:
     return sweep_table
 
 
-def full_car_frequency_formulas(P, vehicle: dict) -> tuple:
+def full_car_frequency_formulas(P) -> tuple:
     """Notebook 04: Table 2, and the paper's frequency formulas (section 4.2, the body mass shared
     per corner by axle load) beside the model's own modes, for both rear springs (the other one
-    with the *vehicle* overrides too), shown with the sentence that reads them. Returns (the
-    formulas' values, one column a rear spring; the parameters with the other rear spring)."""
+    with the notebook's ``vehicle`` overrides too), shown with the sentence that reads them.
+    Returns (the formulas' values, one column a rear spring; the parameters with the other rear
+    spring)."""
     display(report.titled(FullCarParameters.table(), "Table 2: the full car's parameters", "parameter"))
     alternative = "38000" if P.values["rear_spring"] == "3800" else "3800"
-    other_params = FullCarParameters.from_table(rear_spring=alternative, **vehicle)
+    other_params = FullCarParameters.from_table(rear_spring=alternative, **P.values["vehicle"])
     freq = pd.DataFrame({f"Ksr = {p.ksr:g}": {k: float(v) for k, v in metrics.full_car_frequencies(p).items()}
                          for p in (P.params, other_params)})
     modes = {f"Ksr = {p.ksr:g}": {f"{name} mode of the model [Hz]": float(f[0])
@@ -624,15 +628,16 @@ def _shown_note(shown, designs) -> str:
 
 def quarter_car_transmissibility(system, designs: dict, params, shown, output_dir) -> None:
     """Notebook 07: the quarter car's transmissibility from the road (``frequency.transmissibility``)
-    of the designs *shown* among *designs* (the rows of *system*), with the passive car's invariant
-    points (``frequency.invariant_points``; the body acceleration's read off the passive curve)."""
+    of the designs *shown* among *designs* (the rows of *system*, "passive (Table 2)" among them),
+    with the passive car's invariant points (``frequency.invariant_points``; the body
+    acceleration's read off the passive curve)."""
     f = TRANSMISSIBILITY_HZ
-    responses = {"qc": {label: {k: v[i] for k, v in transmissibility(system, f, "qc").items()}
-                        for i, label in enumerate(designs) if label in shown}}
+    every = transmissibility(system, f, "qc")
+    responses = {"qc": {label: {k: v[i] for k, v in every.items()} for i, label in enumerate(designs) if label in shown}}
+    passive = every["body acceleration"][list(designs).index("passive (Table 2)")]
     invariant = invariant_points(params)
     invariant["body acceleration"] = (invariant["body acceleration"][0],
-                                      float(responses["qc"]["passive (Table 2)"]["body acceleration"][
-                                          np.argmin(abs(f - invariant["body acceleration"][0]))]))
+                                      float(passive[np.argmin(abs(f - invariant["body acceleration"][0]))]))
     fig = plotting.transmissibility_figure(f, responses, invariant, title="Quarter car: transmissibility from the road",
                                           note=_shown_note(shown, designs))
     display(save_figure(fig, output_dir, "transmissibility_quarter_car",
@@ -651,14 +656,14 @@ def full_car_transmissibility(system, designs: dict, shown, output_dir) -> None:
                         alt="Full car transmissibility from the road under each wheel to the weighted body acceleration at that corner, the travel and the tyre deflection, 0.1-30 Hz"))
 
 
-def designs_compared_conclusion(qc: tuple, fc: tuple, P, output_dir, started, variants=("printed", "physical")) -> None:
+def designs_compared_conclusion(*, qc_designs, qc_table, qc_extra, qc_constraints, fc_designs, fc_table, fc_extra,
+                                fc_constraints, P, output_dir, started, variants=("printed", "physical")) -> None:
     """Notebook 07's closing: the abstract's and the conclusions' claims on each car
     (``claims.overall``) and across the designs (``claims.designs_compared``), the lowest a_w
     of each car as its key findings, the designs near the stability boundary or outside the
-    linear model, shown, and results.json. *qc* and *fc* are each car's (designs, metrics
-    table, closed-loop rows, constraints) of :func:`every_design` and
+    linear model, shown, and results.json. Each car's designs, metrics table and closed-loop
+    rows are those of :func:`every_design`, its constraints those of
     :func:`constraints_of_every_design`."""
-    (qc_designs, qc_table, qc_extra, qc_constraints), (fc_designs, fc_table, fc_extra, fc_constraints) = qc, fc
     found = []
     for model, table in (("quarter", qc_table), ("full", fc_table)):
         rows = {label: table.loc[label] for label in table.index}
@@ -748,7 +753,7 @@ def quarter_car_on_random_roads(every, designs, classes, speeds, road_class, out
     return table, system
 
 
-def full_car_on_random_roads(every, designs, classes, speeds, road_class, speed, seed, seconds, wheelbase,
+def full_car_on_random_roads(every, designs, classes, speeds, *, road_class, speed, seed, seconds, wheelbase,
                              output_dir):
     """Notebook 08: the full car's table of every design on every class and speed (the worst
     corner; shown on *road_class*), the check of its exact a_w against a simulation of
@@ -781,7 +786,7 @@ def full_car_on_random_roads(every, designs, classes, speeds, road_class, speed,
     return table, system
 
 
-def random_road_optimum(random_objective, ga_options, log_genes, every, QC, designs, road_class, speed):
+def random_road_optimum(random_objective, ga_options, log_genes, every, QC, designs, *, road_class, speed):
     """Notebook 08: the GA on the quarter car's random-road objective, then the passive car, the
     bump-optimised GA-CB designs and that optimum, each on the other's road (exact a_w and tyre
     load on *road_class* at *speed*, the random-road J, the bump's a_w, travel and GA-CB J);
@@ -809,7 +814,7 @@ def random_road_optimum(random_objective, ga_options, log_genes, every, QC, desi
     return run, random_design, cross
 
 
-def random_roads_conclusion(every, fc_every, qc_designs, fc_designs, qc_table, fc_table, random_objective, run,
+def random_roads_conclusion(*, every, fc_every, qc_designs, fc_designs, qc_table, fc_table, random_objective, run,
                             random_design, cross, road_class, speed, P, output_dir, started):
     """Notebook 08's closing: the paper's claim of comfort on other roads (``claims.random_roads``,
     with whether each GA-CB design's actuator does anything on the bump, claims rule 4), the

@@ -99,7 +99,8 @@ SHOWN_ONLY_IF_DISPLAYED = ("report.titled", "report.markdown", "report.readable"
 def _discarded_displays(source: str, last_is_shown: bool) -> list[str]:
     """The calls of SHOWN_ONLY_IF_DISPLAYED made as a statement of their own, whose value nothing
     shows: anywhere in a module; in a notebook cell, anywhere but its last top-level line (which
-    IPython displays)."""
+    IPython displays). Not caught: such a call passed on by name (``df.pipe(report.titled, ...)``
+    as a statement), and a last line that a ``;`` silences."""
     tree = ast.parse(source)
     last = tree.body[-1] if last_is_shown and tree.body else None
     return [ast.unparse(node)[:80] for node in ast.walk(tree)
