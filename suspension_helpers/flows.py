@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import time
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from IPython.display import display
@@ -89,13 +88,28 @@ def ga_lqr_costs(model: str, lqr: dict, runs: dict) -> tuple[dict, "pd.DataFrame
     return designs, costs
 
 
+def _stage_designs(combined: dict, stage_objectives: dict, runs: dict, label: str) -> dict:
+    """Each (variant, stage) run's optimum as the whole design it is, in the combined objective's
+    variables (those a stage does not search at the vehicle's values or 0), named
+    ``label.format(v=variant, s=stage)``, in the runs' order."""
+    return {label.format(v=v, s=s): combined[v].as_dict(combined[v].design_vector(stage_objectives[v, s].as_dict(run.x)))
+            for (v, s), run in runs.items()}
+
+
+def ga_cb_designs(best: dict, paper_design: dict) -> dict:
+    """The designs the GA-CB notebooks compare, by label: the passive car of Table 2, each
+    variant's optimum (*best*) and the paper's design."""
+    return {"passive (Table 2)": {}, **{f"GA-CB {v} (this study)": best[v] for v in best},
+            "GA-CB (paper)": paper_design}
+
+
 def stage_optima(combined: dict, stage_objectives: dict, runs: dict, paper_design: dict, row: str,
                  paper_label: str, units: str) -> None:
     """Every stage's optimum under each variant, as the whole design it is (variables a stage
     does not search at the vehicle's values or 0), with its J, beside the paper's design; shown.
     *row* names a run's column (``"{v}: stage {s}"``)."""
-    rows = {row.format(v=v, s=s): {**combined[v].as_dict(combined[v].design_vector(stage_objectives[v, s].as_dict(run.x))),
-                                   "J": run.fun} for (v, s), run in runs.items()}
+    designs = _stage_designs(combined, stage_objectives, runs, row)
+    rows = {label: {**design, "J": run.fun} for (label, design), run in zip(designs.items(), runs.values())}
     rows[paper_label] = {**paper_design}
     display(report.titled(pd.DataFrame(rows), f"The optimum of each stage and variant beside the paper's design ({units}; J)",
                           "variable"))
@@ -110,8 +124,7 @@ def quarter_car_ga_cb_designs(P, combined: dict, best: dict, paper_design: dict,
     printed, physical = combined["printed"], combined["physical"]
     passive_against_active("quarter", P, printed.system(printed.design_vector(best["printed"])),
                            "GA-CB", "Figure 7", "fig7_quarter_car_ga_cb", output_dir)
-    compared = {"passive (Table 2)": {}, **{f"GA-CB {v} (this study)": best[v] for v in best},
-                "GA-CB (paper)": paper_design}
+    compared = ga_cb_designs(best, paper_design)
     table = metrics.compare_designs(physical, compared)
     closed_loop = physical.system(np.array([physical.design_vector(d) for d in compared.values()]))
     frequencies = pd.DataFrame({
@@ -129,9 +142,7 @@ def quarter_car_ga_cb_designs(P, combined: dict, best: dict, paper_design: dict,
 def ga_cb_costs(combined: dict, best: dict, paper_design: dict) -> "pd.DataFrame":
     """The passive car, each variant's GA-CB optimum and the paper's design: every design's cost
     J under each variant's objective, shown and returned."""
-    costs = objectives.cross_costs({f"J ({v})": combined[v] for v in combined},
-                                   {"passive (Table 2)": {}, **{f"GA-CB {v} (this study)": best[v] for v in best},
-                                    "GA-CB (paper)": paper_design})
+    costs = objectives.cross_costs({f"J ({v})": combined[v] for v in combined}, ga_cb_designs(best, paper_design))
     display(report.titled(costs, "Each design's cost J under each variant's objective", "design"))
     return costs
 
@@ -225,9 +236,7 @@ def every_stage(combined: dict, stage_objectives: dict, runs: dict, paper_design
     """Every GA-CB optimum (each stage and variant, as the combined objective's design), the
     passive car and the paper's design on the bump: the metrics table of
     ``metrics.compare_designs`` under the physical objective's road (its modes: :func:`modes`)."""
-    every = {"passive (Table 2)": {},
-             **{label.format(v=v, s=s): combined[v].as_dict(combined[v].design_vector(
-                 stage_objectives[v, s].as_dict(run.x))) for (v, s), run in runs.items()},
+    every = {"passive (Table 2)": {}, **_stage_designs(combined, stage_objectives, runs, label),
              "GA-CB (paper)": paper_design}
     return metrics.compare_designs(combined["physical"], every)
 
@@ -319,6 +328,7 @@ def _ten_seconds(frame, R):
 def _claim_sentences(found) -> list[str]:
     """Each claim of ``found`` as a finding: the claim, its verdict and the reason."""
     return [f["claim"][:1].upper() + f["claim"][1:] + f": {f['verdict']} ({f['reason']})." for f in found]
+
 
 def quarter_car_frequency_formulas(P) -> tuple:
     """Notebook 01: Table 2, and the paper's frequency formulas (section 4.2) beside the model's
@@ -432,10 +442,15 @@ def quarter_car_beyond_the_bump(P, passive_metrics, output_dir) -> dict:
     exact = stationary_response(qc, R.road_class, R.speed)
     rows = {"a_w [m/s²]": ("a_w", None), "RMS travel [m]": ("travel", 0),
             "RMS tyre deflection [m]": ("tyre_deflection", 0), "RMS tyre load / static load": ("tyre_load", 0)}
-    random_table = pd.DataFrame({label: {"exact": getattr(exact, f)[0] if k is None else getattr(exact, f)[0, k],
-                                         "simulated": getattr(estimate, f)[0] if k is None else getattr(estimate, f)[0, k],
-                                         "standard error": getattr(error, f)[0] if k is None else getattr(error, f)[0, k]}
-                                 for label, (f, k) in rows.items()}).T
+
+    def value(response, field, wheel):
+        """The car's value of *field* (its *wheel*'s, for a per-wheel field)."""
+        values = getattr(response, field)[0]
+        return values if wheel is None else values[wheel]
+
+    random_table = pd.DataFrame({label: {"exact": value(exact, *where), "simulated": value(estimate, *where),
+                                         "standard error": value(error, *where)}
+                                 for label, where in rows.items()}).T
     random_table["difference / standard error"] = (random_table["simulated"] - random_table["exact"]) / random_table["standard error"]
     display(report.titled(random_table, f"The passive car on ISO 8608 class {R.road_class} at {R.speed:g} m/s: "
                                         "exact RMS values against a simulation", "quantity"))
@@ -481,9 +496,8 @@ def full_car_beyond_the_bump(P, other_params, labels, output_dir) -> dict:
     display(report.titled(random_table, f"The passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s: "
                                         "exact RMS values against a simulation", "car · quantity"))
     frames = [simulate_frame(car, random_road) for car in cars]
-    body_rr, wheels_rr = plotting.full_car_figures(*(_ten_seconds(f, R) for f in frames), labels=labels,
-                                                   title=f"Passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)")
-    plt.close(wheels_rr)      # the body's figure only: left open, the inline backend showed it unsaved
+    body_rr = plotting.full_car_body_figure(*(_ten_seconds(f, R) for f in frames), labels=labels,
+                                            title=f"Passive full car on ISO 8608 class {R.road_class} at {R.speed:g} m/s (10 s of the run)")
     display(save_figure(body_rr, output_dir, "passive_full_car_random_road",
                         alt=f"Passive full car on an ISO 8608 class {R.road_class} road at {R.speed:g} m/s: road under each wheel, "
                             "pitch, roll and heave over 10 s, both rear springs"))

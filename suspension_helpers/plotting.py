@@ -165,12 +165,15 @@ def quarter_car_figure(passive, active=None, labels=("passive", "active"), title
 
 
 def full_car_figures(passive, active=None, labels=("passive", "active"), title=""):
-    """Figure 8/9 layout as two figures: body motion and the four wheels.
+    """Figure 8/9 layout as two figures: body motion and the four wheels, (body, wheels)
+    (:func:`full_car_body_figure`, :func:`full_car_wheels_figure`)."""
+    return (full_car_body_figure(passive, active, labels, title),
+            full_car_wheels_figure(passive, active, labels, title))
 
-    Returns (body, wheels), each with its panels lettered in order: body (a) road under each
-    wheel, (b) pitch, (c) roll, (d) heave (the paper's Figure 8/9 a, c, d, e); wheels, per
-    corner, the suspension travel and the unsprung displacement (the paper's b and f).
-    """
+
+def full_car_body_figure(passive, active=None, labels=("passive", "active"), title=""):
+    """The full car's body motion, its panels lettered in order: (a) road under each wheel,
+    (b) pitch, (c) roll, (d) heave (the paper's Figure 8/9 a, c, d, e)."""
     t = passive["t"]
     body, axes = plt.subplots(2, 2, figsize=(8, 5.2), sharex=True)
     ax = axes[0, 0]
@@ -190,7 +193,13 @@ def full_car_figures(passive, active=None, labels=("passive", "active"), title="
         ax.set_ylabel(ylabel)
         ax.legend(loc="best")
     _finish(body, axes, title)
+    return body
 
+
+def full_car_wheels_figure(passive, active=None, labels=("passive", "active"), title=""):
+    """The full car's four wheels: per corner, the suspension travel and the unsprung
+    displacement (the paper's Figure 8/9 b and f), lettered in order."""
+    t = passive["t"]
     wheels, axes = plt.subplots(4, 2, figsize=(8, 8.5), sharex=True)
     letters = iter("abcdefgh")
     for row, c in enumerate(("fl", "fr", "rl", "rr")):
@@ -202,7 +211,7 @@ def full_car_figures(passive, active=None, labels=("passive", "active"), title="
             ax.set_ylabel(ylabel)
             ax.legend(loc="best")
     _finish(wheels, axes, title)
-    return body, wheels
+    return wheels
 
 
 def convergence_figure(results: dict, title="GA convergence", unstable=1e12):
