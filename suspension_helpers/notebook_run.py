@@ -304,6 +304,20 @@ def run_notebook(
     return run
 
 
+def run_notebook_in_worker(notebook: Notebook, parameters: Mapping[str, Any], output_root: Path, html: bool,
+                           environment: Mapping[str, str | None] | None = None,
+                           stop: str | None = None) -> NotebookRun:
+    """:func:`run_notebook` in a dask worker's task thread (a ``study -j`` notebook, a notebook
+    sweep's point): no progress bar, the kernel given the runner's *environment*
+    (:func:`runner_environment`), and the thread's event loop closed afterwards
+    (:func:`close_thread_event_loop`); *stop*: see ``engine.STOP``."""
+    try:
+        with environment_variables(environment or {}):
+            return run_notebook(notebook, parameters, output_root, html=html, quiet=True, stop=stop)
+    finally:
+        close_thread_event_loop()
+
+
 def _point_to_final_folder(executed: Path, work_dir: Path, final_dir: Path) -> None:
     """Rewrite the mentions of *work_dir* in the executed notebook as *final_dir*.
 

@@ -55,10 +55,9 @@ from suspension_helpers.engine import INTERRUPTED, count_argument, default_jobs,
 from suspension_helpers.notebook_parameters import (REPO_ROOT, Notebook, StudyError, discover_notebooks,
                                                     list_notebooks, load_parameter_file, parse_value,
                                                     resolve_parameters, select_notebooks, yaml_problem)
-from suspension_helpers.notebook_run import (DASK_SCRATCH, NotebookRun, close_thread_event_loop,
-                                             environment_variables, kernel_python_warning, output_lock,
+from suspension_helpers.notebook_run import (DASK_SCRATCH, NotebookRun, kernel_python_warning, output_lock,
                                              prepare_output_root, remove_leftovers, run_notebook,
-                                             runner_environment)
+                                             run_notebook_in_worker, runner_environment)
 from suspension_helpers.references import update_references
 from suspension_helpers.study_pages import mark_unfinished, read_manifest, write_index
 
@@ -183,21 +182,9 @@ def _run_parallel(selected: Sequence[Notebook], parameters: Mapping[str, Mapping
     # removed when the run ends, and by the next run (remove_leftovers) if this one is killed
     with engine.local_client(workers, scratch=output_root / DASK_SCRATCH) as client:
         for phase in phases:
-            calls = [(nb, _notebook_task, (nb, dict(parameters[nb.name]), output_root, html,
-                                           environment)) for nb in phase]
+            calls = [(nb, run_notebook_in_worker, (nb, dict(parameters[nb.name]), output_root, html,
+                                                   environment)) for nb in phase]
             engine.run_calls(client, calls, finished)
-
-
-def _notebook_task(notebook: Notebook, parameters: dict[str, Any], output_root: Path, html: bool,
-                   environment: Mapping[str, str | None] | None = None,
-                   stop: str | None = None) -> NotebookRun:
-    """:func:`run_notebook` in a dask worker (no progress bar; *stop*: see ``engine.STOP``),
-    its kernel given the runner's *environment* (:func:`runner_environment`)."""
-    try:
-        with environment_variables(environment or {}):
-            return run_notebook(notebook, parameters, output_root, html=html, quiet=True, stop=stop)
-    finally:
-        close_thread_event_loop()
 
 
 # command line

@@ -40,8 +40,6 @@ def value_text(value: Any) -> str:
     return str(value)
 
 
-
-
 class SweepError(Exception):
     """A spec, an option or a cluster address that cannot be used: nothing was run."""
 
@@ -88,17 +86,12 @@ class NotebookTarget(Target):
                                "(a notebook sweep needs one that every worker shares)")
         root = out_dir / RUNS_DIR / key
         root.mkdir(parents=True, exist_ok=True)
-        try:
-            with notebook_run.environment_variables(self.environment):
-                run = notebook_run.run_notebook(self.notebook, values, root, html=self.html, quiet=True, stop=stop)
-        finally:
-            notebook_run.close_thread_event_loop()
+        run = notebook_run.run_notebook_in_worker(self.notebook, values, root, self.html, self.environment, stop)
         status = "interrupted" if run.interrupted else run.status
         error = run.error and (f"{run.error} in {run.cell}" if run.cell else run.error)
         report = run.paths.get("html") or run.paths.get("notebook")
         return {"status": status, "error": error, "headline": run.headline or {},
                 "report": Path(report).relative_to(out_dir).as_posix() if report else None}
-
 
 
 SPEC_KEYS = ("problem", "notebook", "fixed", "grid", "points", "description")
