@@ -219,9 +219,8 @@ def _fc_random(P, v):
 
 
 _RANDOM_DEFAULTS = _declared("road_class", "random_speed", "alpha", "bounds")
-_QC_VARIABLES = ["ks", "cs", "kp", "ki", "kd"]
-_FC_VARIABLES = ["ksf", "ksr", "csf", "csr"] + [f"{g}_{c}" for c in ("fl", "fr", "rl", "rr")
-                                               for g in ("kp", "ki", "kd")]
+_QC_VARIABLES = list(QuarterCarCB.allowed)     # every variable (a list, as a spec gives it)
+_FC_VARIABLES = list(FullCarCB.allowed)
 
 # The GA problems a spec can name. A new one is one entry: a model, an objective builder
 # and the objective's own parameters with their defaults.
