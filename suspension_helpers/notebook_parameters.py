@@ -117,7 +117,6 @@ def parameter_names(notebook_path) -> list[str]:
     return names
 
 
-
 def _find_repo_root() -> Path:
     here = Path(__file__).resolve().parents[1]
     if (here / "notebooks").is_dir() or (here / "pyproject.toml").is_file():

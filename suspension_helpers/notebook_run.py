@@ -58,7 +58,6 @@ KERNEL_NAME = "python3"
 KERNEL_MPLBACKEND = "module://matplotlib_inline.backend_inline"
 
 
-
 @dataclass
 class NotebookRun:
     name: str
@@ -466,8 +465,6 @@ def runner_environment() -> dict[str, str | None]:
     for key in ("distributed.nanny.pre-spawn-environ", "distributed.nanny.environ"):
         names |= set(dask.config.get(key, default={}) or {})
     return {name: os.environ.get(name) for name in sorted(names)}
-
-
 
 
 def close_thread_event_loop() -> None:

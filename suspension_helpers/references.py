@@ -29,6 +29,7 @@ def _format_value(value: Any) -> str:
         return json.dumps(value)
     return str(value)
 
+
 RUN_ONLY_KEYS = ("run", "run_time_s")   # where/when/how long: not part of a result
 
 

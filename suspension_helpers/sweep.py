@@ -120,8 +120,6 @@ def _client_for(workers=None, scheduler=None, client=None, timeout=CONNECT_TIMEO
             yield local
 
 
-
-
 # --------------------------------------------------------------------------
 # running a sweep
 # --------------------------------------------------------------------------

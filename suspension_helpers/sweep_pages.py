@@ -73,7 +73,6 @@ def _figure_png(table, parameter: str, metrics: Sequence[str]) -> str:
     return base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
-
 def summary_html(sweep, table, code: str) -> str:
     """The sweep's summary page (a :class:`suspension_helpers.sweep_spec.Sweep` and its results
     table): self-contained (embedded PNGs, no scripts)."""
