@@ -18,10 +18,10 @@ import pandas as pd
 from IPython.display import display
 
 from . import actuators, claims, objectives, plotting, random_roads, report, ride_response
+from .flows import GA_CB
 from .notebook_outputs import save_figure, write_results
 
 OPTIMISED_PASSIVE = "GA-CB passive physical"   # the best passive car of the study (notebooks 03, 06)
-GA_CB = {"printed": "GA-CB printed", "physical": "GA-CB physical"}
 
 
 @dataclass

@@ -29,6 +29,8 @@ from .roads import full_car_road, quarter_car_road
 from .simulation import simulate, simulate_frame
 
 CORNERS = ("fl", "fr", "rl", "rr")
+# the labels of each variant's GA-CB optimum among the study's designs (report.named_designs)
+GA_CB = {"printed": "GA-CB printed", "physical": "GA-CB physical"}
 
 
 def _show(found, findings):
@@ -836,11 +838,10 @@ def random_roads_conclusion(*, every, fc_every, qc_designs, fc_designs, qc_table
     the bump-optimised designs there, designs near the stability boundary or outside the linear
     model), shown, and results.json."""
     on_bump = {"quarter": metrics.compare_designs(every, qc_designs), "full": metrics.compare_designs(fc_every, fc_designs)}
-    ga_cb = {"printed": "GA-CB printed", "physical": "GA-CB physical"}
-    force = {model: {v: claims.force_ratio(table.loc[label], model) for v, label in ga_cb.items()}
+    force = {model: {v: claims.force_ratio(table.loc[label], model) for v, label in GA_CB.items()}
              for model, table in on_bump.items()}
-    found = (claims.random_roads(qc_table, "passive (Table 2)", ga_cb, "quarter", force["quarter"])
-             + claims.random_roads(fc_table, "passive (Table 2)", ga_cb, "full", force["full"]))
+    found = (claims.random_roads(qc_table, "passive (Table 2)", GA_CB, "quarter", force["quarter"])
+             + claims.random_roads(fc_table, "passive (Table 2)", GA_CB, "full", force["full"]))
     point = qc_table[(qc_table["road class"] == road_class) & (qc_table["speed [m/s]"] == speed)].set_index("design")
     best = point["a_w [m/s²]"].astype(float).idxmin()
     worst = point["a_w [m/s²]"].astype(float).idxmax()
